@@ -1,0 +1,17 @@
+#pragma once
+// One function per subcommand; each lives in its own cmd_<name>.cpp and
+// registers the subcommand with its options and a callback. Callbacks throw
+// cairn::Error on bad input; main() prints it as one line and exits non-zero.
+#include <CLI/CLI.hpp>
+
+namespace cairn::cli {
+
+void add_inspect_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_analyze_command(CLI::App& app);
+void add_shape_command(CLI::App& app);
+void add_suite_command(CLI::App& app);
+void add_report_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
+
+}  // namespace cairn::cli

@@ -1,0 +1,8 @@
+configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+file(GLOB CAIRN_CORE_SOURCES CONFIGURE_DEPENDS *.cpp formats/*.cpp)
+add_library(cairn_core ${CAIRN_CORE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_library(cairn::core ALIAS cairn_core)
+target_include_directories(cairn_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(cairn_core PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(cairn_core PUBLIC Eigen3::Eigen PRIVATE ${HDF5_C_LIBRARIES} toml11::toml11)
+target_compile_definitions(cairn_core PRIVATE ${HDF5_DEFINITIONS})

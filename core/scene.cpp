@@ -1,0 +1,373 @@
+#include "core/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <toml.hpp>
+
+#include "core/error.hpp"
+
+namespace cairn {
+
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, key.size() / 3) + 1;
+  for (const auto& k : known) {
+    const std::size_t d = edit_distance(key, k);
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+
+std::string show(const toml::value& v) {
+  if (v.is_string()) return "\"" + v.as_string().str + "\"";
+  if (v.is_floating()) return format_number(v.as_floating());
+  if (v.is_integer()) return std::to_string(v.as_integer());
+  if (v.is_boolean()) return v.as_boolean() ? "true" : "false";
+  if (v.is_table()) return "{...}";
+  if (v.is_array()) return "[...]";
+  return "(value)";
+}
+
+// Reads the keys of one TOML table against a declared schema; every key read
+// is remembered so that finish() can reject the unknown ones.
+class SectionReader {
+ public:
+  SectionReader(const toml::table& table, std::string section, std::string origin)
+      : table_(table), section_(std::move(section)), origin_(std::move(origin)) {}
+
+  double number(const std::string& key, double fallback, double lo, double hi, bool lo_open = false,
+                bool hi_open = false) {
+    return optional_number(key, lo, hi, lo_open, hi_open).value_or(fallback);
+  }
+
+  std::optional<double> optional_number(const std::string& key, double lo, double hi,
+                                        bool lo_open = false, bool hi_open = false) {
+    const toml::value* v = find(key);
+    if (!v) return std::nullopt;
+    double x = 0.0;
+    if (v->is_floating())
+      x = v->as_floating();
+    else if (v->is_integer())
+      x = static_cast<double>(v->as_integer());
+    else
+      fail(key, *v, "has the wrong type: expected a number");
+    check_range(key, *v, x, lo, hi, lo_open, hi_open);
+    return x;
+  }
+
+  double required_number(const std::string& key, double lo, double hi, bool lo_open = false,
+                         bool hi_open = false) {
+    const auto x = optional_number(key, lo, hi, lo_open, hi_open);
+    if (!x) throw SceneError(where() + " missing required key \"" + key + "\"");
+    return *x;
+  }
+
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo,
+                        std::uint64_t hi) {
+    const toml::value* v = find(key);
+    if (!v) return fallback;
+    double x = 0.0;
+    if (v->is_integer())
+      x = static_cast<double>(v->as_integer());
+    else if (v->is_floating() && std::isfinite(v->as_floating()) &&
+             v->as_floating() == std::floor(v->as_floating()))
+      x = v->as_floating();
+    else
+      fail(key, *v, "has the wrong type: expected an integer");
+    check_range(key, *v, x, static_cast<double>(lo), static_cast<double>(hi), false, false);
+    if (v->is_integer()) return static_cast<std::uint64_t>(v->as_integer());
+    return static_cast<std::uint64_t>(x);
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    const toml::value* v = find(key);
+    if (!v) return fallback;
+    if (!v->is_boolean()) fail(key, *v, "has the wrong type: expected true or false");
+    return v->as_boolean();
+  }
+
+  std::optional<std::string> string(const std::string& key) {
+    const toml::value* v = find(key);
+    if (!v) return std::nullopt;
+    if (!v->is_string()) fail(key, *v, "has the wrong type: expected a string");
+    return v->as_string().str;
+  }
+
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& options) {
+    const auto s = string(key);
+    if (!s) return fallback;
+    if (std::find(options.begin(), options.end(), *s) == options.end()) {
+      std::string allowed;
+      for (const auto& o : options) allowed += (allowed.empty() ? "\"" : ", \"") + o + "\"";
+      throw SceneError(where() + " " + key + " = \"" + *s + "\" is not allowed (allowed: " + allowed + ")");
+    }
+    return *s;
+  }
+
+  // Marks a key as known without reading it (handled by the caller).
+  const toml::value* raw(const std::string& key) { return find(key); }
+
+  void finish() const {
+    std::vector<std::string> keys;
+    for (const auto& [k, _] : table_) keys.push_back(k);
+    std::sort(keys.begin(), keys.end());
+    for (const auto& k : keys) {
+      if (known_.count(k)) continue;
+      std::string msg = where() + " unknown key \"" + k + "\"";
+      const std::string guess = did_you_mean(k, std::vector<std::string>(known_.begin(), known_.end()));
+      if (!guess.empty()) msg += " (did you mean \"" + guess + "\"?)";
+      throw SceneError(msg);
+    }
+  }
+
+  std::string where() const {
+    return origin_ + ":" + (section_.empty() ? std::string() : " [" + section_ + "]");
+  }
+
+ private:
+  const toml::value* find(const std::string& key) {
+    known_.insert(key);
+    const auto it = table_.find(key);
+    return it == table_.end() ? nullptr : &it->second;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const toml::value& v, const std::string& what) const {
+    throw SceneError(where() + " " + key + " = " + show(v) + " " + what);
+  }
+
+  void check_range(const std::string& key, const toml::value& v, double x, double lo, double hi,
+                   bool lo_open, bool hi_open) const {
+    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (ok) return;
+    std::string range = format_number(lo) + (lo_open ? " < " : " <= ") + key;
+    if (std::isfinite(hi)) range += (hi_open ? " < " : " <= ") + format_number(hi);
+    fail(key, v, "is out of range (allowed " + range + ")");
+  }
+
+  const toml::table& table_;
+  std::string section_;
+  std::string origin_;
+  std::set<std::string> known_;
+};
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+const toml::table& section_table(const toml::value& v, const std::string& name, const std::string& origin) {
+  if (!v.is_table()) throw SceneError(origin + ": [" + name + "] must be a table (a [section])");
+  return v.as_table();
+}
+
+RunParams read_run(const toml::table& t, const std::string& origin, bool has_contacts) {
+  SectionReader r(t, "run", origin);
+  RunParams run;
+  run.t_end_s = r.required_number("t_end_s", 0.0, inf, true);
+  if (const toml::value* dt = r.raw("dt_s")) {
+    if (dt->is_string()) {
+      if (dt->as_string().str != "auto")
+        throw SceneError(r.where() + " dt_s = " + show(*dt) + " is not allowed (a number > 0 or \"auto\")");
+      if (!has_contacts)
+        throw SceneError(r.where() + " dt_s = \"auto\" needs a [contacts] section: the step comes from "
+                         "the contact collision time; give dt_s in seconds instead");
+    } else {
+      run.dt_s = r.optional_number("dt_s", 0.0, inf, true);
+    }
+  } else if (!has_contacts) {
+    throw SceneError(r.where() + " missing required key \"dt_s\" (\"auto\" needs a [contacts] section)");
+  }
+  run.output_every_s = r.number("output_every_s", run.t_end_s, 0.0, inf, true);
+  run.seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+  run.diagnostics_every_steps = r.integer("diagnostics_every_steps", 100, 1, 1000000000);
+  r.finish();
+  return run;
+}
+
+CloudParams read_cloud(const toml::table& t, const std::string& origin) {
+  SectionReader r(t, "cloud", origin);
+  CloudParams c;
+  c.n_particles = r.integer("n_particles", c.n_particles, 1, 100000000);
+  c.mass_kg = r.number("mass_kg", c.mass_kg, 0.0, inf, true);
+  c.particle_density_kg_m3 = r.number("particle_density_kg_m3", c.particle_density_kg_m3, 0.0, inf, true);
+  c.a_sun_au = r.number("a_sun_au", c.a_sun_au, 0.0, inf, true);
+  c.radius_over_rhill = r.number("radius_over_rhill", c.radius_over_rhill, 0.0, 10.0, true);
+  c.f_rotation = r.number("f_rotation", c.f_rotation, 0.0, 10.0);
+  c.spacing_margin = r.number("spacing_margin", c.spacing_margin, 0.0, 10.0);
+  r.finish();
+  return c;
+}
+
+GravityParams read_gravity(const toml::table& t, const std::string& origin) {
+  SectionReader r(t, "gravity", origin);
+  GravityParams g;
+  g.theta = r.number("theta", g.theta, 0.0, 1.5);
+  g.use_direct = r.choice("method", "tree", {"tree", "direct"}) == "direct";
+  r.finish();
+  return g;
+}
+
+ContactParams read_contacts(const toml::table& t, const std::string& origin) {
+  SectionReader r(t, "contacts", origin);
+  ContactParams c;
+  c.k_n = r.optional_number("k_n", 0.0, inf, true);
+  c.max_overlap = r.optional_number("max_overlap", 0.0, 0.5, true);
+  c.reference_speed_m_s = r.optional_number("reference_speed_m_s", 0.0, inf, true);
+  c.eps_n = r.number("eps_n", c.eps_n, 0.0, 1.0);
+  c.eps_t = r.number("eps_t", c.eps_t, 0.0, 1.0);
+  c.mu_s = r.number("mu_s", c.mu_s, 0.0, 10.0);
+  c.mu_r = r.number("mu_r", c.mu_r, 0.0, 10.0);
+  c.mu_t = r.number("mu_t", c.mu_t, 0.0, 10.0);
+  c.beta = r.number("beta", c.beta, 0.0, 1.0, true);
+  c.k_t_over_k_n = r.number("k_t_over_k_n", c.k_t_over_k_n, 0.0, 10.0, true);
+  c.steps_per_collision = r.number("steps_per_collision", c.steps_per_collision, 1.0, 1.0e6);
+  c.min_steps_per_collision = r.number("min_steps_per_collision", c.min_steps_per_collision, 1.0, 1.0e6);
+  c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved);
+  c.slip_rule = r.choice("slip_rule", "pkdgrav", {"pkdgrav", "coulomb"}) == "coulomb" ? SlipRule::coulomb
+                                                                                      : SlipRule::pkdgrav;
+  c.overlap_warn_fraction = r.number("overlap_warn_fraction", c.overlap_warn_fraction, 0.0, 1.0, true);
+  c.overlap_stop_fraction = r.number("overlap_stop_fraction", c.overlap_stop_fraction, 0.0, 1.0, true);
+  r.finish();
+  if (c.k_n && c.max_overlap)
+    throw SceneError(r.where() + " give either k_n or max_overlap (with reference_speed_m_s), not both");
+  if (!c.k_n && !c.max_overlap)
+    throw SceneError(r.where() + " missing stiffness: give k_n (kg/s^2) or max_overlap with "
+                     "reference_speed_m_s");
+  if (c.max_overlap && !c.reference_speed_m_s)
+    throw SceneError(r.where() + " max_overlap needs reference_speed_m_s (the impact speed it refers to)");
+  if (c.k_n && c.reference_speed_m_s)
+    throw SceneError(r.where() + " reference_speed_m_s is only used with max_overlap; remove it or "
+                     "replace k_n by max_overlap");
+  if (c.overlap_warn_fraction > c.overlap_stop_fraction)
+    throw SceneError(r.where() + " overlap_warn_fraction must not exceed overlap_stop_fraction");
+  return c;
+}
+
+TidesParams read_tides(const toml::table& t, const std::string& origin) {
+  SectionReader r(t, "tides", origin);
+  TidesParams p;
+  p.enabled = r.boolean("enabled", p.enabled);
+  r.finish();
+  return p;
+}
+
+}  // namespace
+
+Scene parse_scene_text(const std::string& text, const std::string& origin) {
+  toml::value data;
+  try {
+    std::istringstream in(text);
+    data = toml::parse(in, origin);
+  } catch (const std::exception& e) {
+    // toml11 messages span several lines; keep the first meaningful one.
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    throw SceneError(origin + ": not valid TOML: " + msg);
+  }
+  const toml::table& top = data.as_table();
+  static const std::vector<std::string> sections = {"initial", "run", "cloud", "gravity", "contacts", "tides"};
+  {
+    std::vector<std::string> keys;
+    for (const auto& [k, _] : top) keys.push_back(k);
+    std::sort(keys.begin(), keys.end());
+    for (const auto& k : keys)
+      if (std::find(sections.begin(), sections.end(), k) == sections.end()) {
+        std::string msg = origin + ": unknown section or key \"" + k + "\"";
+        const std::string guess = did_you_mean(k, sections);
+        if (!guess.empty()) msg += " (did you mean \"" + guess + "\"?)";
+        throw SceneError(msg + "; known: initial, [run], [cloud], [gravity], [contacts], [tides]");
+      }
+  }
+
+  Scene s;
+  s.source_text = text;
+  s.origin = origin;
+  if (const auto it = top.find("initial"); it != top.end()) {
+    if (!it->second.is_string() || it->second.as_string().str.empty())
+      throw SceneError(origin + ": initial = " + show(it->second) + " must be a snapshot file name");
+    s.initial = it->second.as_string().str;
+  }
+  if (const auto it = top.find("contacts"); it != top.end())
+    s.contacts = read_contacts(section_table(it->second, "contacts", origin), origin);
+  const auto run = top.find("run");
+  if (run == top.end()) throw SceneError(origin + ": missing section [run] (t_end_s, dt_s, ...)");
+  s.run = read_run(section_table(run->second, "run", origin), origin, s.contacts.has_value());
+  if (const auto it = top.find("cloud"); it != top.end())
+    s.cloud = read_cloud(section_table(it->second, "cloud", origin), origin);
+  if (const auto it = top.find("gravity"); it != top.end())
+    s.gravity = read_gravity(section_table(it->second, "gravity", origin), origin);
+  if (const auto it = top.find("tides"); it != top.end()) {
+    const TidesParams t = read_tides(section_table(it->second, "tides", origin), origin);
+    if (t.enabled) s.tides = t;
+  }
+  if (!s.initial && !s.cloud)
+    throw SceneError(origin + ": no particles: give a [cloud] section or initial = \"snapshot.h5\"");
+  return s;
+}
+
+Scene parse_scene_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path + ": cannot open scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene_text(text.str(), path);
+}
+
+const char* default_scene_text() {
+  return R"(# Cairn's embedded default scene: a small rotating cloud collapsing under
+# self-gravity with soft-sphere contacts (the paper's physics, reduced resolution).
+[run]
+t_end_s = 2.0e5
+dt_s = "auto"
+output_every_s = 5.0e4
+seed = 1
+
+[cloud]
+n_particles = 2000
+mass_kg = 4.19e18
+particle_density_kg_m3 = 1000.0
+a_sun_au = 1.0
+radius_over_rhill = 0.6
+f_rotation = 0.6
+
+[gravity]
+theta = 0.5
+
+[contacts]
+max_overlap = 0.2
+reference_speed_m_s = 10.0
+eps_n = 0.5
+eps_t = 1.0
+steps_per_collision = 20
+)";
+}
+
+}  // namespace cairn

@@ -1,0 +1,78 @@
+#pragma once
+// Scene file (TOML) mapped one to one onto structs (DESIGN.md "Scene file").
+// A section that is absent switches that physics off (the optional is empty).
+// Every key is checked for type and range; unknown keys are errors with a
+// "did you mean" suggestion.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace cairn {
+
+struct RunParams {
+  double t_end_s = 0.0;                  // required, > 0
+  std::optional<double> dt_s;            // empty = "auto" (from the contact collision time)
+  double output_every_s = 0.0;           // default: t_end_s
+  std::uint64_t seed = 1;
+  std::uint64_t diagnostics_every_steps = 100;
+};
+
+struct CloudParams {
+  std::uint64_t n_particles = 2000;
+  double mass_kg = 4.19e18;
+  double particle_density_kg_m3 = 1000.0;
+  double a_sun_au = 1.0;
+  double radius_over_rhill = 0.6;
+  double f_rotation = 0.6;
+  double spacing_margin = 0.05;          // centres kept >= (1 + margin)(r_i + r_j) apart
+};
+
+struct GravityParams {
+  double theta = 0.5;                    // opening angle; 0 = exact
+  bool use_direct = false;               // method = "direct" (O(N^2), tests and small N)
+};
+
+enum class SlipRule { pkdgrav, coulomb };
+
+struct ContactParams {
+  std::optional<double> k_n;             // kg/s^2; or derived from max_overlap
+  std::optional<double> max_overlap;     // target max overlap / radius at reference speed
+  std::optional<double> reference_speed_m_s;
+  double eps_n = 0.5;
+  double eps_t = 1.0;
+  double mu_s = 0.0;
+  double mu_r = 0.0;
+  double mu_t = 0.0;
+  double beta = 0.5;
+  double k_t_over_k_n = 2.0 / 7.0;
+  double steps_per_collision = 20.0;     // used by dt_s = "auto"
+  double min_steps_per_collision = 10.0; // floor on tau/dt
+  bool accept_unresolved = false;        // allow tau/dt below the floor
+  SlipRule slip_rule = SlipRule::pkdgrav;
+  double overlap_warn_fraction = 0.15;
+  double overlap_stop_fraction = 0.5;
+};
+
+struct TidesParams {
+  bool enabled = false;
+};
+
+struct Scene {
+  std::optional<std::string> initial;    // snapshot file to start from (instead of [cloud])
+  RunParams run;
+  std::optional<CloudParams> cloud;
+  std::optional<GravityParams> gravity;
+  std::optional<ContactParams> contacts;
+  std::optional<TidesParams> tides;      // present and enabled = Hill terms on
+  std::string source_text;               // the TOML text as given
+  std::string origin;                    // file name (for messages)
+};
+
+// Throws SceneError: "FILE: [section] key = value: problem (allowed ...)".
+Scene parse_scene_text(const std::string& toml_text, const std::string& origin);
+Scene parse_scene_file(const std::string& path);
+
+// The scene compiled into the binary: the main job's default run.
+const char* default_scene_text();
+
+}  // namespace cairn

@@ -1,0 +1,88 @@
+#pragma once
+// Cairn's HDF5 snapshot (DESIGN.md "Snapshot file", format_version 1).
+//
+//   /                      attrs format="cairn-snapshot", format_version=1, time_s, step, G
+//   /particles/{id,mass,radius,position,velocity,spin}   (each with a `units` attribute)
+//   /contacts/   optional  persistent contact history for an exact restart
+//   /integrator/ optional  accelerations at the snapshot time (exact KDK restart)
+//   /cloud       optional  attrs mass_kg, radius_m, a_sun_m, f_rotation,
+//                          angular_momentum_direction[3]
+//   /frame       optional  attrs type="hill", orbital_frequency_rad_s (tides on)
+//   /scene       optional  attrs toml, seed, code_version
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/particles.hpp"
+
+namespace cairn {
+
+inline constexpr const char* kSnapshotFormat = "cairn-snapshot";
+inline constexpr int kSnapshotFormatVersion = 1;
+
+// One persistent contact, keyed by the ordered id pair (id_a < id_b). Vectors are
+// in the inertial (simulation) frame. Sizes are all equal to the number of contacts.
+struct ContactHistory {
+  std::vector<std::uint64_t> id_a, id_b;
+  std::vector<Vec3> shear_m;        // tangential spring displacement S
+  std::vector<Vec3> normal_prev;    // unit normal (a -> b) at the previous step
+  std::vector<Vec3> roll_rad;       // rolling angular displacement
+  std::vector<double> twist_rad;    // twisting angular displacement
+  std::size_t size() const { return id_a.size(); }
+  void clear();
+};
+
+// Accelerations at the snapshot's time, so the next opening kick is exact.
+struct IntegratorState {
+  std::vector<Vec3> acceleration_m_s2;
+  std::vector<Vec3> angular_acceleration_rad_s2;
+};
+
+struct CloudInfo {
+  double mass_kg = 0.0;
+  double radius_m = 0.0;
+  double a_sun_m = 0.0;
+  double f_rotation = 0.0;
+  Vec3 angular_momentum_direction = Vec3::UnitZ();
+};
+
+// Hill (co-rotating) frame: velocities in the file are relative to a frame that
+// rotates about +z at orbital_frequency_rad_s, x radial, y along the orbit.
+struct FrameInfo {
+  double orbital_frequency_rad_s = 0.0;
+};
+
+struct SceneRecord {
+  std::string toml;          // full scene text as run
+  std::uint64_t seed = 0;
+  std::string code_version;  // version_line() of the writer
+};
+
+struct Snapshot {
+  double time_s = 0.0;
+  std::uint64_t step = 0;
+  double G = 6.67430e-11;
+  Particles particles;
+  std::optional<ContactHistory> contacts;
+  std::optional<IntegratorState> integrator;
+  std::optional<CloudInfo> cloud;
+  std::optional<FrameInfo> frame;
+  std::optional<SceneRecord> scene;
+};
+
+// Writes to `path` atomically (a temporary name in the same folder, then rename):
+// a crash never leaves a partial file under the final name. Throws FileError.
+void write_snapshot(const std::string& path, const Snapshot& snap);
+
+// Reads and validates (schema, shapes, N consistency, finite values, positive
+// mass and radius, unique ids). Throws FileError naming file, dataset, index.
+Snapshot read_snapshot(const std::string& path);
+
+// True when `path` is an HDF5 file whose root says format = "cairn-snapshot".
+bool is_cairn_snapshot(const std::string& path);
+
+// Snapshot file name for a step: "snap_000123.h5" (at least six digits).
+std::string snapshot_file_name(std::uint64_t step);
+
+}  // namespace cairn

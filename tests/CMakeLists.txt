@@ -1,0 +1,37 @@
+# One GoogleTest executable per test file: tests/<folder>/test_<name>.cpp becomes
+# test_<folder>_<name>, labelled with its folder (plus "interop" for files that
+# read ../shared/samples and "e2e" for end-to-end runs of the cairn binary).
+set(CAIRN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
+
+function(cairn_add_test_folder folder)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
+  foreach(src ${test_sources})
+    get_filename_component(stem ${src} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${stem})
+    set(target test_${folder}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+    target_compile_definitions(${target} PRIVATE
+      CAIRN_SHARED_DIR="${CAIRN_SHARED_DIR}"
+      CAIRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      CAIRN_BINARY="$<TARGET_FILE:cairn>")
+    cairn_link_openmp(${target})
+    set(labels ${folder})
+    if(name MATCHES "interop")
+      list(APPEND labels interop)
+    endif()
+    if(name MATCHES "e2e")
+      list(APPEND labels e2e)
+      add_dependencies(${target} cairn)
+    endif()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 900)
+  endforeach()
+endfunction()
+
+cairn_add_test_folder(core cairn::core ${HDF5_C_LIBRARIES})
+cairn_add_test_folder(integrator cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
+cairn_add_test_folder(shapes cairn::shapes cairn::core GSL::gsl CGAL::CGAL)
+cairn_add_test_folder(analysis cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
+cairn_add_test_folder(stats cairn::stats cairn::analysis cairn::shapes cairn::core)
+cairn_add_test_folder(cli cairn::stats cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
