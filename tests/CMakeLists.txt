@@ -25,7 +25,13 @@ function(cairn_add_test_folder folder)
       list(APPEND labels e2e)
       add_dependencies(${target} cairn)
     endif()
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 900)
+    # gtest_discover_tests flattens a list-valued LABELS property, so the labels
+    # are applied by a small include file run after discovery.
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_LIST ${target}_TESTS
+                         PROPERTIES TIMEOUT 900)
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake
+      "foreach(t IN LISTS ${target}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${labels}\")\nendforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
   endforeach()
 endfunction()
 

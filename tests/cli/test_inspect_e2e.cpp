@@ -1,0 +1,72 @@
+// The cairn binary from outside: --help, --version, inspect on good and bad files.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "cli/cli_testing.hpp"
+#include "core/snapshot.hpp"
+
+namespace fs = std::filesystem;
+using cairn::testing::run_cairn;
+
+namespace {
+fs::path scratch() {
+  fs::path d = fs::temp_directory_path() / ("cairn_inspect_e2e_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(CliE2E, HelpListsEverySubcommandAndVersionNamesTheCommit) {
+  const auto help = run_cairn("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* sub : {"run", "analyze", "inspect", "shape", "suite", "report", "convert"})
+    EXPECT_NE(help.out.find(sub), std::string::npos) << sub;
+  const auto version = run_cairn("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_NE(version.out.find("cairn "), std::string::npos);
+  EXPECT_NE(version.out.find("commit"), std::string::npos);
+}
+
+TEST(CliE2E, InspectPrintsTheSummaryAndJson) {
+  const fs::path d = scratch();
+  cairn::Snapshot s;
+  s.time_s = 5.0;
+  s.step = 3;
+  s.particles.push_back(1, 2.0, 0.5, cairn::Vec3(1, 0, 0), cairn::Vec3::Zero());
+  s.particles.push_back(2, 6.0, 0.5, cairn::Vec3(5, 0, 0), cairn::Vec3::Zero());
+  s.cloud = cairn::CloudInfo{8.0, 10.0, 1.5e11, 0.5, cairn::Vec3::UnitZ()};
+  const std::string file = (d / "s.h5").string();
+  cairn::write_snapshot(file, s);
+
+  const auto text = run_cairn("inspect " + file);
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("particles         2"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("total mass        8 kg"), std::string::npos) << text.out;
+  // Centre of mass (2*1 + 6*5)/8 = 4; bounding radius |5-4| + 0.5 ... |1-4| + 0.5 = 3.5.
+  EXPECT_NE(text.out.find("(4, 0, 0) m"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("bounding radius   3.5 m"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("optional groups   cloud"), std::string::npos) << text.out;
+
+  const auto json = run_cairn("inspect --json " + file);
+  EXPECT_EQ(json.exit_code, 0);
+  EXPECT_NE(json.out.find("\"n_particles\": 2"), std::string::npos) << json.out;
+  EXPECT_NE(json.out.find("\"centre_of_mass_m\": [4, 0, 0]"), std::string::npos) << json.out;
+  EXPECT_NE(json.out.find("\"optional_groups\": [\"cloud\"]"), std::string::npos) << json.out;
+  fs::remove_all(d);
+}
+
+TEST(CliE2E, BadInputExitsNonZeroWithOneLineNamingTheFile) {
+  const fs::path d = scratch();
+  const std::string junk = (d / "junk.h5").string();
+  std::ofstream(junk) << "not a snapshot";
+  const auto r = run_cairn("inspect " + junk);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(junk), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  const auto missing = run_cairn("inspect " + (d / "missing.h5").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
+  fs::remove_all(d);
+}

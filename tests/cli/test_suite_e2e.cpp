@@ -1,0 +1,232 @@
+// End to end: a tiny suite through `cairn suite` (run -> analyze -> report), then
+// every table and figure file must exist, parse, and hold the counts that the
+// runs' own catalogues imply (counted here independently of stats/).
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+// Quote-aware CSV split (member_ids never contain commas, but be safe).
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  bool q = false;
+  for (char c : line) {
+    if (c == '"') q = !q;
+    else if (c == ',' && !q) {
+      out.push_back(cell);
+      cell.clear();
+    } else cell += c;
+  }
+  out.push_back(cell);
+  return out;
+}
+
+Table read(const fs::path& p) {
+  Table t;
+  std::ifstream in(p);
+  EXPECT_TRUE(in.good()) << "missing " << p;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (t.header.empty()) {
+      t.header = split(line);
+      continue;
+    }
+    t.rows.push_back(split(line));
+    EXPECT_EQ(t.rows.back().size(), t.header.size()) << p << ": " << line;
+  }
+  EXPECT_FALSE(t.header.empty()) << p;
+  return t;
+}
+
+int run_command(const std::string& cmd, const fs::path& log) {
+  const int status = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const char* tiny_suite = R"(
+name = "tiny-e2e"
+seed_base = 7
+
+[base.run]
+t_end_s = 1.0e6
+dt_s = "auto"
+output_every_s = 2.5e5
+
+[base.cloud]
+n_particles = 120
+mass_kg = 4.19e18
+particle_density_kg_m3 = 1000.0
+a_sun_au = 1.0
+radius_over_rhill = 0.3
+f_rotation = 0.4
+
+[base.gravity]
+theta = 0.5
+
+[base.contacts]
+k_n = 1.0e12
+eps_n = 0.5
+eps_t = 1.0
+steps_per_collision = 10
+
+[[group]]
+suite = "1"
+runs_per_point = 2
+
+[[group]]
+suite = "2"
+set = { cloud = { f_rotation = 1.0 }, contacts = { eps_n = 0.9, eps_t = 0.9, mu_s = 0.5, mu_r = 0.5, mu_t = 0.5 } }
+)";
+
+}  // namespace
+
+TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
+  const fs::path dir = fs::temp_directory_path() / ("cairn_suite_e2e_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml") << tiny_suite;
+  const fs::path out = dir / "suite";
+  const std::string cmd = std::string("'") + CAIRN_BINARY + "' suite '" + (dir / "tiny.toml").string() + "' --out '" +
+                          out.string() + "' --jobs 2";
+  const int rc = run_command(cmd, dir / "suite.log");
+  ASSERT_EQ(rc, 0) << slurp(dir / "suite.log");
+  const std::string log = slurp(dir / "suite.log");
+  EXPECT_NE(log.find("[3/3]"), std::string::npos) << log;  // progress lines
+
+  // Layout: suite.toml and one folder per run with its scene and catalogue.
+  EXPECT_TRUE(fs::exists(out / "suite.toml"));
+  const std::vector<std::string> names = {"s1-r01", "s1-r02", "s2-r01"};
+  for (const auto& n : names) {
+    EXPECT_TRUE(fs::exists(out / "runs" / n / "scene.toml")) << n;
+    EXPECT_TRUE(fs::exists(out / "runs" / n / "catalogue" / "aggregates.csv")) << n;
+  }
+
+  // Counts implied by the catalogues.
+  std::map<std::string, double> planetesimals, binaries;  // per run
+  std::size_t n_shapes = 0, n_binaries_total = 0, n_with_period = 0;
+  for (const auto& n : names) {
+    const fs::path cat = out / "runs" / n / "catalogue";
+    const Table a = read(cat / "aggregates.csv");
+    std::map<std::string, long> n_of;
+    for (const auto& r : a.rows) {
+      const long np = std::stol(r[a.col("n_particles")]);
+      n_of[r[a.col("aggregate_id")]] = np;
+      if (np >= 10) {
+        planetesimals[n] += 1;
+        if (!r[a.col("period_h")].empty() && std::stod(r[a.col("period_h")]) > 0) ++n_with_period;
+      }
+      if (np >= 50 && !r[a.col("shape_class")].empty()) ++n_shapes;
+    }
+    const Table b = read(cat / "binaries.csv");
+    std::set<std::string> systems;
+    for (const auto& r : b.rows) {
+      if (r[b.col("bouncing")] != "0") continue;
+      auto big = [&](const std::string& id) { return !n_of.count(id) || n_of[id] >= 10; };
+      if (!big(r[b.col("primary_id")]) || !big(r[b.col("secondary_id")])) continue;
+      systems.insert(r[b.col("system_id")]);
+      ++n_binaries_total;
+    }
+    binaries[n] = static_cast<double>(systems.size());
+  }
+
+  const fs::path rep = out / "report";
+  const Table t2 = read(rep / "tables" / "table2_planetesimals_per_cloud.csv");
+  ASSERT_EQ(t2.rows.size(), 2u);
+  for (const auto& r : t2.rows) {
+    const bool s1 = r[t2.col("suite")] == "1";
+    const double expected = s1 ? (planetesimals["s1-r01"] + planetesimals["s1-r02"]) / 2.0 : planetesimals["s2-r01"];
+    EXPECT_NEAR(std::stod(r[t2.col("N_p_mean")]), expected, 1e-12);
+    EXPECT_EQ(r[t2.col("n_runs")], s1 ? "2" : "1");
+    if (s1) {
+      const double diff = planetesimals["s1-r01"] - planetesimals["s1-r02"];
+      // two values: s = |diff|/sqrt(2), SE = s/sqrt(2) = |diff|/2, times 3
+      EXPECT_NEAR(std::stod(r[t2.col("N_p_3sigma_se")]), 1.5 * std::abs(diff), 1e-9);
+    } else {
+      EXPECT_EQ(r[t2.col("N_p_3sigma_se")], "");
+    }
+  }
+  const Table t3 = read(rep / "tables" / "table3_binaries_per_cloud.csv");
+  ASSERT_EQ(t3.rows.size(), 2u);
+  for (const auto& r : t3.rows) {
+    const bool s1 = r[t3.col("suite")] == "1";
+    const double expected = s1 ? (binaries["s1-r01"] + binaries["s1-r02"]) / 2.0 : binaries["s2-r01"];
+    EXPECT_NEAR(std::stod(r[t3.col("N_b_mean")]), expected, 1e-12);
+  }
+  const Table t4 = read(rep / "tables" / "table4_shape_frequency.csv");
+  ASSERT_GE(t4.rows.size(), 6u);
+  for (const auto& r : t4.rows) EXPECT_EQ(r[t4.col("n_classified")], std::to_string(n_shapes));
+  const Table t5 = read(rep / "tables" / "table5_orbit_classes.csv");
+  ASSERT_EQ(t5.rows.size(), 4u);
+  std::size_t total = 0;
+  for (const auto& r : t5.rows) total += std::stoul(r[t5.col("n_total")]);
+  EXPECT_EQ(total, n_binaries_total);
+  const Table runs = read(rep / "tables" / "runs.csv");
+  ASSERT_EQ(runs.rows.size(), 3u);
+  for (const auto& r : runs.rows) {
+    EXPECT_EQ(r[runs.col("analysed")], "1");
+    EXPECT_FALSE(r[runs.col("wall_s")].empty());
+    EXPECT_FALSE(r[runs.col("relative_energy_error")].empty());
+  }
+
+  for (const char* f :
+       {"fig_growth_largest.csv", "fig_size_distribution.csv", "fig_mf_hmf_per_f.csv", "fig_mf_hmf_per_mass_cut.csv",
+        "fig_accretion_vs_mass_ratio.csv", "fig_orbits_vs_a_over_rhill.csv", "fig_radius_ratio_cdf.csv",
+        "fig_inclination_cdf.csv", "fig_period_vs_accretion_largest.csv", "fig_spin_vs_diameter.csv",
+        "fig_spin_moving_average.csv", "fig_period_distribution.csv", "fig_shape_frequency_per_f.csv",
+        "fig_shape_frequency_per_contact.csv", "fig_beta_gamma_by_shape.csv", "fig_phi_bodies.csv",
+        "phi_grid_omega_gamma_beta0.1.csv", "phi_grid_omega_beta_gamma0.5.csv"})
+    read(rep / "figures" / f);
+  EXPECT_EQ(read(rep / "figures" / "fig_accretion_vs_mass_ratio.csv").rows.size(), n_binaries_total);
+  EXPECT_EQ(read(rep / "figures" / "fig_spin_vs_diameter.csv").rows.size(), n_with_period);
+  EXPECT_EQ(read(rep / "figures" / "fig_period_vs_accretion_largest.csv").rows.size(), 3u);
+  EXPECT_FALSE(read(rep / "figures" / "fig_growth_largest.csv").rows.empty());
+
+  const std::string md = slurp(rep / "report.md");
+  for (const char* s : {"Table 2", "Table 3", "Table 4", "Table 5", "accuracy against cost"})
+    EXPECT_NE(md.find(s), std::string::npos) << s;
+
+  // Resumable: the same command again skips every run.
+  ASSERT_EQ(run_command(cmd, dir / "again.log"), 0) << slurp(dir / "again.log");
+  const std::string again = slurp(dir / "again.log");
+  std::size_t skipped = 0;
+  for (auto p = again.find("already analysed, skipped"); p != std::string::npos;
+       p = again.find("already analysed, skipped", p + 1))
+    ++skipped;
+  EXPECT_EQ(skipped, 3u) << again;
+
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
