@@ -1,0 +1,35 @@
+#include "analysis/aggregate_shape.hpp"
+
+#include <algorithm>
+#include <vector>
+
+#include "shapes/shapes.hpp"
+
+namespace cairn {
+
+void fill_shape(const Particles& p, std::span<const std::uint32_t> members,
+                double bulk_density_kg_m3, AggregateRecord& rec) {
+  std::vector<Vec3> x;
+  std::vector<double> m, r;
+  x.reserve(members.size());
+  m.reserve(members.size());
+  r.reserve(members.size());
+  for (std::uint32_t i : members) {
+    x.push_back(p.position_m[i]);
+    m.push_back(p.mass_kg[i]);
+    r.push_back(p.radius_m[i]);
+  }
+  const InertiaEllipsoid e = inertia_ellipsoid(x, m, r);
+  const Semiaxes s = rescale_to_density(e, bulk_density_kg_m3);
+  rec.a_m = s.a_m;
+  rec.b_m = s.b_m;
+  rec.c_m = s.c_m;
+  rec.beta = e.beta;
+  rec.gamma = std::max(e.gamma, e.beta);  // beta <= gamma holds exactly for a >= b >= c; guard round-off
+  // Omega = omega / omega_d with omega_d = sqrt(4 pi G rho / 3) (paper Sec. 3.7, Holsapple 2001).
+  rec.Omega = rec.spin.omega_rad_s.norm() / disruption_spin_rad_s(bulk_density_kg_m3);
+  rec.phi_min_deg = ellipsoid_stress(rec.beta, rec.gamma, rec.Omega).phi_min_deg;
+  rec.shape_class = shape_class_name(classify_shape(e, x, r));
+}
+
+}  // namespace cairn
