@@ -1,0 +1,97 @@
+#pragma once
+// SSDEM contact physics (Schwartz, Richardson & Michel 2012; rolling and twisting
+// per Zhang et al. 2017): contact search, spring-dashpot-slider forces and
+// torques with per-contact history, stiffness and timestep from observables.
+// Equations, derivations and conventions: integrator/SSDEM.md.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "core/scene.hpp"
+#include "core/snapshot.hpp"
+
+namespace cairn {
+
+// Constants derived once from the [contacts] section and the particle set.
+struct ContactModel {
+  double k_n = 0.0, k_t = 0.0;       // kg/s^2
+  double eps_n = 0.5, eps_t = 1.0;
+  double mu_s = 0.0, mu_r = 0.0, mu_t = 0.0, beta = 0.5;
+  SlipRule slip_rule = SlipRule::pkdgrav;
+  // tau = sqrt(mu/k_n) sqrt(pi^2 + ln^2 eps_n) for the lightest pair; for
+  // eps_n < exp(-pi) (nearly critical damping, where tau diverges) ln eps_n is
+  // clamped at -pi, i.e. tau = sqrt(2) pi sqrt(mu/k_n): the resolution time.
+  double collision_time_s = 0.0;
+  double overlap_warn_fraction = 0.15, overlap_stop_fraction = 0.5;
+  // Derived: C = damping_n_per_sqrt_kg * sqrt(mu) (kg/s), same for t (SSDEM.md sec. 2).
+  double damping_n_per_sqrt_kg = 0.0, damping_t_per_sqrt_kg = 0.0;
+  double lightest_pair_reduced_mass_kg = 0.0;
+  bool frictionless() const { return mu_s == 0.0 && mu_r == 0.0 && mu_t == 0.0; }
+};
+
+// Number of 0.01-wide overlap-fraction bins before the overflow bin.
+inline constexpr std::size_t kOverlapHistogramBins = 50;
+
+// Damped linear oscillator closed forms (SSDEM.md sec. 2). eps in [0, 1].
+double damping_ratio(double eps);                                  // zeta = -ln e / sqrt(pi^2 + ln^2 e)
+double damping_per_sqrt_kg(double k_kg_s2, double eps);            // C / sqrt(mu)
+double collision_time_s(double k_kg_s2, double mu_kg, double eps); // pi / omega_1 (inf at eps = 0)
+double max_overlap_m(double k_kg_s2, double mu_kg, double eps, double speed_m_s);
+// Inverse of damping_per_sqrt_kg: the restitution a dashpot C gives the pair.
+double restitution_from_damping(double k_kg_s2, double mu_kg, double c_kg_s);
+
+// Derives k_n (directly or from max_overlap at reference_speed_m_s), k_t and the
+// collision time of the lightest pair. Throws SceneError on impossible input.
+ContactModel make_contact_model(const ContactParams& params, const Particles& particles);
+
+// The step to use: dt_s if given, else tau / steps_per_collision. Throws
+// SceneError when tau/dt < min_steps_per_collision unless accept_unresolved;
+// the message names the largest stable dt.
+double choose_timestep_s(const ContactParams& params, const ContactModel& model,
+                         const std::optional<double>& dt_s);
+
+// Throws cairn::Error naming the first overlapping pair (by id, in (i, j)
+// index order) and `origin`; the stepper rejects initial overlaps with it.
+void check_no_overlaps(const Particles& p, const std::string& origin);
+
+// Per-step diagnostics of the contact network (overwritten by add_forces).
+struct ContactStepStats {
+  std::uint64_t n_contacts = 0;
+  double max_overlap_fraction = 0.0;      // overlap / smaller radius
+  std::uint64_t max_overlap_id_a = 0, max_overlap_id_b = 0;
+  std::vector<std::uint64_t> overlap_histogram;  // bins of overlap fraction, 0.01 wide, last = overflow
+  std::uint64_t n_past_warn = 0;          // contacts past overlap_warn_fraction
+  std::uint64_t n_sliding = 0;            // contacts whose tangential slider is active
+  double search_s = 0.0, forces_s = 0.0;  // wall time
+};
+
+// Keeps the contact history between steps (keyed by the ordered id pair).
+class ContactSolver {
+ public:
+  ContactSolver(const ContactModel& model);
+  ~ContactSolver();
+  ContactSolver(ContactSolver&&) noexcept;
+  ContactSolver& operator=(ContactSolver&&) noexcept;
+
+  // Adds contact accelerations and angular accelerations to acc/ang_acc for the
+  // positions in `p` (the force time), using predicted velocities and spins for
+  // the dashpots and the half-step spins to carry the springs with the contact
+  // frame. dt is the step. Throws cairn::Error when an overlap passes
+  // overlap_stop_fraction (naming the pair and `step`).
+  void add_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
+                  std::span<const Vec3> w_half, double dt, std::uint64_t step,
+                  std::span<Vec3> acc, std::span<Vec3> ang_acc, ContactStepStats& stats);
+
+  const ContactModel& model() const;
+  ContactHistory history() const;            // sorted by (id_a, id_b)
+  void set_history(const ContactHistory& h); // for restart
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+}  // namespace cairn
