@@ -1,0 +1,42 @@
+#pragma once
+// `cairn report SUITE`: the paper's tables 2-5, one CSV per results figure and
+// report.md from an analysed suite folder. What each file holds and the
+// conventions chosen: stats/REPORT.md.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace cairn::stats {
+
+struct ReportOptions {
+  long long planetesimal_min_particles = 10;   // a planetesimal: >= this many particles (paper sec. 3.1)
+  long long shape_min_particles = 50;          // shapes are counted from this size (paper sec. 3.7)
+  std::vector<long long> mass_cuts_particles = {10, 30, 100, 300};
+  double multiplicity_z = 1.0;                 // Wilson z for the MF/HMF bands
+  double shape_z = 1.0;                        // Wilson z for shape frequencies (paper: 1 sigma)
+  double standard_error_multiple = 3.0;        // tables 2-3 quote mean +- 3 SE
+  double moving_average_sigma = 0.75;          // window D sigma <= D' <= D / sigma (Fig. 11)
+  double tight_inclination_a_over_rhill = 0.1; // the second inclination CDF: a/R_Hill <= this
+  double period_histogram_max_h = 30.0;        // period distributions: 0 .. this (Fig. 12)
+  double period_histogram_bin_h = 2.0;
+  std::string paper_tables_directory;          // data/paper; empty or absent: no published column
+  // Writes the phi_min contour grids into the figures folder (cli passes shapes'
+  // writers); empty: the grids are left out and report.md says so.
+  std::function<void(const std::string& figures_directory)> write_phi_grids;
+  // Draws the PNGs from the figure CSVs; returns "" on success or the problem
+  // (report.md then says so). Empty function: no pictures.
+  std::function<std::string(const std::string& figures_directory)> make_pictures;
+};
+
+struct ReportSummary {
+  std::size_t n_runs = 0;                      // run folders found
+  std::size_t n_analysed = 0;                  // with a complete catalogue
+  std::string report_path;                     // SUITE/report/report.md
+  std::vector<std::string> files;              // every file written, relative to SUITE/report
+};
+
+// Throws cairn::FileError for unreadable or malformed inputs (naming file, column, row)
+// and cairn::Error when no run is analysed.
+ReportSummary write_report(const std::string& suite_directory, const ReportOptions& options);
+
+}  // namespace cairn::stats

@@ -1,0 +1,88 @@
+#pragma once
+// Loading an analysed suite folder (DESIGN.md "Suite folder"): each run's scene
+// parameters, its catalogue tables, growth curve and diagnostics summary.
+// Columns are found by header name; a missing required column is an error that
+// names the file and the column.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cairn::stats {
+
+struct RunParameters {                 // read from RUN/scene.toml; defaults as in core/scene.hpp
+  double f_rotation = 0.6;
+  double eps_n = 0.5, eps_t = 1.0;
+  double mu_s = 0.0, mu_r = 0.0, mu_t = 0.0;
+  std::optional<long long> n_particles;      // [cloud] n_particles
+  std::optional<double> cloud_mass_kg;       // [cloud] mass_kg
+  double particle_density_kg_m3 = 1000.0;
+  std::optional<double> dt_s;                // empty: "auto" or absent
+  std::optional<double> k_n;                 // [contacts] k_n
+  std::optional<double> max_overlap;         // [contacts] max_overlap
+  std::optional<double> t_end_s;
+  std::optional<long long> seed;
+};
+RunParameters read_run_parameters(const std::string& scene_path);
+
+struct AggregateRow {
+  long long id = 0;
+  long long n_particles = 0;
+  double mass_kg = 0.0;
+  double diameter_km = 0.0;
+  std::optional<double> period_h;
+  std::optional<double> beta, gamma, Omega, phi_min_deg;
+  std::string shape_class;
+};
+
+struct SystemRow {
+  long long id = 0;
+  std::vector<long long> member_ids;
+  double primary_mass_fraction = 0.0;
+};
+
+struct BinaryRow {
+  long long system_id = 0, primary_id = 0, secondary_id = 0;
+  double m1_kg = 0.0, m2_kg = 0.0;
+  double a_km = 0.0, e = 0.0, i_deg = 0.0, a_over_rhill = 0.0;
+  bool bouncing = false;
+  std::string category;
+};
+
+struct GrowthPoint {
+  double time_s = 0.0;
+  double largest_mass_fraction = 0.0;
+};
+
+struct RunAccuracy {                   // from RUN/diagnostics.csv
+  std::optional<double> wall_s;                     // largest wall_s
+  std::optional<double> relative_energy_error;      // max |E - E0| / |E0|
+  std::optional<double> relative_angular_momentum_error;  // max |L - L0| / |L0|
+  std::optional<double> max_overlap_fraction;
+  std::optional<double> time_reached_s;
+  std::optional<double> dt_used_s;                  // time_s / step of the last row with step > 0
+  std::size_t n_rows = 0;
+};
+RunAccuracy read_run_accuracy(const std::string& diagnostics_path);
+
+struct RunData {
+  std::string name;
+  std::string suite_label;
+  std::string directory;
+  RunParameters parameters;
+  bool analysed = false;               // catalogue/ holds the three tables
+  std::string problem;                 // why not analysed (empty when analysed)
+  double cloud_mass_kg = 0.0;          // M_cloud used for fractions
+  std::vector<AggregateRow> aggregates;
+  std::vector<SystemRow> systems;
+  std::vector<BinaryRow> binaries;     // every row, bouncing included
+  std::vector<GrowthPoint> growth;     // empty when catalogue/growth.csv is absent
+  std::optional<RunAccuracy> accuracy; // empty when diagnostics.csv is absent
+};
+
+// Reads one run folder; a folder without catalogue/ gives analysed = false.
+RunData load_run(const std::string& run_directory);
+// Every folder in SUITE/runs/, sorted by name. Throws FileError when runs/ is missing.
+std::vector<RunData> load_suite_runs(const std::string& suite_directory);
+
+}  // namespace cairn::stats
