@@ -1,0 +1,118 @@
+// `cairn run SCENE --out DIR` and `cairn run --resume DIR`: a thin front end over
+// run_simulation / resume_simulation (integrator/simulation.hpp).
+#include <csignal>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "core/scene.hpp"
+#include "integrator/simulation.hpp"
+
+namespace cairn::cli {
+
+namespace {
+
+// The one piece of global state: set by SIGINT/SIGTERM, polled once per step.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Installs the handlers for the lifetime of one run and restores the old ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+struct RunArgs {
+  std::string scene;
+  std::string out;
+  std::string resume;
+  int threads = 0;
+  bool check_forces = false;
+  bool force = false;
+  bool print_default_scene = false;
+  std::string progress = "auto";
+};
+
+ProgressMode progress_mode(const std::string& s) {
+  if (s == "line") return ProgressMode::line;
+  if (s == "plain") return ProgressMode::plain;
+  if (s == "quiet") return ProgressMode::quiet;
+  return ProgressMode::automatic;
+}
+
+void run(const RunArgs& a) {
+  if (a.print_default_scene) {
+    std::cout << default_scene_text();
+    return;
+  }
+  const bool resuming = !a.resume.empty();
+  if (resuming && !a.scene.empty())
+    throw Error("cairn run: give either SCENE --out DIR or --resume DIR, not both");
+  if (!resuming && a.scene.empty()) throw Error("cairn run: missing SCENE (or --resume DIR)");
+  if (!resuming && a.out.empty()) throw Error("cairn run: missing --out DIR for " + a.scene);
+  if (resuming && !a.out.empty() && a.out != a.resume)
+    throw Error("cairn run: --resume continues in its own folder; drop --out " + a.out);
+  if (resuming && a.force) throw Error("cairn run: --force starts over and cannot be combined with --resume");
+
+  RunOptions options;
+  options.threads = a.threads;
+  options.check_forces = a.check_forces;
+  options.force = a.force;
+  options.progress = progress_mode(a.progress);
+  options.should_stop = [](std::uint64_t) { return g_stop_signal != 0; };
+
+  StopSignals signals;
+  const RunResult result = resuming ? resume_simulation(a.resume, options)
+                                    : run_simulation(parse_scene_file(a.scene), a.out, options);
+  if (result.interrupted) {
+    // 128 + signal, the shell's convention, so `cairn run ... && next` stops here; the
+    // snapshot is complete and `cairn run --resume` continues exactly.
+    throw CLI::RuntimeError(128 + static_cast<int>(g_stop_signal));
+  }
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  auto* sub = app.add_subcommand(
+      "run",
+      "Run a scene: write DIR/scene.toml, DIR/snap_NNNNNN.h5 (every output_every_s and at the end)\n"
+      "and DIR/diagnostics.csv. `cairn run --resume DIR` continues from the newest complete snapshot,\n"
+      "bit for bit. SIGINT/SIGTERM write a final snapshot and exit with 128 + the signal number.");
+  sub->add_option("scene", args->scene, "scene file (TOML; see DESIGN.md \"Scene file\")");
+  sub->add_option("--out,-o", args->out, "run folder to create (refused if it already holds snapshots)");
+  sub->add_option("--resume", args->resume, "continue the run in this folder");
+  sub->add_option("--threads,-j", args->threads, "OpenMP threads (results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--check-forces", args->check_forces,
+                "compare tree and direct gravity at the start (median and 99th percentile of |da|/|a|)");
+  sub->add_flag("--force", args->force, "start over in a folder that already holds snapshots (deletes them)");
+  sub->add_option("--progress", args->progress, "auto (line on a terminal), line, plain or quiet")
+      ->check(CLI::IsMember({"auto", "line", "plain", "quiet"}));
+  sub->add_flag("--print-default-scene", args->print_default_scene,
+                "print the scene compiled into the binary and exit");
+  sub->callback([args] { run(*args); });
+}
+
+}  // namespace cairn::cli

@@ -1,0 +1,133 @@
+#include "integrator/leapfrog.hpp"
+
+#include <chrono>
+#include <string>
+
+#include "core/error.hpp"
+#include "integrator/tides.hpp"
+
+namespace cairn {
+
+namespace {
+// Below this many particles the element-wise loops run serially (thread start-up
+// costs more than the work); either way every element gets the same operations.
+constexpr std::ptrdiff_t kMinParallelParticles = 4096;
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+Stepper::Stepper(const StepperOptions& options) : options_(options) {
+  if (!(options_.dt_s > 0.0)) throw Error("leapfrog: the step must be positive");
+  if (options_.gravity) gravity_.emplace(*options_.gravity);
+  if (options_.contacts) contacts_.emplace(*options_.contacts);
+}
+
+void Stepper::compute_forces(const Particles& p, std::span<const Vec3> v_pred,
+                             std::span<const Vec3> w_pred, std::span<const Vec3> w_half,
+                             std::uint64_t step, bool want_potential) {
+  const std::size_t n = p.size();
+  acc_.resize(n);
+  ang_acc_.assign(n, Vec3::Zero());
+  if (gravity_) {
+    if (want_potential) potential_.resize(n);
+    // Gravity::compute overwrites acc_ (gravity.hpp).
+    gravity_->compute(p.position_m, p.mass_kg, p.radius_m, acc_,
+                      want_potential ? std::span<double>(potential_) : std::span<double>());
+  } else {
+    acc_.assign(n, Vec3::Zero());
+    potential_.clear();
+  }
+  if (options_.hill_frequency_rad_s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    add_hill_tidal_acceleration(*options_.hill_frequency_rad_s, p.position_m, acc_);
+    times_.tides_s += seconds_since(t0);
+  }
+  if (contacts_) {
+    contact_stats_ = ContactStepStats{};
+    contacts_->add_forces(p, v_pred, w_pred, w_half, options_.dt_s, step, acc_, ang_acc_,
+                          contact_stats_);
+    times_.contact_search_s += contact_stats_.search_s;
+    times_.contact_forces_s += contact_stats_.forces_s;
+  }
+}
+
+void Stepper::compute_initial_accelerations(const Particles& p, std::uint64_t step,
+                                            bool want_potential) {
+  // At the start the best force-time velocities are the current ones.
+  compute_forces(p, p.velocity_m_s, p.spin_rad_s, p.spin_rad_s, step, want_potential);
+  if (options_.hill_frequency_rad_s) {
+    const double omega = *options_.hill_frequency_rad_s;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      acc_[i] += hill_coriolis_acceleration(omega, p.velocity_m_s[i]);
+  }
+}
+
+void Stepper::set_accelerations(const IntegratorState& state, std::size_t n_particles) {
+  if (state.acceleration_m_s2.size() != n_particles ||
+      state.angular_acceleration_rad_s2.size() != n_particles)
+    throw Error("restart: the /integrator accelerations have " +
+                std::to_string(state.acceleration_m_s2.size()) + " entries for " +
+                std::to_string(n_particles) + " particles");
+  acc_ = state.acceleration_m_s2;
+  ang_acc_ = state.angular_acceleration_rad_s2;
+}
+
+void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  if (acc_.size() != p.size()) throw Error("leapfrog: accelerations not initialised");
+  const double h = options_.dt_s;
+  const double half_h = 0.5 * h;
+  v_pred_.resize(p.size());
+  w_pred_.resize(p.size());
+  w_half_.resize(p.size());
+
+  auto t0 = std::chrono::steady_clock::now();
+  // Opening kick and drift (ssdem.md B1 steps 1-2); element-wise, so the result does
+  // not depend on how the loop is split over threads.
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Vec3& v = p.velocity_m_s[i];
+    Vec3& w = p.spin_rad_s[i];
+    v_pred_[i] = v + h * acc_[i];        // v_pred = v_n + h a_n
+    w_pred_[i] = w + h * ang_acc_[i];    // w_pred = w_n + h dw_n
+    v += half_h * acc_[i];               // v_{n+1/2}
+    w += half_h * ang_acc_[i];           // w_{n+1/2}
+    w_half_[i] = w;
+    p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
+  }
+  times_.kick_drift_s += seconds_since(t0);
+
+  compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
+
+  t0 = std::chrono::steady_clock::now();
+  // Closing kick (B1 step 4).
+  if (options_.hill_frequency_rad_s) {
+    const double omega = *options_.hill_frequency_rad_s;
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      Vec3& v = p.velocity_m_s[i];
+      // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}), solved exactly (tides.hpp).
+      const Vec3 b = v + half_h * acc_[i];
+      v = solve_coriolis_half_kick(omega, h, b);
+      acc_[i] += hill_coriolis_acceleration(omega, v);  // a_{n+1} = F + C v_{n+1}
+      p.spin_rad_s[i] += half_h * ang_acc_[i];
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      p.velocity_m_s[i] += half_h * acc_[i];
+      p.spin_rad_s[i] += half_h * ang_acc_[i];
+    }
+  }
+  times_.kick_drift_s += seconds_since(t0);
+}
+
+IntegratorState Stepper::integrator_state() const {
+  IntegratorState s;
+  s.acceleration_m_s2 = acc_;
+  s.angular_acceleration_rad_s2 = ang_acc_;
+  return s;
+}
+
+}  // namespace cairn

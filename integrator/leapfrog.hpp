@@ -1,0 +1,83 @@
+#pragma once
+// Kick-drift-kick leapfrog with a fixed step and predicted velocities and spins
+// (ssdem.md B1, as pkdgrav's SSDEM): one step n -> n+1 is
+//   opening kick  v_pred = v_n + h a_n, w_pred = w_n + h dw_n   (force-time guesses)
+//                 v += h/2 a_n, w += h/2 dw_n                    (v_{n+1/2}, w_half)
+//   drift         r += h v_{n+1/2}
+//   forces at r_{n+1}: gravity (if on), Hill tides (if on), contacts (if on; they see
+//                 v_pred, w_pred and w_half)
+//   closing kick  v += h/2 a_{n+1}, w += h/2 dw_{n+1}  (Coriolis implicit, tides.hpp)
+// Spins are state and are kicked like velocities. The accelerations at the current
+// time are kept, so a restart from them continues bit for bit.
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "core/snapshot.hpp"
+#include "integrator/contacts.hpp"
+#include "integrator/gravity.hpp"
+
+namespace cairn {
+
+struct StepperOptions {
+  double dt_s = 0.0;                              // fixed step h
+  std::optional<GravityOptions> gravity;          // absent: no self-gravity, no tree
+  std::optional<ContactModel> contacts;           // absent: no contact search
+  std::optional<double> hill_frequency_rad_s;     // absent: isolated cloud (no tides)
+};
+
+// Accumulated wall time per phase (s).
+struct PhaseTimes {
+  double kick_drift_s = 0.0;
+  double tides_s = 0.0;
+  double contact_search_s = 0.0;
+  double contact_forces_s = 0.0;
+};
+
+class Stepper {
+ public:
+  explicit Stepper(const StepperOptions& options);
+
+  // Computes a_n and dw_n for the state in p at `step` (v_pred = v, w_pred = w_half = w).
+  // With want_potential the gravitational potential at each particle is kept too.
+  void compute_initial_accelerations(const Particles& p, std::uint64_t step, bool want_potential);
+
+  // Restores a_n and dw_n from a snapshot (exact restart). Throws Error on a size mismatch.
+  void set_accelerations(const IntegratorState& state, std::size_t n_particles);
+
+  // Advances p from step `step` to step + 1. With want_potential the potential at
+  // r_{n+1} is computed along with the forces.
+  void advance(Particles& p, std::uint64_t step, bool want_potential);
+
+  IntegratorState integrator_state() const;
+  std::span<const Vec3> acceleration_m_s2() const { return acc_; }
+  std::span<const Vec3> angular_acceleration_rad_s2() const { return ang_acc_; }
+  // Specific gravitational potential (J/kg) at the last force evaluation that asked for
+  // it; empty without gravity.
+  std::span<const double> potential_J_kg() const { return potential_; }
+
+  const StepperOptions& options() const { return options_; }
+  const Gravity* gravity() const { return gravity_ ? &*gravity_ : nullptr; }
+  ContactSolver* contacts() { return contacts_ ? &*contacts_ : nullptr; }
+  const ContactSolver* contacts() const { return contacts_ ? &*contacts_ : nullptr; }
+  const ContactStepStats& last_contact_stats() const { return contact_stats_; }
+  const PhaseTimes& times() const { return times_; }
+
+ private:
+  // Non-Coriolis accelerations F and angular accelerations at the positions in p.
+  void compute_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
+                      std::span<const Vec3> w_half, std::uint64_t step, bool want_potential);
+
+  StepperOptions options_;
+  std::optional<Gravity> gravity_;
+  std::optional<ContactSolver> contacts_;
+  std::vector<Vec3> acc_, ang_acc_;        // a_n (Coriolis included), dw_n
+  std::vector<Vec3> v_pred_, w_pred_, w_half_;
+  std::vector<double> potential_;
+  ContactStepStats contact_stats_;
+  PhaseTimes times_;
+};
+
+}  // namespace cairn

@@ -1,0 +1,582 @@
+#include "integrator/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <regex>
+#include <sstream>
+
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/formats.hpp"
+#include "core/snapshot.hpp"
+#include "core/units.hpp"
+#include "core/version.hpp"
+#include "integrator/contacts.hpp"
+#include "integrator/initial_conditions.hpp"
+
+namespace cairn {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr const char* kDiagnosticsFile = "diagnostics.csv";
+constexpr const char* kSceneFile = "scene.toml";
+// Overlap warnings: at most one line per this many steps (the count in between is reported).
+constexpr std::uint64_t kOverlapWarningEverySteps = 1000;
+// diagnostics.csv is rewritten (atomically) at every snapshot and at most this often otherwise.
+constexpr double kDiagnosticsFlushInterval_s = 10.0;
+// The progress line is redrawn at most this often.
+constexpr double kProgressLineInterval_s = 0.5;
+
+std::string join_path(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0) return "--:--:--";
+  const auto s = static_cast<long long>(seconds + 0.5);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+// Everything a run needs to start or continue stepping.
+struct RunState {
+  Scene scene;
+  Particles particles;
+  std::optional<CloudInfo> cloud;
+  std::uint64_t step = 0;
+  std::optional<IntegratorState> integrator;   // a_n from a snapshot (exact restart)
+  std::optional<ContactHistory> contacts;
+  std::string csv_text;                        // diagnostics.csv so far (header included)
+  std::optional<Diagnostics> first_row;        // reference for conservation errors
+  double wall_offset_s = 0.0;                  // wall_s of the run before this invocation
+  bool have_row_at_start = false;
+};
+
+std::optional<double> hill_frequency(const Scene& scene, const std::optional<CloudInfo>& cloud) {
+  if (!scene.tides || !scene.tides->enabled) return std::nullopt;
+  double a_sun_m = 0.0;
+  if (cloud && cloud->a_sun_m > 0.0) a_sun_m = cloud->a_sun_m;
+  else if (scene.cloud) a_sun_m = scene.cloud->a_sun_au * units::AU_m;
+  if (!(a_sun_m > 0.0))
+    throw SceneError(scene.origin +
+                     ": [tides] enabled = true needs the heliocentric distance: give [cloud] "
+                     "a_sun_au or start from a snapshot whose /cloud has a_sun_m");
+  return orbital_frequency_rad_s(units::G_SI, a_sun_m);
+}
+
+// Largest number of targets --check-forces sums exactly (every k-th particle beyond it),
+// so the O(N^2) oracle stays at O(N * this) for the paper's N.
+constexpr std::size_t kCheckForcesMaxTargets = 4096;
+
+void check_forces(const Particles& p, const GravityOptions& gravity_options, std::ostream& log,
+                  RunResult& result) {
+  const std::size_t n = p.size();
+  if (n == 0) return;
+  std::vector<Vec3> tree(n);
+  Gravity gravity(gravity_options);
+  gravity.compute(p.position_m, p.mass_kg, p.radius_m, tree);
+  const std::size_t stride = (n + kCheckForcesMaxTargets - 1) / kCheckForcesMaxTargets;
+  std::vector<std::size_t> targets;
+  for (std::size_t i = 0; i < n; i += stride) targets.push_back(i);
+  std::vector<Vec3> direct(targets.size());
+  gravity_direct_targets(p.position_m, p.mass_kg, p.radius_m, gravity_options.G, targets, direct);
+  std::vector<double> err(targets.size());
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    const Vec3 diff = tree[targets[k]] - direct[k];
+    const double scale = direct[k].norm();
+    err[k] = scale > 0.0 ? diff.norm() / scale : diff.norm();
+  }
+  std::sort(err.begin(), err.end());
+  const std::size_t m = err.size();
+  const auto quantile = [&](double q) {
+    return err[std::min(m - 1, static_cast<std::size_t>(std::floor(q * static_cast<double>(m - 1) + 0.5)))];
+  };
+  result.check_forces_median = quantile(0.5);
+  result.check_forces_p99 = quantile(0.99);
+  log << "check-forces: " << (gravity_options.direct ? "direct" : "tree") << " (theta = "
+      << gravity_options.theta << ") vs direct sum at " << m << " of " << n
+      << " particles: median |da|/|a| = " << *result.check_forces_median
+      << ", 99th percentile = " << *result.check_forces_p99 << "\n";
+}
+
+Snapshot make_snapshot(const RunState& state, const Particles& p, std::uint64_t step, double dt_s,
+                       const Stepper& stepper) {
+  Snapshot snap;
+  snap.time_s = static_cast<double>(step) * dt_s;
+  snap.step = step;
+  snap.G = units::G_SI;
+  snap.particles = p;
+  if (stepper.contacts()) snap.contacts = stepper.contacts()->history();
+  snap.integrator = stepper.integrator_state();
+  snap.cloud = state.cloud;
+  if (stepper.options().hill_frequency_rad_s)
+    snap.frame = FrameInfo{*stepper.options().hill_frequency_rad_s};
+  snap.scene = SceneRecord{state.scene.source_text, state.scene.run.seed, version_line()};
+  return snap;
+}
+
+// The loop shared by a fresh run and a resume.
+RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  std::ostream& log = options.log ? *options.log : std::cerr;
+  RunResult result;
+  const Scene& scene = state.scene;
+  Particles& p = state.particles;
+
+#ifdef _OPENMP
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+#else
+  if (options.threads > 1) log << "note: built without OpenMP; --threads ignored\n";
+#endif
+
+  // Step size and the physics switches.
+  StepperOptions stepper_options;
+  if (scene.contacts) {
+    const ContactModel model = make_contact_model(*scene.contacts, p);
+    stepper_options.dt_s = choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
+    stepper_options.contacts = model;
+  } else {
+    if (!scene.run.dt_s)
+      throw SceneError(scene.origin +
+                       ": [run] dt_s = \"auto\" needs a [contacts] section (the step comes from the "
+                       "collision time); give dt_s in seconds");
+    stepper_options.dt_s = *scene.run.dt_s;
+  }
+  const double dt = stepper_options.dt_s;
+  if (scene.gravity) {
+    GravityOptions g;
+    g.G = units::G_SI;
+    g.theta = scene.gravity->theta;
+    g.direct = scene.gravity->use_direct;
+    stepper_options.gravity = g;
+  }
+  stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
+
+  result.dt_s = dt;
+  result.start_step = state.step;
+  result.end_step = end_step_for(scene.run.t_end_s, dt);
+  const std::uint64_t output_every = output_every_steps_for(scene.run.output_every_s, dt);
+  const std::uint64_t diag_every = std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps);
+
+  Stepper stepper(stepper_options);
+  if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
+
+  // Announce the run.
+  {
+    std::ostringstream msg;
+    msg << std::setprecision(6) << "dt = " << dt << " s";
+    if (stepper_options.contacts) {
+      const double tau = stepper_options.contacts->collision_time_s;
+      msg << "; collision time of the lightest pair tau = " << tau << " s, tau/dt = " << tau / dt;
+    }
+    msg << "; " << p.size() << " particles; steps " << state.step << " -> " << result.end_step
+        << " (t_end = " << scene.run.t_end_s << " s)";
+    if (stepper_options.hill_frequency_rad_s)
+      msg << "; Hill frame, Omega = " << *stepper_options.hill_frequency_rad_s << " rad/s";
+    if (!scene.gravity) msg << "; no self-gravity";
+    log << msg.str() << "\n";
+  }
+  if (options.check_forces) {
+    if (stepper_options.gravity) check_forces(p, *stepper_options.gravity, log, result);
+    else log << "check-forces: the scene has no [gravity]; nothing to compare\n";
+  }
+
+  const auto is_diag_step = [&](std::uint64_t s) {
+    return s % diag_every == 0 || s % output_every == 0 || s == result.end_step;
+  };
+
+  // a_n at the start: from the snapshot (exact) or from the forces (with the potential
+  // for the first diagnostics row).
+  if (state.integrator) {
+    stepper.set_accelerations(*state.integrator, p.size());
+  } else {
+    stepper.compute_initial_accelerations(p, state.step, !state.have_row_at_start);
+  }
+
+  double io_s = 0.0;
+  auto last_flush = Clock::now();
+  const auto flush_csv = [&]() {
+    const auto t0 = Clock::now();
+    write_text_file_atomically(join_path(out_dir, kDiagnosticsFile), state.csv_text);
+    last_flush = Clock::now();
+    io_s += seconds_since(t0);
+  };
+  Diagnostics last_row;
+  bool have_last_row = false;
+  const auto add_row = [&](std::uint64_t step, std::span<const double> potential) {
+    Diagnostics d = compute_diagnostics(p, potential, stepper_options.hill_frequency_rad_s);
+    d.time_s = static_cast<double>(step) * dt;
+    d.step = step;
+    d.wall_s = state.wall_offset_s + seconds_since(t_start);
+    if (stepper.contacts()) {
+      d.n_contacts = stepper.last_contact_stats().n_contacts;
+      d.max_overlap_fraction = stepper.last_contact_stats().max_overlap_fraction;
+    }
+    state.csv_text += diagnostics_csv_row(d) + "\n";
+    if (!state.first_row) state.first_row = d;
+    last_row = d;
+    have_last_row = true;
+  };
+  // The potential now, for a row at a step whose force evaluation did not compute it.
+  const auto potential_now = [&]() {
+    std::vector<double> phi;
+    if (stepper_options.gravity) {
+      std::vector<Vec3> acc(p.size());
+      phi.resize(p.size());
+      Gravity extra(*stepper_options.gravity);
+      extra.compute(p.position_m, p.mass_kg, p.radius_m, acc, phi);
+    }
+    return phi;
+  };
+  const auto write_snap = [&](std::uint64_t step) {
+    const auto t0 = Clock::now();
+    const std::string path = join_path(out_dir, snapshot_file_name(step));
+    write_snapshot(path, make_snapshot(state, p, step, dt, stepper));
+    io_s += seconds_since(t0);
+    result.final_snapshot = path;
+    ++result.n_snapshots_written;
+  };
+
+  if (state.csv_text.empty()) state.csv_text = diagnostics_csv_header() + "\n";
+  std::uint64_t step = state.step;
+  if (!state.have_row_at_start) {
+    if (state.integrator) add_row(step, potential_now());
+    else add_row(step, stepper.potential_J_kg());
+  }
+  if (state.step == 0 && !state.integrator) {
+    // The initial state is itself a snapshot: analysis and restarts can start from it.
+    flush_csv();
+    write_snap(0);
+  }
+
+  // Progress reporting.
+  ProgressMode mode = options.progress;
+  if (mode == ProgressMode::automatic) mode = isatty(fileno(stderr)) ? ProgressMode::line : ProgressMode::plain;
+  auto last_report = Clock::now();
+  const std::uint64_t first_step = step;
+  const auto report = [&](bool force_line) {
+    if (mode == ProgressMode::quiet) return;
+    const double since = seconds_since(last_report);
+    const double interval = mode == ProgressMode::line ? kProgressLineInterval_s : options.log_interval_s;
+    if (!force_line && since < interval) return;
+    last_report = Clock::now();
+    const double elapsed = seconds_since(t_start);
+    const double done = static_cast<double>(step - first_step);
+    const double todo = static_cast<double>(result.end_step - step);
+    const double eta = done > 0.0 ? elapsed / done * todo : NAN;
+    const double pct = 100.0 * static_cast<double>(step) / static_cast<double>(result.end_step);
+    std::ostringstream line;
+    line << std::setprecision(4) << "step " << step << "/" << result.end_step << "  t = "
+         << static_cast<double>(step) * dt << " s  (" << std::fixed << std::setprecision(1) << pct
+         << " %)  ETA " << format_duration(eta);
+    if (mode == ProgressMode::line) log << "\r" << line.str() << "   " << std::flush;
+    else log << line.str() << "\n";
+  };
+
+  // Overlap warnings (rate-limited).
+  std::optional<std::uint64_t> last_overlap_warning;
+  std::uint64_t suppressed_overlaps = 0;
+  const double warn_fraction = stepper_options.contacts ? stepper_options.contacts->overlap_warn_fraction : 0.0;
+
+  bool line_open = false;
+  try {
+    while (step < result.end_step) {
+      const std::uint64_t next = step + 1;
+      const bool diag_next = is_diag_step(next);
+      stepper.advance(p, step, diag_next);
+      step = next;
+
+      if (stepper.contacts()) {
+        const ContactStepStats& cs = stepper.last_contact_stats();
+        if (cs.max_overlap_fraction > warn_fraction) {
+          if (!last_overlap_warning || step - *last_overlap_warning >= kOverlapWarningEverySteps) {
+            if (line_open) log << "\n";
+            log << "warning: step " << step << ": overlap " << cs.max_overlap_fraction
+                << " of the smaller radius between particles " << cs.max_overlap_id_a << " and "
+                << cs.max_overlap_id_b << " (overlap_warn_fraction = " << warn_fraction << ")";
+            if (suppressed_overlaps > 0) log << "; " << suppressed_overlaps << " more steps since the last warning";
+            log << "\n";
+            last_overlap_warning = step;
+            suppressed_overlaps = 0;
+          } else {
+            ++suppressed_overlaps;
+          }
+        }
+      }
+
+      const bool snap_due = step % output_every == 0 || step == result.end_step;
+      if (diag_next) add_row(step, stepper.potential_J_kg());
+      if (snap_due) {
+        flush_csv();  // the row of a snapshot step is on disk before the snapshot itself
+        write_snap(step);
+      } else if (diag_next && seconds_since(last_flush) > kDiagnosticsFlushInterval_s) {
+        flush_csv();
+      }
+
+      if (step < result.end_step && options.should_stop && options.should_stop(step)) {
+        if (mode == ProgressMode::line && line_open) log << "\n";
+        if (!snap_due) {
+          if (!diag_next) add_row(step, potential_now());
+          flush_csv();
+          write_snap(step);
+        }
+        result.interrupted = true;
+        log << "interrupted at step " << step << " (t = " << static_cast<double>(step) * dt
+            << " s): wrote " << result.final_snapshot << "; continue with: cairn run --resume "
+            << out_dir << "\n";
+        break;
+      }
+      report(snap_due && mode == ProgressMode::plain);
+      line_open = mode == ProgressMode::line;
+    }
+  } catch (const std::exception&) {
+    // E.g. an overlap past overlap_stop_fraction: keep the diagnostics up to here (the
+    // last snapshot stays the newest resumable state) and report.
+    if (line_open) log << "\n";
+    flush_csv();
+    throw;
+  }
+  if (line_open) log << "\n";
+  flush_csv();
+  result.final_step = step;
+
+  // Summary.
+  if (const Gravity* g = stepper.gravity()) {
+    result.gravity_counters = g->counters();
+    result.times.tree_build_s = g->counters().build_s;
+    result.times.gravity_s = g->counters().walk_s;
+  }
+  const PhaseTimes& pt = stepper.times();
+  result.times.tides_s = pt.tides_s;
+  result.times.contact_search_s = pt.contact_search_s;
+  result.times.contact_forces_s = pt.contact_forces_s;
+  result.times.kick_drift_s = pt.kick_drift_s;
+  result.times.io_s = io_s;
+  result.times.total_s = seconds_since(t_start);
+  if (state.first_row && have_last_row) result.errors = conservation_errors(*state.first_row, last_row);
+
+  std::ostringstream s;
+  s << std::setprecision(3);
+  s << (result.interrupted ? "stopped" : "finished") << " at step " << step << " (t = "
+    << static_cast<double>(step) * dt << " s); last snapshot " << result.final_snapshot << "\n";
+  if (result.errors) {
+    s << "conservation since step " << state.first_row->step << ": |dE|/|E0| = " << result.errors->energy
+      << ", |dP|/sum(m|v|) = " << result.errors->momentum << ", |dL|/|L0| = "
+      << result.errors->angular_momentum;
+    if (stepper_options.contacts) s << " (contacts dissipate energy)";
+    if (stepper_options.hill_frequency_rad_s)
+      s << " (Hill frame: E is the Jacobi integral; P and L are not conserved under tides)";
+    s << "\n";
+  }
+  const RunTimes& t = result.times;
+  s << "wall time " << t.total_s << " s: tree build " << t.tree_build_s << ", gravity " << t.gravity_s
+    << ", contact search " << t.contact_search_s << ", contact forces " << t.contact_forces_s
+    << ", tides " << t.tides_s << ", kick/drift " << t.kick_drift_s << ", I/O " << t.io_s << "\n";
+  log << s.str();
+  return result;
+}
+
+std::string resolve_initial_path(const Scene& scene) {
+  const fs::path initial(*scene.initial);
+  if (initial.is_absolute() || scene.origin.empty()) return initial.string();
+  const fs::path beside = fs::path(scene.origin).parent_path() / initial;
+  if (fs::exists(beside)) return beside.string();
+  return initial.string();
+}
+
+}  // namespace
+
+std::uint64_t end_step_for(double t_end_s, double dt_s) {
+  // Relative slack so that t_end = k dt up to round-off gives exactly k steps.
+  const double steps = t_end_s / dt_s;
+  const double n = std::ceil(steps * (1.0 - 1e-12));
+  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(n));
+}
+
+std::uint64_t output_every_steps_for(double output_every_s, double dt_s) {
+  if (!(output_every_s > 0.0)) return std::numeric_limits<std::uint64_t>::max();
+  const double n = std::floor(output_every_s / dt_s + 0.5);
+  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(n));
+}
+
+std::vector<std::pair<std::uint64_t, std::string>> list_run_snapshots(const std::string& dir) {
+  std::vector<std::pair<std::uint64_t, std::string>> out;
+  if (!fs::is_directory(dir)) return out;
+  const std::regex pattern(R"(snap_([0-9]{6,})\.h5)");
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    std::smatch m;
+    if (std::regex_match(name, m, pattern)) out.emplace_back(std::stoull(m[1].str()), entry.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+RunResult run_simulation(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
+  std::ostream& log = options.log ? *options.log : std::cerr;
+  // Refuse to mix two runs in one folder.
+  const auto existing = list_run_snapshots(out_dir);
+  if (!existing.empty()) {
+    if (!options.force)
+      throw Error(out_dir + ": already holds " + std::to_string(existing.size()) +
+                  " snapshot(s) of a run; continue it with `cairn run --resume " + out_dir +
+                  "` or start over with --force");
+    for (const auto& [step, path] : existing) fs::remove(path);
+    fs::remove(join_path(out_dir, kDiagnosticsFile));
+    log << "--force: removed " << existing.size() << " old snapshot(s) from " << out_dir << "\n";
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec || !fs::is_directory(out_dir)) throw FileError(out_dir, "", "cannot create the run folder: " + ec.message());
+
+  RunState state;
+  state.scene = scene;
+  if (scene.initial) {
+    const std::string path = resolve_initial_path(scene);
+    LoadedSnapshot loaded = load_snapshot_any(path);
+    for (const std::string& note : loaded.notes) log << "note: " << path << ": " << note << "\n";
+    state.particles = std::move(loaded.snapshot.particles);
+    check_particles(state.particles, path);
+    if (loaded.snapshot.frame && !(scene.tides && scene.tides->enabled))
+      log << "warning: " << path << " holds velocities in a rotating (Hill) frame but [tides] is off\n";
+    if (loaded.snapshot.cloud) state.cloud = loaded.snapshot.cloud;
+    else if (scene.cloud) {
+      CloudInfo info;
+      info.a_sun_m = scene.cloud->a_sun_au * units::AU_m;
+      info.mass_kg = total_mass_kg(state.particles);
+      info.radius_m = bounding_radius_m(state.particles);
+      info.f_rotation = scene.cloud->f_rotation;
+      info.angular_momentum_direction = angular_momentum_direction(state.particles);
+      state.cloud = info;
+    }
+  } else if (scene.cloud) {
+    CloudSetup setup = make_cloud(*scene.cloud, scene.run.seed, units::G_SI);
+    state.particles = std::move(setup.particles);
+    state.cloud = setup.info;
+    log << std::setprecision(6) << "cloud: " << state.particles.size() << " particles of radius "
+        << setup.particle_radius_m << " m in R_cloud = " << setup.info.radius_m
+        << " m, rotation Omega = " << setup.rotation_rad_s << " rad/s\n";
+  } else {
+    throw SceneError(scene.origin + ": the scene needs a [cloud] section or initial = \"file\"");
+  }
+  // Contact springs cannot start pre-loaded: refuse initial overlaps (contacts.hpp).
+  if (scene.contacts) check_no_overlaps(state.particles, scene.initial ? resolve_initial_path(scene) : scene.origin);
+  const auto t0 = Clock::now();
+  write_text_file_atomically(join_path(out_dir, kSceneFile), scene.source_text);
+  const double scene_io_s = seconds_since(t0);
+  RunResult result = run_loop(state, out_dir, options);
+  result.times.io_s += scene_io_s;
+  return result;
+}
+
+RunResult resume_simulation(const std::string& out_dir, const RunOptions& options) {
+  std::ostream& log = options.log ? *options.log : std::cerr;
+  const std::string scene_path = join_path(out_dir, kSceneFile);
+  if (!fs::exists(scene_path))
+    throw FileError(scene_path, "", "not found: is " + out_dir + " a run folder written by `cairn run`?");
+  RunState state;
+  state.scene = parse_scene_file(scene_path);
+
+  auto snaps = list_run_snapshots(out_dir);
+  std::optional<Snapshot> snap;
+  std::string snap_path;
+  for (auto it = snaps.rbegin(); it != snaps.rend(); ++it) {
+    try {
+      snap = read_snapshot(it->second);
+      snap_path = it->second;
+      if (snap->step != it->first)
+        log << "warning: " << it->second << " holds step " << snap->step << "\n";
+      break;
+    } catch (const Error& e) {
+      log << "warning: skipping unreadable snapshot " << it->second << ": " << e.what() << "\n";
+    }
+  }
+  if (!snap) throw Error(out_dir + ": no complete snapshot to resume from");
+  if (snap->scene && snap->scene->toml != state.scene.source_text)
+    log << "note: " << scene_path << " differs from the scene recorded in " << snap_path
+        << "; continuing with " << scene_path << "\n";
+
+  state.particles = std::move(snap->particles);
+  state.cloud = snap->cloud;
+  state.step = snap->step;
+  state.integrator = snap->integrator;
+  state.contacts = snap->contacts;
+  if (!state.integrator)
+    log << "warning: " << snap_path << " has no /integrator accelerations; recomputing them (the "
+           "continuation is not bitwise identical to an uninterrupted run)\n";
+  if (state.scene.contacts && !state.contacts)
+    log << "warning: " << snap_path << " has no /contacts history; contact springs restart from zero\n";
+
+  // Keep the diagnostics rows up to the snapshot (later ones are recomputed).
+  const std::string csv_path = join_path(out_dir, kDiagnosticsFile);
+  if (std::ifstream in{csv_path}) {
+    std::string line;
+    std::getline(in, line);  // header
+    state.csv_text = diagnostics_csv_header() + "\n";
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      Diagnostics d;
+      try {
+        d = parse_diagnostics_csv_row(line);
+      } catch (const Error&) {
+        break;  // a torn last line cannot happen with atomic writes; stop at anything odd
+      }
+      if (d.step > state.step) break;
+      state.csv_text += line + "\n";
+      if (!state.first_row) state.first_row = d;
+      state.wall_offset_s = d.wall_s;
+      if (d.step == state.step) state.have_row_at_start = true;
+    }
+  }
+
+  RunResult peek;
+  // Finished already? (dt as run_loop derives it.)
+  {
+    double dt = 0.0;
+    if (state.scene.contacts) {
+      const ContactModel model = make_contact_model(*state.scene.contacts, state.particles);
+      dt = choose_timestep_s(*state.scene.contacts, model, state.scene.run.dt_s);
+    } else if (state.scene.run.dt_s) {
+      dt = *state.scene.run.dt_s;
+    }
+    if (dt > 0.0 && state.step >= end_step_for(state.scene.run.t_end_s, dt)) {
+      peek.already_finished = true;
+      peek.dt_s = dt;
+      peek.start_step = peek.final_step = state.step;
+      peek.end_step = end_step_for(state.scene.run.t_end_s, dt);
+      peek.final_snapshot = snap_path;
+      log << out_dir << ": the run is already finished (step " << state.step << ", t = "
+          << snap->time_s << " s >= t_end = " << state.scene.run.t_end_s << " s); last snapshot "
+          << snap_path << "\n";
+      return peek;
+    }
+  }
+  log << "resuming " << out_dir << " from " << snap_path << " (step " << state.step << ", t = "
+      << snap->time_s << " s)\n";
+  return run_loop(state, out_dir, options);
+}
+
+}  // namespace cairn

@@ -1,0 +1,87 @@
+#pragma once
+// The run loop behind `cairn run`: a run is a pure function of its scene (seed
+// included). Output folder (DESIGN.md "Command line"):
+//   DIR/scene.toml        the scene text as run
+//   DIR/snap_NNNNNN.h5    every output_every_s and at the end; each carries /integrator
+//                         (a_n, dw_n) and /contacts, so a resume continues bit for bit
+//   DIR/diagnostics.csv   every diagnostics_every_steps steps and at each snapshot
+// Every file is written to a temporary name and renamed.
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/scene.hpp"
+#include "integrator/diagnostics.hpp"
+#include "integrator/gravity.hpp"
+#include "integrator/leapfrog.hpp"
+
+namespace cairn {
+
+enum class ProgressMode {
+  automatic,  // a progress line on a terminal (isatty(stderr)), plain log lines otherwise
+  line,       // one self-overwriting line with ETA
+  plain,      // periodic log lines
+  quiet       // only warnings and the final summary
+};
+
+struct RunOptions {
+  int threads = 0;                 // OpenMP threads; 0 leaves the default
+  bool check_forces = false;       // compare tree and direct gravity at the start
+  bool force = false;              // start over in a folder that already has snapshots
+  ProgressMode progress = ProgressMode::automatic;
+  std::ostream* log = nullptr;     // messages and summary; nullptr = std::cerr
+  double log_interval_s = 30.0;    // wall time between plain log lines
+  // Polled after every step (e.g. a signal flag); true stops the run after writing a
+  // final snapshot of the current step.
+  std::function<bool(std::uint64_t step)> should_stop;
+};
+
+// Wall time per phase of one invocation (s).
+struct RunTimes {
+  double tree_build_s = 0.0;
+  double gravity_s = 0.0;          // tree walk or direct sum
+  double tides_s = 0.0;
+  double contact_search_s = 0.0;
+  double contact_forces_s = 0.0;
+  double kick_drift_s = 0.0;
+  double io_s = 0.0;               // snapshots, diagnostics.csv, scene.toml
+  double total_s = 0.0;
+};
+
+struct RunResult {
+  double dt_s = 0.0;
+  std::uint64_t start_step = 0;
+  std::uint64_t final_step = 0;
+  std::uint64_t end_step = 0;            // the step at which t_end_s is reached
+  bool already_finished = false;          // resume of a completed run: nothing done
+  bool interrupted = false;               // stopped by should_stop
+  std::string final_snapshot;             // path of the last snapshot written or found
+  std::uint64_t n_snapshots_written = 0;
+  std::optional<ConservationErrors> errors;  // first diagnostics row vs the last
+  RunTimes times;
+  GravityCounters gravity_counters;       // zero without [gravity]
+  std::optional<double> check_forces_median, check_forces_p99;  // |da|/|a|
+};
+
+// Starts a run of `scene` in out_dir (created if needed). Throws Error when out_dir
+// already holds snapshots and !options.force; with force they are removed first.
+RunResult run_simulation(const Scene& scene, const std::string& out_dir, const RunOptions& options);
+
+// Continues the run in out_dir from its newest snapshot that reads back (corrupt or
+// partial ones are skipped with a warning), using out_dir/scene.toml. A run that has
+// already reached t_end_s returns already_finished.
+RunResult resume_simulation(const std::string& out_dir, const RunOptions& options);
+
+// Snapshot files snap_NNNNNN.h5 in dir, as (step, path), sorted by step.
+std::vector<std::pair<std::uint64_t, std::string>> list_run_snapshots(const std::string& dir);
+
+// Number of steps to reach t_end_s with step dt_s (ceil, tolerant of round-off), and
+// the snapshot interval in steps (nearest, at least one).
+std::uint64_t end_step_for(double t_end_s, double dt_s);
+std::uint64_t output_every_steps_for(double output_every_s, double dt_s);
+
+}  // namespace cairn
