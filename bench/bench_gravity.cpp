@@ -1,0 +1,180 @@
+// Tree gravity: time per force evaluation and force error against the direct
+// sum, for uniform spheres of N = 1e3, 1e4, 1e5 and theta = 0.3 ... 1.0.
+// Usage: bench_gravity [--n N]... [--theta T]... [--repeats R] [--leaf L]
+//                      [--group G] [--scalar] [--samples S]
+// Results are recorded in bench/results/gravity.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <random>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "integrator/gravity.hpp"
+
+namespace {
+
+using cairn::Vec3;
+
+struct Cloud {
+  std::vector<Vec3> position_m;
+  std::vector<double> mass_kg, radius_m;
+};
+
+// The paper's cloud scale: M = 4.19e18 kg inside R = 8e6 m (about 0.6 R_Hill at
+// 1 AU), equal spheres of density 1000 kg/m^3, positions uniform in the ball.
+Cloud uniform_sphere(std::size_t n, std::uint64_t seed) {
+  const double cloud_mass_kg = 4.19e18, cloud_radius_m = 8.0e6, density_kg_m3 = 1000.0;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Cloud c;
+  const double m = cloud_mass_kg / static_cast<double>(n);
+  const double r = std::cbrt(3.0 * m / (4.0 * M_PI * density_kg_m3));
+  while (c.position_m.size() < n) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    if (p.squaredNorm() > 1.0) continue;
+    c.position_m.push_back(cloud_radius_m * p);
+  }
+  c.mass_kg.assign(n, m);
+  c.radius_m.assign(n, r);
+  return c;
+}
+
+double cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::size_t> sizes;
+  std::vector<double> thetas;
+  int repeats = 5, leaf = -1, group = -1;
+  std::size_t samples = 1000;
+  bool scalar = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto next = [&]() -> const char* {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "bench_gravity: %s needs a value\n", arg.c_str());
+        std::exit(2);
+      }
+      return argv[++a];
+    };
+    if (arg == "--n") sizes.push_back(static_cast<std::size_t>(std::atof(next())));
+    else if (arg == "--theta") thetas.push_back(std::atof(next()));
+    else if (arg == "--repeats") repeats = std::atoi(next());
+    else if (arg == "--leaf") leaf = std::atoi(next());
+    else if (arg == "--group") group = std::atoi(next());
+    else if (arg == "--samples") samples = static_cast<std::size_t>(std::atof(next()));
+    else if (arg == "--scalar") scalar = true;
+    else {
+      std::fprintf(stderr, "bench_gravity: unknown argument %s\n", arg.c_str());
+      return 2;
+    }
+  }
+  if (sizes.empty()) sizes = {1000, 10000, 100000};
+  if (thetas.empty()) thetas = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+
+  int n_threads = 1;
+#ifdef _OPENMP
+  n_threads = omp_get_max_threads();
+#endif
+  cairn::GravityOptions base;
+  if (leaf > 0) base.leaf_size = leaf;
+  if (group > 0) base.group_size = group;
+  base.simd = !scalar;
+  {
+    cairn::Gravity probe(base);
+    std::printf("# bench_gravity: threads=%d leaf_size=%d group_size=%d kernels=%s repeats=%d\n",
+                n_threads, base.leaf_size, base.group_size,
+                probe.uses_avx512() ? "avx512" : "scalar", repeats);
+  }
+  std::printf("# times: median of the repeats, one force evaluation (build + walk), no potential\n");
+  std::printf("# err = |a_tree - a_direct| / |a_direct| over the reference targets\n");
+  std::printf("%8s %6s %10s %10s %9s %9s %8s %8s %8s %7s %10s %10s %9s %8s\n", "N", "theta", "t_s", "t_min_s", "build_s",
+              "walk_s", "pp/part", "pc/part", "tests/g", "targ/g", "err_med", "err_p99", "direct/t", "B/part");
+
+  for (std::size_t n : sizes) {
+    const Cloud c = uniform_sphere(n, 12345 + n);
+    // Reference: direct sum, all targets for N <= 1e4, else a sample of `samples` targets.
+    std::vector<std::size_t> targets;
+    if (n <= 10000 || samples >= n) {
+      for (std::size_t i = 0; i < n; ++i) targets.push_back(i);
+    } else {
+      std::mt19937_64 rng(777);
+      std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+      for (std::size_t s = 0; s < samples; ++s) targets.push_back(pick(rng));
+    }
+    std::vector<Vec3> ref(targets.size());
+    const double t_ref0 = now_s();
+    cairn::gravity_direct_targets(c.position_m, c.mass_kg, c.radius_m, base.G, targets, ref);
+    const double t_ref = now_s() - t_ref0;
+    // Time of a full direct evaluation (extrapolated linearly in targets when sampled).
+    const double t_direct = t_ref * static_cast<double>(n) / static_cast<double>(targets.size());
+    std::printf("# N=%zu direct sum: %.4g s per evaluation%s\n", n, t_direct,
+                targets.size() < n ? " (extrapolated from the sampled targets)" : "");
+
+    for (double theta : thetas) {
+      cairn::GravityOptions opt = base;
+      opt.theta = theta;
+      cairn::Gravity grav(opt);
+      std::vector<Vec3> acc(n);
+      grav.compute(c.position_m, c.mass_kg, c.radius_m, acc);  // warm-up, sizes the buffers
+      std::vector<double> times, cpus, builds, walks;
+      for (int rep = 0; rep < repeats; ++rep) {
+        const cairn::GravityCounters before = grav.counters();
+        const double t0 = now_s(), c0 = cpu_s();
+        grav.compute(c.position_m, c.mass_kg, c.radius_m, acc);
+        times.push_back(now_s() - t0);
+        cpus.push_back(cpu_s() - c0);
+        builds.push_back(grav.counters().build_s - before.build_s);
+        walks.push_back(grav.counters().walk_s - before.walk_s);
+      }
+      const cairn::GravityCounters& cnt = grav.counters();
+      const double evals = static_cast<double>(cnt.evaluations) * static_cast<double>(n);
+      std::vector<double> err(targets.size());
+      for (std::size_t s = 0; s < targets.size(); ++s)
+        err[s] = (acc[targets[s]] - ref[s]).norm() / ref[s].norm();
+      // Simulation state (id, mass, radius, position, velocity, spin, acceleration) + tree.
+      const double state_bytes = 8 + 8 + 8 + 3 * 24 + 24;
+      const double bytes = state_bytes + static_cast<double>(grav.memory_bytes()) / static_cast<double>(n);
+      const double t_med = quantile(times, 0.5);
+      std::printf("%8zu %6.2f %10.4g %10.4g %9.3g %9.3g %8.0f %8.0f %8.0f %7.1f %10.3e %10.3e %9.1f %8.0f\n", n, theta,
+                  t_med, quantile(times, 0.0), quantile(builds, 0.5), quantile(walks, 0.5),
+                  static_cast<double>(cnt.particle_interactions) / evals,
+                  static_cast<double>(cnt.cell_interactions) / evals,
+                  static_cast<double>(cnt.cells_tested) / static_cast<double>(cnt.groups),
+                  static_cast<double>(cnt.evaluations) * static_cast<double>(n) /
+                      static_cast<double>(cnt.groups),
+                  quantile(err, 0.5),
+                  quantile(err, 0.99), t_direct / t_med, bytes);
+      std::printf("%8s %6s cpu_s per evaluation (all threads, median): %.4g\n", "", "",
+                  quantile(cpus, 0.5));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
