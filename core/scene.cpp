@@ -229,7 +229,7 @@ CloudParams read_cloud(const toml::table& t, const std::string& origin) {
 GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "gravity", origin);
   GravityParams g;
-  g.theta = r.number("theta", g.theta, 0.0, 1.5);
+  g.theta = r.number("theta", g.theta, 0.0, 1.0);
   g.use_direct = r.choice("method", "tree", {"tree", "direct"}) == "direct";
   r.finish();
   return g;

@@ -58,7 +58,8 @@ void gravity_direct(std::span<const Vec3> position_m, std::span<const double> ma
   check_sizes(n, mass_kg.size(), radius_m.size(), acc_out.size(), potential_out.size(), n);
   const bool want_potential = !potential_out.empty();
   const long long n_signed = static_cast<long long>(n);
-#pragma omp parallel for schedule(dynamic, 16)
+  // Each target costs O(N): below a few hundred bodies a thread team costs more than it saves.
+#pragma omp parallel for schedule(dynamic, 16) if (n_signed > 512)
   for (long long k = 0; k < n_signed; ++k) {
     const std::size_t i = static_cast<std::size_t>(k);
     sum_one_target(position_m, mass_kg, radius_m, G, i, acc_out[i],
@@ -79,7 +80,7 @@ void gravity_direct_targets(std::span<const Vec3> position_m, std::span<const do
                   std::to_string(n) + ")");
   const bool want_potential = !potential_out.empty();
   const long long n_targets = static_cast<long long>(targets.size());
-#pragma omp parallel for schedule(dynamic, 4)
+#pragma omp parallel for schedule(dynamic, 4) if (n_targets * static_cast<long long>(n) > 262144)
   for (long long k = 0; k < n_targets; ++k) {
     const std::size_t slot = static_cast<std::size_t>(k);
     sum_one_target(position_m, mass_kg, radius_m, G, targets[slot], acc_out[slot],

@@ -108,7 +108,7 @@ TEST(Scene, OutOfRangeValuesNameKeyValueAndRange) {
             "s.toml: [contacts] eps_n = 1.5 is out of range (allowed 0 <= eps_n <= 1)");
   EXPECT_EQ(error_of("[run]\nt_end_s = -3\ndt_s = 1.0\n[cloud]\n"),
             "s.toml: [run] t_end_s = -3 is out of range (allowed 0 < t_end_s)");
-  EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\ntheta = 2\n").find("allowed 0 <= theta <= 1.5"),
+  EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\ntheta = 2\n").find("allowed 0 <= theta <= 1)"),
             std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\nmethod = \"fmm\"\n").find("allowed: \"tree\", \"direct\""),
             std::string::npos);
