@@ -15,6 +15,7 @@ namespace cairn {
 // Reusable buffers so a step allocates nothing once warmed up.
 struct ContactSearchBuffers {
   std::vector<std::uint32_t> cell_of, cell_start, fill, members;
+  std::vector<std::int64_t> coords;  // integer cell coordinates, 3 per particle
   std::vector<Vec3> sorted_x;
   std::vector<double> sorted_r;
   std::vector<std::vector<IndexPair>> per_thread;
