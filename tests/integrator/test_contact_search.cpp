@@ -57,12 +57,27 @@ TEST(ContactSearch, HandlesOneHugeSphereAndDistantOutliers) {
   c.x.emplace_back(10.0, 10.0, 10.0);
   c.r.push_back(8.0);         // overlaps many
   c.x.emplace_back(1e6, -1e6, 3e5);
-  c.r.push_back(1.0);         // far away: the grid must widen, not explode
+  c.r.push_back(1.0);         // far away: the cells are hashed, not widened
   c.x.emplace_back(1e6 + 1.5, -1e6, 3e5);
   c.r.push_back(1.0);         // ... and still find this pair
   const auto oracle = find_overlapping_pairs_brute(c.x, c.r);
   EXPECT_EQ(fast(c), oracle);
   EXPECT_EQ(oracle.back(), IndexPair(501, 502));
+}
+
+// A dense clump plus a few escapers far away (late in a collapse): the hashed
+// cells must find every contact of the clump, as the dense grid does without them.
+TEST(ContactSearch, DenseClumpWithEscapersMatchesTheOracle) {
+  Cloud c = random_cloud(3000, 0.5, 1.0, 12.0, 5);
+  const Cloud clump = c;
+  for (int k = 0; k < 5; ++k) {
+    c.x.emplace_back(1e5 * (k + 1), -3e4 * k, 7e4);
+    c.r.push_back(0.7);
+  }
+  const auto oracle = find_overlapping_pairs_brute(c.x, c.r);
+  EXPECT_GT(oracle.size(), 3000u);
+  EXPECT_EQ(fast(c), oracle);
+  EXPECT_EQ(fast(clump), oracle) << "escapers touch nothing, so the pairs are the clump's";
 }
 
 // Exactly touching (d = r_i + r_j) is not an overlap; each pair appears once, i < j.
