@@ -5,6 +5,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -114,5 +115,15 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path);
 // n * record_size, or throws FileError when the product overflows.
 std::uint64_t checked_product(std::uint64_t n, std::uint64_t record_size, const std::string& file,
                               const std::string& what);
+
+// What matching a file's bytes against one format found: its layout, or (when the
+// format's signature was seen or not) the reason none fits and the byte offset.
+template <class Layout>
+struct Detection {
+  std::optional<Layout> layout;
+  bool signature = false;
+  std::string reason;
+  std::uint64_t where = 0;
+};
 
 }  // namespace cairn::formats

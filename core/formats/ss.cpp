@@ -49,16 +49,10 @@ std::string size_mismatch(std::uint64_t size, std::uint64_t header, std::uint64_
   return s;
 }
 
-// Either a layout, or (signature, reason, offset) explaining why none fits.
-struct Detection {
-  std::optional<SsLayout> layout;
-  bool signature = false;
-  std::string reason;
-  std::uint64_t where = 0;
-};
+using SsDetection = formats::Detection<SsLayout>;
 
-Detection detect(std::span<const std::uint8_t> bytes) {
-  Detection d;
+SsDetection detect(std::span<const std::uint8_t> bytes) {
+  SsDetection d;
   const ByteReader r(bytes, "");
   const std::uint64_t size = bytes.size();
   if (size < kSsHeaderBytes) {
@@ -131,7 +125,7 @@ Detection detect(std::span<const std::uint8_t> bytes) {
 }  // namespace
 
 SsProbe probe_ss(std::span<const std::uint8_t> bytes) {
-  const Detection d = detect(bytes);
+  const SsDetection d = detect(bytes);
   SsProbe p;
   p.matched = d.layout.has_value();
   p.signature = d.signature;
@@ -140,7 +134,7 @@ SsProbe probe_ss(std::span<const std::uint8_t> bytes) {
 }
 
 SsFile parse_ss(std::span<const std::uint8_t> bytes, const std::string& file) {
-  const Detection d = detect(bytes);
+  const SsDetection d = detect(bytes);
   if (!d.layout)
     throw FileError(file, "offset " + std::to_string(d.where), "not a valid PKDGRAV ss file: " + d.reason);
   const SsLayout& L = *d.layout;

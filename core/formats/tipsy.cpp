@@ -28,15 +28,10 @@ std::uint64_t expected_size(const Counts& c, bool dp, bool dv) {
          c.n_dark * (kTipsyDarkBytes + extra) + c.n_star * (kTipsyStarBytes + extra);
 }
 
-struct Detection {
-  std::optional<TipsyLayout> layout;
-  bool signature = false;
-  std::string reason;
-  std::uint64_t where = 0;
-};
+using TipsyDetection = formats::Detection<TipsyLayout>;
 
-Detection detect(std::span<const std::uint8_t> bytes) {
-  Detection d;
+TipsyDetection detect(std::span<const std::uint8_t> bytes) {
+  TipsyDetection d;
   const ByteReader r(bytes, "");
   const std::uint64_t size = bytes.size();
   if (size < kTipsyHeaderBytes) {
@@ -184,12 +179,12 @@ std::size_t implausible_values(const TipsyFile& t) {
 }  // namespace
 
 TipsyProbe probe_tipsy(std::span<const std::uint8_t> bytes) {
-  const Detection d = detect(bytes);
+  const TipsyDetection d = detect(bytes);
   return TipsyProbe{d.layout.has_value(), d.signature, d.reason};
 }
 
 TipsyFile parse_tipsy(std::span<const std::uint8_t> bytes, const std::string& file) {
-  const Detection d = detect(bytes);
+  const TipsyDetection d = detect(bytes);
   if (!d.layout)
     throw FileError(file, "offset " + std::to_string(d.where), "not a valid tipsy file: " + d.reason);
   const TipsyLayout& L = *d.layout;
