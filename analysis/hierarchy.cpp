@@ -75,10 +75,6 @@ void validate(const HierarchyParams& p) {
     throw Error("reference_axis must be a finite nonzero vector");
 }
 
-double hill_radius_m(double mass_kg, double a_sun_m, double M_sun_kg) {
-  return a_sun_m * std::cbrt(mass_kg / (3.0 * M_sun_kg));
-}
-
 bool mardling_aarseth_stable(double a_in, double a_out, double e_out, double q_out, double i_mut,
                              double coefficient, double inclination_factor) {
   if (!(a_in > 0.0) || !(a_out > 0.0) || !(e_out < 1.0)) return false;

@@ -9,6 +9,7 @@
 
 #include "analysis/orbits.hpp"
 #include "core/particles.hpp"
+#include "core/astro.hpp"
 #include "core/units.hpp"
 
 namespace cairn {
@@ -35,9 +36,6 @@ struct HierarchyParams {
 };
 // Throws cairn::Error naming the field (G, a_sun_m, M_sun_kg, hill_factor > 0, cap >= 2).
 void validate(const HierarchyParams& params);
-
-// R_Hill = a_sun (M / (3 M_sun))^(1/3) (Murray & Dermott 1999 eq. 3.75; paper Sec. 2.2).
-double hill_radius_m(double mass_kg, double a_sun_m, double M_sun_kg = units::M_sun_kg);
 
 // Mardling & Aarseth (2001) stability of an outer orbit about an inner binary:
 // a_out (1 - e_out) / a_in > C [(1 + q_out)(1 + e_out)/sqrt(1 - e_out)]^(2/5) (1 - k i/pi),

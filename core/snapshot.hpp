@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "core/units.hpp"
 
 namespace cairn {
 
@@ -62,7 +63,7 @@ struct SceneRecord {
 struct Snapshot {
   double time_s = 0.0;
   std::uint64_t step = 0;
-  double G = 6.67430e-11;
+  double G = units::G_SI;
   Particles particles;
   std::optional<ContactHistory> contacts;
   std::optional<IntegratorState> integrator;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/astro.hpp"
 #include "core/error.hpp"
 #include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
@@ -488,8 +489,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       continue;
     acc[i] += f / p.mass_kg[i];
     if (friction) {
-      // I = (2/5) m r^2 (uniform sphere).
-      const double inertia = 0.4 * p.mass_kg[i] * p.radius_m[i] * p.radius_m[i];
+      const double inertia = sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
       ang_acc[i] += t / inertia;
     }
   }

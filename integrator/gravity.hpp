@@ -8,11 +8,12 @@
 #include <span>
 
 #include "core/particles.hpp"
+#include "core/units.hpp"
 
 namespace cairn {
 
 struct GravityOptions {
-  double G = 6.67430e-11;
+  double G = units::G_SI;
   double theta = 0.5;        // opening angle, in [0, 1]: accept a cell if b_max / d < theta (GRAVITY.md 3);
                              // a cell containing or touching a target is never accepted
   bool direct = false;       // exact O(N^2) sum instead of the tree

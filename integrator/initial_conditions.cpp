@@ -40,26 +40,6 @@ struct CellGrid {
 
 }  // namespace
 
-double hill_radius_m(double mass_kg, double a_sun_m) {
-  // Murray & Dermott (1999) eq. 3.75.
-  return a_sun_m * std::cbrt(mass_kg / (3.0 * units::M_sun_kg));
-}
-
-double circular_frequency_rad_s(double G, double mass_kg, double radius_m) {
-  // Kepler: Omega^2 R^3 = G M.
-  return std::sqrt(G * mass_kg / (radius_m * radius_m * radius_m));
-}
-
-double orbital_frequency_rad_s(double G, double a_sun_m) {
-  // Kepler's third law about the Sun.
-  return std::sqrt(G * units::M_sun_kg / (a_sun_m * a_sun_m * a_sun_m));
-}
-
-double sphere_radius_m(double mass_kg, double density_kg_m3) {
-  // m = (4/3) pi r^3 rho.
-  return std::cbrt(3.0 * mass_kg / (4.0 * units::pi * density_kg_m3));
-}
-
 double uniform_01(std::mt19937_64& rng) {
   // 53 random mantissa bits times 2^-53: exactly representable, in [0, 1).
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;

@@ -7,22 +7,11 @@
 #include <string>
 
 #include "core/particles.hpp"
+#include "core/astro.hpp"
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
 
 namespace cairn {
-
-// R_Hill = a_sun (M / (3 M_sun))^(1/3)   (Murray & Dermott 1999, eq. 3.75).
-double hill_radius_m(double mass_kg, double a_sun_m);
-
-// Omega_circ = sqrt(G M / R^3): circular frequency at the cloud's edge (paper Sec. 2.3).
-double circular_frequency_rad_s(double G, double mass_kg, double radius_m);
-
-// Omega_orb = sqrt(G M_sun / a^3): heliocentric Kepler frequency of the cloud's orbit.
-double orbital_frequency_rad_s(double G, double a_sun_m);
-
-// Radius of a uniform sphere of mass m and density rho: (3 m / (4 pi rho))^(1/3).
-double sphere_radius_m(double mass_kg, double density_kg_m3);
 
 // Uniform double in [0, 1) from the top 53 bits of one mt19937_64 draw (our own
 // conversion: std::uniform_real_distribution is implementation-defined).

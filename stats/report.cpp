@@ -7,6 +7,7 @@
 #include <set>
 #include <tuple>
 
+#include "core/astro.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "stats/csv_table.hpp"
@@ -201,7 +202,7 @@ std::optional<std::pair<std::string, std::string>> published_count(const std::op
 double particle_radius_m(const RunParameters& p) {
   if (!p.n_particles || !p.cloud_mass_kg || *p.n_particles <= 0) return NAN;
   const double m = *p.cloud_mass_kg / static_cast<double>(*p.n_particles);
-  return std::cbrt(3.0 * m / (4.0 * M_PI * p.particle_density_kg_m3));
+  return sphere_radius_m(m, p.particle_density_kg_m3);
 }
 
 struct FigureEntry {
