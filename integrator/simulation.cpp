@@ -137,210 +137,248 @@ Snapshot make_snapshot(const RunState& state, const Particles& p, std::uint64_t 
   return snap;
 }
 
-// The loop shared by a fresh run and a resume.
-RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions& options) {
-  const auto t_start = Clock::now();
-  std::ostream& log = options.log ? *options.log : std::cerr;
-  RunResult result;
-  const Scene& scene = state.scene;
-  Particles& p = state.particles;
-
-#ifdef _OPENMP
-  if (options.threads > 0) omp_set_num_threads(options.threads);
-#else
-  if (options.threads > 1) log << "note: built without OpenMP; --threads ignored\n";
-#endif
-
-  // Step size and the physics switches.
-  StepperOptions stepper_options;
+// The step size: from the collision time with [contacts], else [run] dt_s. Shared by a
+// fresh run, a resume and the "already finished?" test of a resume.
+double run_timestep_s(const Scene& scene, const Particles& p, std::optional<ContactModel>* model_out) {
   if (scene.contacts) {
-    const ContactModel model = make_contact_model(*scene.contacts, p);
-    stepper_options.dt_s = choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
-    stepper_options.contacts = model;
-  } else {
-    if (!scene.run.dt_s)
-      throw SceneError(scene.origin +
-                       ": [run] dt_s = \"auto\" needs a [contacts] section (the step comes from the "
-                       "collision time); give dt_s in seconds");
-    stepper_options.dt_s = *scene.run.dt_s;
+    ContactModel model = make_contact_model(*scene.contacts, p);
+    const double dt = choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
+    if (model_out) *model_out = std::move(model);
+    return dt;
   }
-  const double dt = stepper_options.dt_s;
+  if (!scene.run.dt_s)
+    throw SceneError(scene.origin +
+                     ": [run] dt_s = \"auto\" needs a [contacts] section (the step comes from the "
+                     "collision time); give dt_s in seconds");
+  return *scene.run.dt_s;
+}
+
+// What the loop needs to know before its first step: the stepper's physics switches and
+// the step counts derived from the scene.
+struct RunPlan {
+  StepperOptions stepper_options;
+  double dt_s = 0.0;
+  std::uint64_t end_step = 0;
+  std::uint64_t output_every = 0;   // snapshot interval (steps)
+  std::uint64_t diag_every = 1;     // diagnostics interval (steps)
+  // A diagnostics row is due at step s (every snapshot step has one).
+  bool is_diag_step(std::uint64_t s) const {
+    return s % diag_every == 0 || s % output_every == 0 || s == end_step;
+  }
+  bool is_snapshot_step(std::uint64_t s) const { return s % output_every == 0 || s == end_step; }
+};
+
+RunPlan plan_run(const RunState& state) {
+  const Scene& scene = state.scene;
+  RunPlan plan;
+  std::optional<ContactModel> model;
+  plan.dt_s = run_timestep_s(scene, state.particles, &model);
+  plan.stepper_options.dt_s = plan.dt_s;
+  plan.stepper_options.contacts = std::move(model);
   if (scene.gravity) {
     GravityOptions g;
     g.G = units::G_SI;
     g.theta = scene.gravity->theta;
     g.direct = scene.gravity->use_direct;
-    stepper_options.gravity = g;
+    plan.stepper_options.gravity = g;
   }
-  stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
+  plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
+  plan.end_step = end_step_for(scene.run.t_end_s, plan.dt_s);
+  plan.output_every = output_every_steps_for(scene.run.output_every_s, plan.dt_s);
+  plan.diag_every = std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps);
+  return plan;
+}
 
-  result.dt_s = dt;
-  result.start_step = state.step;
-  result.end_step = end_step_for(scene.run.t_end_s, dt);
-  const std::uint64_t output_every = output_every_steps_for(scene.run.output_every_s, dt);
-  const std::uint64_t diag_every = std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps);
-
-  Stepper stepper(stepper_options);
-  if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
-
-  // Announce the run.
-  {
-    std::ostringstream msg;
-    msg << std::setprecision(6) << "dt = " << dt << " s";
-    if (stepper_options.contacts) {
-      const double tau = stepper_options.contacts->collision_time_s;
-      msg << "; collision time of the lightest pair tau = " << tau << " s, tau/dt = " << tau / dt;
-    }
-    msg << "; " << p.size() << " particles; steps " << state.step << " -> " << result.end_step
-        << " (t_end = " << scene.run.t_end_s << " s)";
-    if (stepper_options.hill_frequency_rad_s)
-      msg << "; Hill frame, Omega = " << *stepper_options.hill_frequency_rad_s << " rad/s";
-    if (!scene.gravity) msg << "; no self-gravity";
-    log << msg.str() << "\n";
+void announce_run(const RunState& state, const RunPlan& plan, std::ostream& log) {
+  const StepperOptions& so = plan.stepper_options;
+  std::ostringstream msg;
+  msg << std::setprecision(6) << "dt = " << plan.dt_s << " s";
+  if (so.contacts) {
+    const double tau = so.contacts->collision_time_s;
+    msg << "; collision time of the lightest pair tau = " << tau << " s, tau/dt = " << tau / plan.dt_s;
   }
-  if (options.check_forces) {
-    if (stepper_options.gravity) check_forces(p, *stepper_options.gravity, log, result);
-    else log << "check-forces: the scene has no [gravity]; nothing to compare\n";
+  msg << "; " << state.particles.size() << " particles; steps " << state.step << " -> " << plan.end_step
+      << " (t_end = " << state.scene.run.t_end_s << " s)";
+  if (so.hill_frequency_rad_s) msg << "; Hill frame, Omega = " << *so.hill_frequency_rad_s << " rad/s";
+  if (!state.scene.gravity) msg << "; no self-gravity";
+  log << msg.str() << "\n";
+}
+
+// The built-in progress reporter: a self-overwriting line or rate-limited log lines.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(const RunOptions& options, std::ostream& log) : log_(log), interval_s_(options.log_interval_s) {
+    mode_ = options.progress;
+    if (mode_ == ProgressMode::automatic)
+      mode_ = isatty(fileno(stderr)) ? ProgressMode::line : ProgressMode::plain;
+  }
+  void operator()(const RunProgress& at) {
+    if (mode_ == ProgressMode::quiet) return;
+    line_open_ = mode_ == ProgressMode::line;
+    const bool force_line = at.snapshot_written && mode_ == ProgressMode::plain;
+    const double interval = mode_ == ProgressMode::line ? kProgressLineInterval_s : interval_s_;
+    if (!force_line && seconds_since(last_report_) < interval) return;
+    last_report_ = Clock::now();
+    const double done = static_cast<double>(at.step - at.first_step);
+    const double todo = static_cast<double>(at.end_step - at.step);
+    const double eta = done > 0.0 ? at.elapsed_s / done * todo : NAN;
+    const double pct = 100.0 * static_cast<double>(at.step) / static_cast<double>(at.end_step);
+    std::ostringstream line;
+    line << std::setprecision(4) << "step " << at.step << "/" << at.end_step << "  t = " << at.time_s
+         << " s  (" << std::fixed << std::setprecision(1) << pct << " %)  ETA " << format_duration(eta);
+    if (mode_ == ProgressMode::line) log_ << "\r" << line.str() << "   " << std::flush;
+    else log_ << line.str() << "\n";
+  }
+  // Ends an open progress line so that a message starts on its own line.
+  void break_line() {
+    if (line_open_) log_ << "\n";
+    line_open_ = false;
   }
 
-  const auto is_diag_step = [&](std::uint64_t s) {
-    return s % diag_every == 0 || s % output_every == 0 || s == result.end_step;
-  };
+ private:
+  std::ostream& log_;
+  double interval_s_;
+  ProgressMode mode_;
+  Clock::time_point last_report_ = Clock::now();
+  bool line_open_ = false;
+};
 
-  // a_n at the start: from the snapshot (exact) or from the forces (with the potential
-  // for the first diagnostics row).
-  if (state.integrator) {
-    stepper.set_accelerations(*state.integrator, p.size());
-  } else {
-    stepper.compute_initial_accelerations(p, state.step, !state.have_row_at_start);
+// The run's output: diagnostics rows (kept in state.csv_text, flushed atomically) and
+// snapshots, with the I/O time they take.
+class Recorder {
+ public:
+  Recorder(RunState& state, const std::string& out_dir, Clock::time_point t_start, RunResult& result)
+      : state_(state), out_dir_(out_dir), t_start_(t_start), result_(result) {
+    if (state_.csv_text.empty()) state_.csv_text = diagnostics_csv_header() + "\n";
   }
-
-  double io_s = 0.0;
-  auto last_flush = Clock::now();
-  const auto flush_csv = [&]() {
-    const auto t0 = Clock::now();
-    write_text_file_atomically(join_path(out_dir, kDiagnosticsFile), state.csv_text);
-    last_flush = Clock::now();
-    io_s += seconds_since(t0);
-  };
-  Diagnostics last_row;
-  bool have_last_row = false;
-  const auto add_row = [&](std::uint64_t step, std::span<const double> potential) {
-    Diagnostics d = compute_diagnostics(p, potential, stepper_options.hill_frequency_rad_s);
-    d.time_s = static_cast<double>(step) * dt;
+  void add_row(std::uint64_t step, double dt_s, const Stepper& stepper, std::span<const double> potential) {
+    Diagnostics d = compute_diagnostics(state_.particles, potential, stepper.options().hill_frequency_rad_s);
+    d.time_s = static_cast<double>(step) * dt_s;
     d.step = step;
-    d.wall_s = state.wall_offset_s + seconds_since(t_start);
+    d.wall_s = state_.wall_offset_s + seconds_since(t_start_);
     if (stepper.contacts()) {
       d.n_contacts = stepper.last_contact_stats().n_contacts;
       d.max_overlap_fraction = stepper.last_contact_stats().max_overlap_fraction;
     }
-    state.csv_text += diagnostics_csv_row(d) + "\n";
-    if (!state.first_row) state.first_row = d;
-    last_row = d;
-    have_last_row = true;
-  };
-  // The potential now, for a row at a step whose force evaluation did not compute it.
-  const auto potential_now = [&]() {
-    std::vector<double> phi;
-    if (stepper_options.gravity) {
-      std::vector<Vec3> acc(p.size());
-      phi.resize(p.size());
-      Gravity extra(*stepper_options.gravity);
-      extra.compute(p.position_m, p.mass_kg, p.radius_m, acc, phi);
-    }
-    return phi;
-  };
-  const auto write_snap = [&](std::uint64_t step) {
+    state_.csv_text += diagnostics_csv_row(d) + "\n";
+    if (!state_.first_row) state_.first_row = d;
+    last_row_ = d;
+  }
+  void flush_csv() {
     const auto t0 = Clock::now();
-    const std::string path = join_path(out_dir, snapshot_file_name(step));
-    write_snapshot(path, make_snapshot(state, p, step, dt, stepper));
-    io_s += seconds_since(t0);
-    result.final_snapshot = path;
-    ++result.n_snapshots_written;
-  };
+    write_text_file_atomically(join_path(out_dir_, kDiagnosticsFile), state_.csv_text);
+    last_flush_ = Clock::now();
+    io_s_ += seconds_since(t0);
+  }
+  bool csv_is_stale() const { return seconds_since(last_flush_) > kDiagnosticsFlushInterval_s; }
+  void write_snap(std::uint64_t step, double dt_s, const Stepper& stepper) {
+    const auto t0 = Clock::now();
+    const std::string path = join_path(out_dir_, snapshot_file_name(step));
+    write_snapshot(path, make_snapshot(state_, state_.particles, step, dt_s, stepper));
+    io_s_ += seconds_since(t0);
+    result_.final_snapshot = path;
+    ++result_.n_snapshots_written;
+  }
+  const std::optional<Diagnostics>& last_row() const { return last_row_; }
+  double io_s() const { return io_s_; }
 
-  if (state.csv_text.empty()) state.csv_text = diagnostics_csv_header() + "\n";
+ private:
+  RunState& state_;
+  const std::string& out_dir_;
+  Clock::time_point t_start_;
+  RunResult& result_;
+  double io_s_ = 0.0;
+  Clock::time_point last_flush_ = Clock::now();
+  std::optional<Diagnostics> last_row_;
+};
+
+// The potential now, for a row at a step whose force evaluation did not compute it.
+std::vector<double> potential_now(const Particles& p, const StepperOptions& so) {
+  std::vector<double> phi;
+  if (so.gravity) {
+    std::vector<Vec3> acc(p.size());
+    phi.resize(p.size());
+    Gravity extra(*so.gravity);
+    extra.compute(p.position_m, p.mass_kg, p.radius_m, acc, phi);
+  }
+  return phi;
+}
+
+// Overlap warnings, at most one line per kOverlapWarningEverySteps.
+class OverlapWarner {
+ public:
+  explicit OverlapWarner(const StepperOptions& so)
+      : warn_fraction_(so.contacts ? so.contacts->overlap_warn_fraction : 0.0) {}
+  void check(const Stepper& stepper, std::uint64_t step, ProgressPrinter& printer, std::ostream& log) {
+    if (!stepper.contacts()) return;
+    const ContactStepStats& cs = stepper.last_contact_stats();
+    if (!(cs.max_overlap_fraction > warn_fraction_)) return;
+    if (warned_ && step - last_warning_ < kOverlapWarningEverySteps) {
+      ++suppressed_;
+      return;
+    }
+    printer.break_line();
+    log << "warning: step " << step << ": overlap " << cs.max_overlap_fraction
+        << " of the smaller radius between particles " << cs.max_overlap_id_a << " and "
+        << cs.max_overlap_id_b << " (overlap_warn_fraction = " << warn_fraction_ << ")";
+    if (suppressed_ > 0) log << "; " << suppressed_ << " more steps since the last warning";
+    log << "\n";
+    warned_ = true;
+    last_warning_ = step;
+    suppressed_ = 0;
+  }
+
+ private:
+  double warn_fraction_;
+  bool warned_ = false;
+  std::uint64_t last_warning_ = 0;
+  std::uint64_t suppressed_ = 0;
+};
+
+// The stepper with a_n at the start: from the snapshot (exact) or from the forces (with
+// the potential for the first diagnostics row).
+void start_stepper(RunState& state, Stepper& stepper) {
+  if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
+  if (state.integrator) stepper.set_accelerations(*state.integrator, state.particles.size());
+  else stepper.compute_initial_accelerations(state.particles, state.step, !state.have_row_at_start);
+}
+
+// Steps from state.step to plan.end_step (or until options.should_stop), recording as it
+// goes; returns the step reached.
+std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, Recorder& recorder,
+                        const RunOptions& options, std::ostream& log, const std::string& out_dir,
+                        Clock::time_point t_start, RunResult& result) {
+  Particles& p = state.particles;
+  const double dt = plan.dt_s;
+  ProgressPrinter printer(options, log);
+  const std::function<void(const RunProgress&)> progress =
+      options.on_progress ? options.on_progress : std::function<void(const RunProgress&)>(std::ref(printer));
+  OverlapWarner overlaps(plan.stepper_options);
+  const std::uint64_t first_step = state.step;
   std::uint64_t step = state.step;
-  if (!state.have_row_at_start) {
-    if (state.integrator) add_row(step, potential_now());
-    else add_row(step, stepper.potential_J_kg());
-  }
-  if (state.step == 0 && !state.integrator) {
-    // The initial state is itself a snapshot: analysis and restarts can start from it.
-    flush_csv();
-    write_snap(0);
-  }
-
-  // Progress reporting.
-  ProgressMode mode = options.progress;
-  if (mode == ProgressMode::automatic) mode = isatty(fileno(stderr)) ? ProgressMode::line : ProgressMode::plain;
-  auto last_report = Clock::now();
-  const std::uint64_t first_step = step;
-  const auto report = [&](bool force_line) {
-    if (mode == ProgressMode::quiet) return;
-    const double since = seconds_since(last_report);
-    const double interval = mode == ProgressMode::line ? kProgressLineInterval_s : options.log_interval_s;
-    if (!force_line && since < interval) return;
-    last_report = Clock::now();
-    const double elapsed = seconds_since(t_start);
-    const double done = static_cast<double>(step - first_step);
-    const double todo = static_cast<double>(result.end_step - step);
-    const double eta = done > 0.0 ? elapsed / done * todo : NAN;
-    const double pct = 100.0 * static_cast<double>(step) / static_cast<double>(result.end_step);
-    std::ostringstream line;
-    line << std::setprecision(4) << "step " << step << "/" << result.end_step << "  t = "
-         << static_cast<double>(step) * dt << " s  (" << std::fixed << std::setprecision(1) << pct
-         << " %)  ETA " << format_duration(eta);
-    if (mode == ProgressMode::line) log << "\r" << line.str() << "   " << std::flush;
-    else log << line.str() << "\n";
-  };
-
-  // Overlap warnings (rate-limited).
-  std::optional<std::uint64_t> last_overlap_warning;
-  std::uint64_t suppressed_overlaps = 0;
-  const double warn_fraction = stepper_options.contacts ? stepper_options.contacts->overlap_warn_fraction : 0.0;
-
-  bool line_open = false;
   try {
-    while (step < result.end_step) {
+    while (step < plan.end_step) {
       const std::uint64_t next = step + 1;
-      const bool diag_next = is_diag_step(next);
+      const bool diag_next = plan.is_diag_step(next);
       stepper.advance(p, step, diag_next);
       step = next;
+      overlaps.check(stepper, step, printer, log);
 
-      if (stepper.contacts()) {
-        const ContactStepStats& cs = stepper.last_contact_stats();
-        if (cs.max_overlap_fraction > warn_fraction) {
-          if (!last_overlap_warning || step - *last_overlap_warning >= kOverlapWarningEverySteps) {
-            if (line_open) log << "\n";
-            log << "warning: step " << step << ": overlap " << cs.max_overlap_fraction
-                << " of the smaller radius between particles " << cs.max_overlap_id_a << " and "
-                << cs.max_overlap_id_b << " (overlap_warn_fraction = " << warn_fraction << ")";
-            if (suppressed_overlaps > 0) log << "; " << suppressed_overlaps << " more steps since the last warning";
-            log << "\n";
-            last_overlap_warning = step;
-            suppressed_overlaps = 0;
-          } else {
-            ++suppressed_overlaps;
-          }
-        }
-      }
-
-      const bool snap_due = step % output_every == 0 || step == result.end_step;
-      if (diag_next) add_row(step, stepper.potential_J_kg());
+      const bool snap_due = plan.is_snapshot_step(step);
+      if (diag_next) recorder.add_row(step, dt, stepper, stepper.potential_J_kg());
       if (snap_due) {
-        flush_csv();  // the row of a snapshot step is on disk before the snapshot itself
-        write_snap(step);
-      } else if (diag_next && seconds_since(last_flush) > kDiagnosticsFlushInterval_s) {
-        flush_csv();
+        recorder.flush_csv();  // the row of a snapshot step is on disk before the snapshot itself
+        recorder.write_snap(step, dt, stepper);
+      } else if (diag_next && recorder.csv_is_stale()) {
+        recorder.flush_csv();
       }
 
-      if (step < result.end_step && options.should_stop && options.should_stop(step)) {
-        if (mode == ProgressMode::line && line_open) log << "\n";
+      if (step < plan.end_step && options.should_stop && options.should_stop(step)) {
+        printer.break_line();
         if (!snap_due) {
-          if (!diag_next) add_row(step, potential_now());
-          flush_csv();
-          write_snap(step);
+          if (!diag_next) recorder.add_row(step, dt, stepper, potential_now(p, plan.stepper_options));
+          recorder.flush_csv();
+          recorder.write_snap(step, dt, stepper);
         }
         result.interrupted = true;
         log << "interrupted at step " << step << " (t = " << static_cast<double>(step) * dt
@@ -348,21 +386,25 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
             << out_dir << "\n";
         break;
       }
-      report(snap_due && mode == ProgressMode::plain);
-      line_open = mode == ProgressMode::line;
+      progress(RunProgress{step, first_step, plan.end_step, static_cast<double>(step) * dt,
+                           seconds_since(t_start), snap_due});
     }
   } catch (const std::exception&) {
     // E.g. an overlap past overlap_stop_fraction: keep the diagnostics up to here (the
     // last snapshot stays the newest resumable state) and report.
-    if (line_open) log << "\n";
-    flush_csv();
+    printer.break_line();
+    recorder.flush_csv();
     throw;
   }
-  if (line_open) log << "\n";
-  flush_csv();
-  result.final_step = step;
+  printer.break_line();
+  recorder.flush_csv();
+  return step;
+}
 
-  // Summary.
+// Wall times, conservation errors and the closing summary lines.
+void summarize_run(const RunState& state, const RunPlan& plan, const Stepper& stepper,
+                   const Recorder& recorder, Clock::time_point t_start, std::ostream& log,
+                   RunResult& result) {
   if (const Gravity* g = stepper.gravity()) {
     result.gravity_counters = g->counters();
     result.times.tree_build_s = g->counters().build_s;
@@ -373,20 +415,22 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
   result.times.contact_search_s = pt.contact_search_s;
   result.times.contact_forces_s = pt.contact_forces_s;
   result.times.kick_drift_s = pt.kick_drift_s;
-  result.times.io_s = io_s;
+  result.times.io_s = recorder.io_s();
   result.times.total_s = seconds_since(t_start);
-  if (state.first_row && have_last_row) result.errors = conservation_errors(*state.first_row, last_row);
+  if (state.first_row && recorder.last_row())
+    result.errors = conservation_errors(*state.first_row, *recorder.last_row());
 
+  const double dt = plan.dt_s;
   std::ostringstream s;
   s << std::setprecision(3);
-  s << (result.interrupted ? "stopped" : "finished") << " at step " << step << " (t = "
-    << static_cast<double>(step) * dt << " s); last snapshot " << result.final_snapshot << "\n";
+  s << (result.interrupted ? "stopped" : "finished") << " at step " << result.final_step << " (t = "
+    << static_cast<double>(result.final_step) * dt << " s); last snapshot " << result.final_snapshot << "\n";
   if (result.errors) {
     s << "conservation since step " << state.first_row->step << ": |dE|/|E0| = " << result.errors->energy
       << ", |dP|/sum(m|v|) = " << result.errors->momentum << ", |dL|/|L0| = "
       << result.errors->angular_momentum;
-    if (stepper_options.contacts) s << " (contacts dissipate energy)";
-    if (stepper_options.hill_frequency_rad_s)
+    if (plan.stepper_options.contacts) s << " (contacts dissipate energy)";
+    if (plan.stepper_options.hill_frequency_rad_s)
       s << " (Hill frame: E is the Jacobi integral; P and L are not conserved under tides)";
     s << "\n";
   }
@@ -395,6 +439,44 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
     << ", contact search " << t.contact_search_s << ", contact forces " << t.contact_forces_s
     << ", tides " << t.tides_s << ", kick/drift " << t.kick_drift_s << ", I/O " << t.io_s << "\n";
   log << s.str();
+}
+
+// The loop shared by a fresh run and a resume: set-up, first row (and snapshot 0 of a
+// fresh run), the steps, the summary.
+RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  std::ostream& log = options.log ? *options.log : std::cerr;
+#ifdef _OPENMP
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+#else
+  if (options.threads > 1) log << "note: built without OpenMP; --threads ignored\n";
+#endif
+  const RunPlan plan = plan_run(state);
+  RunResult result;
+  result.dt_s = plan.dt_s;
+  result.start_step = state.step;
+  result.end_step = plan.end_step;
+
+  Stepper stepper(plan.stepper_options);
+  announce_run(state, plan, log);
+  if (options.check_forces) {
+    if (plan.stepper_options.gravity) check_forces(state.particles, *plan.stepper_options.gravity, log, result);
+    else log << "check-forces: the scene has no [gravity]; nothing to compare\n";
+  }
+  start_stepper(state, stepper);
+
+  Recorder recorder(state, out_dir, t_start, result);
+  if (!state.have_row_at_start) {
+    if (state.integrator) recorder.add_row(state.step, plan.dt_s, stepper, potential_now(state.particles, plan.stepper_options));
+    else recorder.add_row(state.step, plan.dt_s, stepper, stepper.potential_J_kg());
+  }
+  if (state.step == 0 && !state.integrator) {
+    // The initial state is itself a snapshot: analysis and restarts can start from it.
+    recorder.flush_csv();
+    recorder.write_snap(0, plan.dt_s, stepper);
+  }
+  result.final_step = step_loop(state, plan, stepper, recorder, options, log, out_dir, t_start, result);
+  summarize_run(state, plan, stepper, recorder, t_start, log, result);
   return result;
 }
 
@@ -552,27 +634,18 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
     }
   }
 
-  RunResult peek;
   // Finished already? (dt as run_loop derives it.)
-  {
-    double dt = 0.0;
-    if (state.scene.contacts) {
-      const ContactModel model = make_contact_model(*state.scene.contacts, state.particles);
-      dt = choose_timestep_s(*state.scene.contacts, model, state.scene.run.dt_s);
-    } else if (state.scene.run.dt_s) {
-      dt = *state.scene.run.dt_s;
-    }
-    if (dt > 0.0 && state.step >= end_step_for(state.scene.run.t_end_s, dt)) {
-      peek.already_finished = true;
-      peek.dt_s = dt;
-      peek.start_step = peek.final_step = state.step;
-      peek.end_step = end_step_for(state.scene.run.t_end_s, dt);
-      peek.final_snapshot = snap_path;
-      log << out_dir << ": the run is already finished (step " << state.step << ", t = "
-          << snap->time_s << " s >= t_end = " << state.scene.run.t_end_s << " s); last snapshot "
-          << snap_path << "\n";
-      return peek;
-    }
+  const double dt = run_timestep_s(state.scene, state.particles, nullptr);
+  if (state.step >= end_step_for(state.scene.run.t_end_s, dt)) {
+    RunResult peek;
+    peek.already_finished = true;
+    peek.dt_s = dt;
+    peek.start_step = peek.final_step = state.step;
+    peek.end_step = end_step_for(state.scene.run.t_end_s, dt);
+    peek.final_snapshot = snap_path;
+    log << out_dir << ": the run is already finished (step " << state.step << ", t = " << snap->time_s
+        << " s >= t_end = " << state.scene.run.t_end_s << " s); last snapshot " << snap_path << "\n";
+    return peek;
   }
   log << "resuming " << out_dir << " from " << snap_path << " (step " << state.step << ", t = "
       << snap->time_s << " s)\n";

@@ -21,6 +21,16 @@
 
 namespace cairn {
 
+// Where a run stands, handed to RunOptions::on_progress after every step.
+struct RunProgress {
+  std::uint64_t step = 0;          // the step just reached
+  std::uint64_t first_step = 0;    // the step this invocation started from
+  std::uint64_t end_step = 0;      // the step at which t_end_s is reached
+  double time_s = 0.0;             // simulated time at `step`
+  double elapsed_s = 0.0;          // wall time of this invocation so far
+  bool snapshot_written = false;   // a snapshot of `step` was just written
+};
+
 enum class ProgressMode {
   automatic,  // a progress line on a terminal (isatty(stderr)), plain log lines otherwise
   line,       // one self-overwriting line with ETA
@@ -35,6 +45,9 @@ struct RunOptions {
   ProgressMode progress = ProgressMode::automatic;
   std::ostream* log = nullptr;     // messages and summary; nullptr = std::cerr
   double log_interval_s = 30.0;    // wall time between plain log lines
+  // Called after every step; empty: the built-in reporter chosen by `progress` writes
+  // to `log` (a rate-limited line or log lines).
+  std::function<void(const RunProgress&)> on_progress;
   // Polled after every step (e.g. a signal flag); true stops the run after writing a
   // final snapshot of the current step.
   std::function<bool(std::uint64_t step)> should_stop;
