@@ -3,13 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
-#include <toml.hpp>
-
 #include "core/error.hpp"
+#include "core/scene.hpp"
 #include "stats/csv_table.hpp"
 #include "stats/suite.hpp"
 
@@ -18,22 +16,6 @@ namespace cairn::stats {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::optional<double> number_at(const toml::value& root, const std::string& section, const std::string& key,
-                                const std::string& path) {
-  if (!root.is_table() || !root.as_table().count(section)) return std::nullopt;
-  const toml::value& s = root.as_table().at(section);
-  if (!s.is_table() || !s.as_table().count(key)) return std::nullopt;
-  const toml::value& v = s.as_table().at(key);
-  if (v.is_floating()) return v.as_floating();
-  if (v.is_integer()) return static_cast<double>(v.as_integer());
-  if (v.is_string()) return std::nullopt;  // e.g. dt_s = "auto"
-  throw FileError(path, "[" + section + "] " + key, "must be a number");
-}
-
-bool has_section(const toml::value& root, const std::string& section) {
-  return root.is_table() && root.as_table().count(section) && root.as_table().at(section).is_table();
-}
 
 std::vector<long long> parse_member_ids(const CsvTable& t, std::size_t row, std::size_t column) {
   std::vector<long long> ids;
@@ -159,33 +141,28 @@ std::vector<GrowthPoint> read_growth(const std::string& path) {
 }  // namespace
 
 RunParameters read_run_parameters(const std::string& scene_path) {
-  std::ifstream probe(scene_path);
-  if (!probe) throw FileError(scene_path, "", "cannot open for reading");
-  toml::value root;
-  try {
-    root = toml::parse(scene_path);
-  } catch (const std::exception& e) {
-    throw FileError(scene_path, "", std::string("not valid TOML: ") + e.what());
-  }
+  // The scene parser's own defaults and checks (core/scene.hpp): a run folder's scene
+  // is read exactly as `cairn run` read it.
+  const Scene scene = parse_scene_file(scene_path);
+  const CloudParams cloud = scene.cloud.value_or(CloudParams{});
+  const ContactParams contacts = scene.contacts.value_or(ContactParams{});
   RunParameters p;
-  if (auto v = number_at(root, "cloud", "f_rotation", scene_path)) p.f_rotation = *v;
-  if (auto v = number_at(root, "contacts", "eps_n", scene_path)) p.eps_n = *v;
-  if (auto v = number_at(root, "contacts", "eps_t", scene_path)) p.eps_t = *v;
-  if (auto v = number_at(root, "contacts", "mu_s", scene_path)) p.mu_s = *v;
-  if (auto v = number_at(root, "contacts", "mu_r", scene_path)) p.mu_r = *v;
-  if (auto v = number_at(root, "contacts", "mu_t", scene_path)) p.mu_t = *v;
-  if (has_section(root, "cloud")) {
-    p.n_particles = 2000;
-    p.cloud_mass_kg = 4.19e18;
-    if (auto v = number_at(root, "cloud", "n_particles", scene_path)) p.n_particles = static_cast<long long>(*v);
-    if (auto v = number_at(root, "cloud", "mass_kg", scene_path)) p.cloud_mass_kg = *v;
-    if (auto v = number_at(root, "cloud", "particle_density_kg_m3", scene_path)) p.particle_density_kg_m3 = *v;
+  p.f_rotation = cloud.f_rotation;
+  p.particle_density_kg_m3 = cloud.particle_density_kg_m3;
+  if (scene.cloud) {  // no [cloud]: the particles come from a snapshot (initial = ...)
+    p.n_particles = static_cast<long long>(cloud.n_particles);
+    p.cloud_mass_kg = cloud.mass_kg;
   }
-  p.dt_s = number_at(root, "run", "dt_s", scene_path);
-  p.t_end_s = number_at(root, "run", "t_end_s", scene_path);
-  if (auto v = number_at(root, "run", "seed", scene_path)) p.seed = static_cast<long long>(*v);
-  p.k_n = number_at(root, "contacts", "k_n", scene_path);
-  p.max_overlap = number_at(root, "contacts", "max_overlap", scene_path);
+  p.eps_n = contacts.eps_n;
+  p.eps_t = contacts.eps_t;
+  p.mu_s = contacts.mu_s;
+  p.mu_r = contacts.mu_r;
+  p.mu_t = contacts.mu_t;
+  p.k_n = contacts.k_n;
+  p.max_overlap = contacts.max_overlap;
+  p.dt_s = scene.run.dt_s;
+  p.t_end_s = scene.run.t_end_s;
+  p.seed = static_cast<long long>(scene.run.seed);
   return p;
 }
 

@@ -8,21 +8,24 @@
 #include <string>
 #include <vector>
 
+#include "core/scene.hpp"
+
 namespace cairn::stats {
 
-struct RunParameters {                 // read from RUN/scene.toml; defaults as in core/scene.hpp
-  double f_rotation = 0.6;
-  double eps_n = 0.5, eps_t = 1.0;
-  double mu_s = 0.0, mu_r = 0.0, mu_t = 0.0;
-  std::optional<long long> n_particles;      // [cloud] n_particles
-  std::optional<double> cloud_mass_kg;       // [cloud] mass_kg
-  double particle_density_kg_m3 = 1000.0;
-  std::optional<double> dt_s;                // empty: "auto" or absent
+struct RunParameters {                 // RUN/scene.toml through the scene parser (core/scene.hpp)
+  double f_rotation = CloudParams{}.f_rotation;  // [cloud]; defaults: the parser's
+  double eps_n = ContactParams{}.eps_n, eps_t = ContactParams{}.eps_t;  // [contacts]
+  double mu_s = ContactParams{}.mu_s, mu_r = ContactParams{}.mu_r, mu_t = ContactParams{}.mu_t;
+  std::optional<long long> n_particles;      // [cloud] n_particles; empty without [cloud]
+  std::optional<double> cloud_mass_kg;       // [cloud] mass_kg; empty without [cloud]
+  double particle_density_kg_m3 = CloudParams{}.particle_density_kg_m3;  // [cloud]
+  std::optional<double> dt_s;                // empty: "auto"
   std::optional<double> k_n;                 // [contacts] k_n
   std::optional<double> max_overlap;         // [contacts] max_overlap
   std::optional<double> t_end_s;
-  std::optional<long long> seed;
+  std::optional<long long> seed;             // [run] seed (the parser's default when absent)
 };
+// Throws SceneError naming the file and key when the scene is not a valid Cairn scene.
 RunParameters read_run_parameters(const std::string& scene_path);
 
 struct AggregateRow {
