@@ -1,7 +1,5 @@
-// `cairn analyze SNAPSHOT|RUN_DIR [--out DIR] ...`: contacts -> aggregates ->
-// planetesimals, bound systems, mutual orbits, spins and shapes (analysis/).
-// A RUN_DIR is analysed snapshot by snapshot: DIR/<stem>/ for each, the final
-// snapshot's catalogue also in DIR/, and DIR/growth.csv (one row per snapshot).
+// `cairn analyze SNAPSHOT|RUN_DIR [--out DIR] ...`: the arguments, then
+// analysis/run_folder.hpp (one snapshot, or a run folder with its growth.csv).
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -12,10 +10,9 @@
 
 #include "analysis/catalogue.hpp"
 #include "analysis/catalogue_io.hpp"
+#include "analysis/run_folder.hpp"
 #include "cli/commands.hpp"
-#include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "core/formats.hpp"
 #include "core/units.hpp"
 
 namespace cairn::cli {
@@ -68,71 +65,24 @@ Vec3 parse_axis(const std::string& text) {
   return axis;
 }
 
-// Flags override /cloud; without either, mass and a_sun are an error naming the flags.
-CloudReference cloud_reference(const AnalyzeOptions& o, const Snapshot& s, const std::string& file) {
-  CloudReference c;
-  if (s.cloud) {
-    c.mass_kg = s.cloud->mass_kg;
-    c.a_sun_m = s.cloud->a_sun_m;
-    c.reference_axis = s.cloud->angular_momentum_direction;
-  }
-  if (*o.mass_flag) c.mass_kg = o.cloud_mass_kg;
-  if (*o.a_sun_flag) c.a_sun_m = o.a_sun_au * units::AU_m;
-  if (*o.axis_flag) c.reference_axis = parse_axis(o.reference_axis);
-  std::string missing;
-  if (!(c.mass_kg > 0.0)) missing += " --cloud-mass-kg M";
-  if (!(c.a_sun_m > 0.0)) missing += " --a-sun-au X";
-  if (!missing.empty())
-    throw Error(file + ": no /cloud group gives the cloud mass and heliocentric distance; pass" + missing);
-  return c;
+SnapshotAnalysisOptions analysis_options(const AnalyzeOptions& o) {
+  SnapshotAnalysisOptions a;
+  a.params.aggregates.min_particles = o.min_particles;
+  a.params.aggregates.contact_tolerance = o.contact_tolerance;
+  a.params.hill_factor = o.hill_factor;
+  a.params.bulk_density_kg_m3 = o.bulk_density_kg_m3;
+  if (*o.cap_flag) a.params.max_multiplicity = o.max_multiplicity;
+  a.params.check_stability = !o.no_stability;
+  if (*o.length_flag) a.load.length_unit_m = o.length_unit_m;
+  if (*o.mass_unit_flag) a.load.mass_unit_kg = o.mass_unit_kg;
+  if (*o.time_flag) a.load.time_unit_s = o.time_unit_s;
+  if (*o.mass_flag) a.cloud_mass_kg = o.cloud_mass_kg;
+  if (*o.a_sun_flag) a.a_sun_m = o.a_sun_au * units::AU_m;
+  if (*o.axis_flag) a.reference_axis = parse_axis(o.reference_axis);
+  return a;
 }
 
-// Folder name for a snapshot: its stem, or its whole name when the "extension" is
-// a step number (PKDGRAV's ss.000100000).
-std::string snapshot_stem(const std::string& file) {
-  const fs::path p(file);
-  const std::string ext = p.extension().string();
-  const bool numeric = ext.size() > 1 && ext.find_first_not_of("0123456789", 1) == std::string::npos;
-  return numeric ? p.filename().string() : p.stem().string();
-}
-
-AnalysisParams analysis_params(const AnalyzeOptions& o) {
-  AnalysisParams p;
-  p.aggregates.min_particles = o.min_particles;
-  p.aggregates.contact_tolerance = o.contact_tolerance;
-  p.hill_factor = o.hill_factor;
-  p.bulk_density_kg_m3 = o.bulk_density_kg_m3;
-  if (*o.cap_flag) p.max_multiplicity = o.max_multiplicity;
-  p.check_stability = !o.no_stability;
-  return p;
-}
-
-Catalogue analyze_file(const AnalyzeOptions& o, const std::string& file, bool print_notes) {
-  LoadOptions lo;
-  if (*o.length_flag) lo.length_unit_m = o.length_unit_m;
-  if (*o.mass_unit_flag) lo.mass_unit_kg = o.mass_unit_kg;
-  if (*o.time_flag) lo.time_unit_s = o.time_unit_s;
-  const LoadedSnapshot loaded = load_snapshot_any(file, lo);
-  if (print_notes)
-    for (const std::string& n : loaded.notes) std::cerr << "note: " << file << ": " << n << "\n";
-  if (!loaded.has_velocity)
-    std::cerr << "warning: " << file << ": the file holds no velocities (read as zero): bound systems, "
-                 "orbits and spins in this catalogue are not meaningful\n";
-  if (!loaded.has_spin && print_notes)
-    std::cerr << "note: " << file << ": the file holds no particle spins (read as zero)\n";
-  const CloudReference cloud = cloud_reference(o, loaded.snapshot, file);
-  if (print_notes && !loaded.snapshot.cloud && !*o.axis_flag)
-    std::cerr << "note: " << file << ": no /cloud and no --reference-axis: inclinations are against +z\n";
-  std::optional<std::span<const IndexPair>> contacts;
-  if (loaded.contact_pairs) contacts = std::span<const IndexPair>(*loaded.contact_pairs);
-  try {
-    return analyze_snapshot(loaded.snapshot, cloud, analysis_params(o), contacts);
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw Error(file + ": " + e.what());
-  }
-}
+void print_line(const std::string& line) { std::cerr << line << "\n"; }
 
 void report(const std::string& prefix, const std::string& file, const Catalogue& c) {
   int n_multiple = 0;
@@ -146,29 +96,21 @@ void report(const std::string& prefix, const std::string& file, const Catalogue&
 void run_analyze(const AnalyzeOptions& o) {
   const fs::path input(o.input);
   if (!fs::exists(input)) throw FileError(o.input, "", "no such file or folder");
+  const SnapshotAnalysisOptions options = analysis_options(o);
   if (!fs::is_directory(input)) {
     const std::string out =
         o.out.empty() ? (input.parent_path() / (snapshot_stem(o.input) + "_catalogue")).string() : o.out;
-    const Catalogue c = analyze_file(o, o.input, true);
+    const Catalogue c = analyze_snapshot_file(o.input, options, true, print_line);
     write_catalogue(out, c);
     report("", o.input, c);
     std::cerr << "catalogue written to " << out << "\n";
     return;
   }
-  std::vector<std::string> files = list_snapshot_series(o.input);
-  if (files.empty())
-    throw FileError(o.input, "", "no snapshots found (expected snap_NNNNNN.h5 or numbered ss outputs)");
-  if (o.final_only) files = {files.back()};
   const fs::path out = o.out.empty() ? input / "catalogue" : fs::path(o.out);
-  std::vector<GrowthRow> growth;
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    const Catalogue c = analyze_file(o, files[k], k == 0);
-    write_catalogue((out / snapshot_stem(files[k])).string(), c);
-    if (k + 1 == files.size()) write_catalogue(out.string(), c);
-    growth.push_back(growth_row(c));
-    report("[" + std::to_string(k + 1) + "/" + std::to_string(files.size()) + "] ", files[k], c);
-  }
-  if (!o.final_only) write_text_file_atomically((out / "growth.csv").string(), growth_csv(growth));
+  analyze_run_folder(o.input, out.string(), options, o.final_only, print_line,
+                     [](std::size_t k, std::size_t n, const std::string& file, const Catalogue& c) {
+                       report("[" + std::to_string(k) + "/" + std::to_string(n) + "] ", file, c);
+                     });
   std::cerr << "catalogues written to " << out.string() << "\n";
 }
 

@@ -1,0 +1,83 @@
+#include "analysis/run_folder.hpp"
+
+#include <filesystem>
+
+#include "analysis/catalogue_io.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace cairn {
+
+namespace fs = std::filesystem;
+
+CloudReference cloud_reference(const SnapshotAnalysisOptions& o, const Snapshot& s, const std::string& file) {
+  CloudReference c;
+  if (s.cloud) {
+    c.mass_kg = s.cloud->mass_kg;
+    c.a_sun_m = s.cloud->a_sun_m;
+    c.reference_axis = s.cloud->angular_momentum_direction;
+  }
+  if (o.cloud_mass_kg) c.mass_kg = *o.cloud_mass_kg;
+  if (o.a_sun_m) c.a_sun_m = *o.a_sun_m;
+  if (o.reference_axis) c.reference_axis = *o.reference_axis;
+  std::string missing;
+  if (!(c.mass_kg > 0.0)) missing += " --cloud-mass-kg M";
+  if (!(c.a_sun_m > 0.0)) missing += " --a-sun-au X";
+  if (!missing.empty())
+    throw Error(file + ": no /cloud group gives the cloud mass and heliocentric distance; pass" + missing);
+  return c;
+}
+
+Catalogue analyze_snapshot_file(const std::string& file, const SnapshotAnalysisOptions& o, bool notes,
+                                const AnalysisMessage& message) {
+  auto say = [&](const std::string& line) {
+    if (message) message(line);
+  };
+  const LoadedSnapshot loaded = load_snapshot_any(file, o.load);
+  if (notes)
+    for (const std::string& n : loaded.notes) say("note: " + file + ": " + n);
+  if (!loaded.has_velocity)
+    say("warning: " + file + ": the file holds no velocities (read as zero): bound systems, "
+        "orbits and spins in this catalogue are not meaningful");
+  if (!loaded.has_spin && notes) say("note: " + file + ": the file holds no particle spins (read as zero)");
+  const CloudReference cloud = cloud_reference(o, loaded.snapshot, file);
+  if (notes && !loaded.snapshot.cloud && !o.reference_axis)
+    say("note: " + file + ": no /cloud and no --reference-axis: inclinations are against +z");
+  std::optional<std::span<const IndexPair>> contacts;
+  if (loaded.contact_pairs) contacts = std::span<const IndexPair>(*loaded.contact_pairs);
+  try {
+    return analyze_snapshot(loaded.snapshot, cloud, o.params, contacts);
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(file + ": " + e.what());
+  }
+}
+
+std::string snapshot_stem(const std::string& file) {
+  const fs::path p(file);
+  const std::string ext = p.extension().string();
+  const bool numeric = ext.size() > 1 && ext.find_first_not_of("0123456789", 1) == std::string::npos;
+  return numeric ? p.filename().string() : p.stem().string();
+}
+
+void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
+                        const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
+                        const RunFolderProgress& progress) {
+  std::vector<std::string> files = list_snapshot_series(run_directory);
+  if (files.empty())
+    throw FileError(run_directory, "", "no snapshots found (expected snap_NNNNNN.h5 or numbered ss outputs)");
+  if (final_only) files = {files.back()};
+  const fs::path out(out_directory);
+  std::vector<GrowthRow> growth;
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    const Catalogue c = analyze_snapshot_file(files[k], o, k == 0, message);
+    write_catalogue((out / snapshot_stem(files[k])).string(), c);
+    if (k + 1 == files.size()) write_catalogue(out.string(), c);
+    growth.push_back(growth_row(c));
+    if (progress) progress(k + 1, files.size(), files[k], c);
+  }
+  if (!final_only) write_text_file_atomically((out / "growth.csv").string(), growth_csv(growth));
+}
+
+}  // namespace cairn
