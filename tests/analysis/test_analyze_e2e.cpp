@@ -14,18 +14,16 @@
 #include "analysis/testing_clumps.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
+#include "testing/run_binary.hpp"
+#include "testing/csv_file.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace cairn {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::read_text;
 
 std::size_t n_lines(const std::string& s) {
   std::size_t n = 0;
@@ -59,26 +57,20 @@ Snapshot make_snapshot(int k, bool with_cloud) {
 
 class AnalyzeE2E : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("cairn_e2e_analyze_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
   int run(const std::string& args) {
-    const std::string cmd = std::string(CAIRN_BINARY) + " analyze " + args + " >" +
-                            (dir / "stdout.txt").string() + " 2>" + (dir / "stderr.txt").string();
-    return std::system(cmd.c_str());
+    last = testing::run_cairn("analyze " + args);
+    return last.exit_code;
   }
-  fs::path dir;
+  testing::TempDir tmp{"e2e_analyze"};
+  const fs::path dir = tmp.path();
+  testing::CommandResult last;  // of the latest run()
 };
 
 TEST_F(AnalyzeE2E, RunFolderGivesPerSnapshotCataloguesFinalCopyAndGrowth) {
   const fs::path run_dir = dir / "run";
   fs::create_directories(run_dir);
   for (int k : {2, 3, 4}) write_snapshot((run_dir / snapshot_file_name(10 * k)).string(), make_snapshot(k, true));
-  ASSERT_EQ(run(run_dir.string()), 0) << read_text(dir / "stderr.txt");
+  ASSERT_EQ(run(run_dir.string()), 0) << last.err;
   const fs::path out = run_dir / "catalogue";
   for (const char* stem : {"snap_000020", "snap_000030", "snap_000040"})
     for (const char* f : {"aggregates.csv", "systems.csv", "binaries.csv", "summary.csv", "catalogue.h5"})
@@ -92,7 +84,7 @@ TEST_F(AnalyzeE2E, RunFolderGivesPerSnapshotCataloguesFinalCopyAndGrowth) {
   EXPECT_NE(growth.find("\n3000,30,"), std::string::npos) << growth;
   EXPECT_NE(growth.find(",3,8\n"), std::string::npos) << growth;
   // Progress: one line per snapshot.
-  const std::string err = read_text(dir / "stderr.txt");
+  const std::string err = last.err;
   EXPECT_NE(err.find("[1/3]"), std::string::npos);
   EXPECT_NE(err.find("[3/3]"), std::string::npos);
   // The binary is found (bouncing = 0).
@@ -105,13 +97,13 @@ TEST_F(AnalyzeE2E, SingleSnapshotDefaultsNextToItAndFlagsSupplyTheCloud) {
   write_snapshot(snap.string(), make_snapshot(2, false));
   // No /cloud and no flags: a one-line error naming both flags, non-zero exit.
   EXPECT_NE(run(snap.string()), 0);
-  const std::string err = read_text(dir / "stderr.txt");
+  const std::string err = last.err;
   EXPECT_NE(err.find("--cloud-mass-kg"), std::string::npos) << err;
   EXPECT_NE(err.find("--a-sun-au"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "one_catalogue" / "aggregates.csv"));
   // With the flags: catalogue next to the snapshot.
   ASSERT_EQ(run(snap.string() + " --cloud-mass-kg 1e15 --a-sun-au 1 --reference-axis 0,0,1"), 0)
-      << read_text(dir / "stderr.txt");
+      << last.err;
   EXPECT_TRUE(fs::exists(dir / "one_catalogue" / "systems.csv"));
   const std::string summary = read_text(dir / "one_catalogue" / "summary.csv");
   // cloud_mass_kg and a_sun_m (columns 11 and 12) come from the flags.

@@ -20,6 +20,8 @@
 #include "core/error.hpp"
 #include "core/hdf5_util.hpp"
 #include "core/units.hpp"
+#include "testing/csv_file.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace cairn {
 namespace {
@@ -36,21 +38,9 @@ const char* kBinariesHeader =
 
 using Table = std::vector<std::vector<std::string>>;
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
-}
+std::vector<std::string> split(const std::string& line) { return testing::split_csv_line(line); }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::read_text;
 
 // Header line and rows; every row has as many cells as the header.
 Table read_csv(const fs::path& p, std::string& header) {
@@ -76,13 +66,8 @@ std::string cell(const Table& t, const std::string& header, std::size_t row, con
 
 class CatalogueFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("cairn_test_catalogue_" + std::to_string(::getpid()) + "_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-  }
-  void TearDown() override { fs::remove_all(dir); }
+  testing::TempDir tmp{"test_catalogue"};
+  const fs::path dir = tmp.path() / "catalogue";  // not there yet: write_catalogue creates it
 
   // Writes the catalogue and checks every file exists with the contract header prefix.
   void write_and_check(const Catalogue& c) {
@@ -108,7 +93,6 @@ class CatalogueFiles : public ::testing::Test {
                                       static_cast<long long>(c.n_particles));
     EXPECT_EQ(ids, c.particle_id);
   }
-  fs::path dir;
 };
 
 CloudReference cloud_for(const Particles& p) {

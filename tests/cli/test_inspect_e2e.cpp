@@ -4,19 +4,16 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/cli_testing.hpp"
+#include <nlohmann/json.hpp>
+
 #include "core/snapshot.hpp"
+#include "testing/run_binary.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::run_cairn;
 
-namespace {
-fs::path scratch() {
-  fs::path d = fs::temp_directory_path() / ("cairn_inspect_e2e_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-}  // namespace
+using cairn::testing::TempDir;
 
 TEST(CliE2E, HelpListsEverySubcommandAndVersionNamesTheCommit) {
   const auto help = run_cairn("--help");
@@ -30,7 +27,8 @@ TEST(CliE2E, HelpListsEverySubcommandAndVersionNamesTheCommit) {
 }
 
 TEST(CliE2E, InspectPrintsTheSummaryAndJson) {
-  const fs::path d = scratch();
+  const TempDir tmp("inspect_e2e");
+  const fs::path d = tmp.path();
   cairn::Snapshot s;
   s.time_s = 5.0;
   s.step = 3;
@@ -51,14 +49,17 @@ TEST(CliE2E, InspectPrintsTheSummaryAndJson) {
 
   const auto json = run_cairn("inspect --json " + file);
   EXPECT_EQ(json.exit_code, 0);
-  EXPECT_NE(json.out.find("\"n_particles\": 2"), std::string::npos) << json.out;
-  EXPECT_NE(json.out.find("\"centre_of_mass_m\": [4, 0, 0]"), std::string::npos) << json.out;
-  EXPECT_NE(json.out.find("\"optional_groups\": [\"cloud\"]"), std::string::npos) << json.out;
-  fs::remove_all(d);
+  const auto j = nlohmann::json::parse(json.out);  // throws (test fails) when not one JSON object
+  EXPECT_EQ(j.at("n_particles"), 2) << json.out;
+  EXPECT_EQ(j.at("centre_of_mass_m"), nlohmann::json({4.0, 0.0, 0.0})) << json.out;
+  EXPECT_EQ(j.at("optional_groups"), nlohmann::json({"cloud"})) << json.out;
+  EXPECT_EQ(j.at("total_mass_kg"), 8.0) << json.out;
+  EXPECT_EQ(j.at("file"), file) << json.out;
 }
 
 TEST(CliE2E, BadInputExitsNonZeroWithOneLineNamingTheFile) {
-  const fs::path d = scratch();
+  const TempDir tmp("inspect_e2e");
+  const fs::path d = tmp.path();
   const std::string junk = (d / "junk.h5").string();
   std::ofstream(junk) << "not a snapshot";
   const auto r = run_cairn("inspect " + junk);
@@ -68,5 +69,4 @@ TEST(CliE2E, BadInputExitsNonZeroWithOneLineNamingTheFile) {
   const auto missing = run_cairn("inspect " + (d / "missing.h5").string());
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
-  fs::remove_all(d);
 }

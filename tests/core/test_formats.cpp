@@ -17,6 +17,7 @@
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
 #include "format_fixtures.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace cairn;
@@ -35,21 +36,14 @@ constexpr double kOneUlpRel = 2.3e-16;
 
 class Formats : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cairn-formats-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string file(const std::string& name, const std::vector<std::uint8_t>& bytes) {
     const std::string p = (dir_ / name).string();
     save(p, bytes);
     return p;
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  ::cairn::testing::TempDir tmp_{"formats"};
+  const fs::path dir_ = tmp_.path();
 };
 
 LoadOptions identity_units() {

@@ -13,6 +13,8 @@
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
 #include "format_fixtures.hpp"
+#include "testing/run_binary.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace cairn;
@@ -22,27 +24,15 @@ namespace {
 
 class Convert : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cairn-convert-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   // Runs `cairn ARGS`; returns the exit status, keeps stderr in err_.
   int cairn(const std::string& args) {
-    const std::string cmd = std::string(CAIRN_BINARY) + " " + args + " >" + path("stdout.txt") + " 2>" +
-                            path("stderr.txt");
-    const int status = std::system(cmd.c_str());
-    std::ifstream in(path("stderr.txt"));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    err_ = ss.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const ::cairn::testing::CommandResult r = ::cairn::testing::run_cairn(args);
+    err_ = r.err;
+    return r.exit_code;
   }
-  fs::path dir_;
+  ::cairn::testing::TempDir tmp_{"convert"};
+  const fs::path dir_ = tmp_.path();
   std::string err_;
 };
 

@@ -16,6 +16,7 @@
 #include "core/formats/rebound.hpp"
 #include "core/units.hpp"
 #include "format_fixtures.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace cairn;
@@ -25,20 +26,13 @@ namespace {
 
 class Rebound : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cairn-rebound-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string file(const std::string& name, const std::vector<std::uint8_t>& bytes) {
     const std::string p = (dir_ / name).string();
     save(p, bytes);
     return p;
   }
-  fs::path dir_;
+  ::cairn::testing::TempDir tmp_{"rebound"};
+  const fs::path dir_ = tmp_.path();
 };
 
 // Units of 1 with G = 1 in the file: SI values equal the file's values.

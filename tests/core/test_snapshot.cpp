@@ -12,20 +12,13 @@
 
 #include "core/error.hpp"
 #include "core/snapshot.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace cairn;
 
 namespace {
 
-fs::path scratch_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::temp_directory_path() /
-               ("cairn_test_snapshot_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 Snapshot random_snapshot(std::size_t n, unsigned seed) {
   std::mt19937_64 rng(seed);
@@ -142,7 +135,8 @@ void write_foreign(const fs::path& p, const ForeignSpec& s) {
 }  // namespace
 
 TEST(Snapshot, RoundTripIsBitIdentical) {
-  const fs::path d = scratch_dir();
+  const ::cairn::testing::TempDir tmp("test_snapshot");
+  const fs::path d = tmp.path();
   const Snapshot a = random_snapshot(257, 3);
   write_snapshot((d / "a.h5").string(), a);
   const Snapshot b = read_snapshot((d / "a.h5").string());
@@ -174,21 +168,21 @@ TEST(Snapshot, RoundTripIsBitIdentical) {
   write_snapshot((d / "b.h5").string(), b);
   const Snapshot c = read_snapshot((d / "b.h5").string());
   EXPECT_EQ(b.particles.position_m, c.particles.position_m);
-  fs::remove_all(d);
 }
 
 TEST(Snapshot, EmptyAndOptionalGroupsAbsent) {
-  const fs::path d = scratch_dir();
+  const ::cairn::testing::TempDir tmp("test_snapshot");
+  const fs::path d = tmp.path();
   Snapshot s;
   write_snapshot((d / "e.h5").string(), s);
   const Snapshot r = read_snapshot((d / "e.h5").string());
   EXPECT_EQ(r.particles.size(), 0u);
   EXPECT_FALSE(r.contacts || r.integrator || r.cloud || r.frame || r.scene);
-  fs::remove_all(d);
 }
 
 TEST(Snapshot, ReadsFileWrittenByAnotherToolInTheDesignLayout) {
-  const fs::path d = scratch_dir();
+  const ::cairn::testing::TempDir tmp("test_snapshot");
+  const fs::path d = tmp.path();
   write_foreign(d / "h5py.h5", ForeignSpec{});
   EXPECT_TRUE(is_cairn_snapshot((d / "h5py.h5").string()));
   const Snapshot s = read_snapshot((d / "h5py.h5").string());
@@ -199,11 +193,11 @@ TEST(Snapshot, ReadsFileWrittenByAnotherToolInTheDesignLayout) {
   EXPECT_EQ(s.particles.velocity_m_s[1], Vec3(0, 1, 0));
   EXPECT_EQ(s.time_s, 86400.0);
   EXPECT_EQ(s.step, 10u);
-  fs::remove_all(d);
 }
 
 TEST(Snapshot, MalformedFilesFailWithOneLineNamingFileDatasetAndIndex) {
-  const fs::path d = scratch_dir();
+  const ::cairn::testing::TempDir tmp("test_snapshot");
+  const fs::path d = tmp.path();
   const std::string missing = (d / "nope.h5").string();
   EXPECT_NE(error_of([&] { read_snapshot(missing); }).find(missing + ": no such file"), std::string::npos);
 
@@ -249,11 +243,11 @@ TEST(Snapshot, MalformedFilesFailWithOneLineNamingFileDatasetAndIndex) {
   EXPECT_NE(case_error("dup", [](ForeignSpec& s) { s.id = {5, 6, 5}; })
                 .find("/particles/id: particle index 2 repeats id 5"),
             std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST(Snapshot, FailedWriteLeavesNoFileUnderTheFinalNameAndNoTemporary) {
-  const fs::path d = scratch_dir();
+  const ::cairn::testing::TempDir tmp("test_snapshot");
+  const fs::path d = tmp.path();
   Snapshot bad = random_snapshot(10, 1);
   bad.particles.mass_kg.pop_back();  // inconsistent arrays: writer must refuse
   const std::string target = (d / "snap_000001.h5").string();
@@ -266,7 +260,6 @@ TEST(Snapshot, FailedWriteLeavesNoFileUnderTheFinalNameAndNoTemporary) {
   EXPECT_THROW(write_snapshot(target, bad), FileError);
   EXPECT_EQ(read_snapshot(target).particles.position_m, good.particles.position_m);
   EXPECT_THROW(write_snapshot((d / "no_such_dir" / "x.h5").string(), good), FileError);
-  fs::remove_all(d);
 }
 
 TEST(Snapshot, FileNamesAreZeroPaddedStepNumbers) {

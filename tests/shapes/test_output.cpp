@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "shapes/shapes.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace {
 
@@ -103,9 +104,8 @@ TEST(ShapeOutput, OmegaGammaGridMatchesPointwiseCalls) {
 }
 
 TEST(ShapeOutput, OmegaBetaGridFileIsWritten) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "cairn_test_shapes_grid";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "phi_omega_beta.csv").string();
+  const cairn::testing::TempDir dir("test_shapes_grid");
+  const std::string path = dir.file("phi_omega_beta.csv");
   cairn::write_phi_grid_omega_beta_csv(path, 0.3, 4, 3);
   std::ifstream in(path);
   std::stringstream ss;
@@ -113,7 +113,6 @@ TEST(ShapeOutput, OmegaBetaGridFileIsWritten) {
   const std::string text = ss.str();
   EXPECT_EQ(text, cairn::phi_grid_omega_beta_csv(0.3, 4, 3));
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + 4 * 3);
-  std::filesystem::remove_all(dir);
   EXPECT_THROW(cairn::phi_grid_omega_beta_csv(1.0, 4, 3), cairn::Error);
   EXPECT_THROW(cairn::phi_grid_omega_gamma_csv(0.1, 1, 3), cairn::Error);
 }

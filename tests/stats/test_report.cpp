@@ -15,6 +15,8 @@
 
 #include "core/error.hpp"
 #include "stats/report.hpp"
+#include "testing/csv_file.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using cairn::stats::ReportOptions;
@@ -27,44 +29,8 @@ void put(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
-// A plain reader, independent of stats/csv_table: header names -> cells.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::size_t col(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return i;
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-  std::vector<std::vector<std::string>> where(const std::string& column, const std::string& value) const {
-    std::vector<std::vector<std::string>> out;
-    for (const auto& r : rows)
-      if (r[col(column)] == value) out.push_back(r);
-    return out;
-  }
-};
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) cells.push_back(c);
-  if (!line.empty() && line.back() == ',') cells.push_back("");
-  return cells;
-}
-Table read(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << p;
-  Table t;
-  std::string line;
-  std::getline(in, line);
-  t.header = split(line);
-  while (std::getline(in, line)) {
-    t.rows.push_back(split(line));
-    EXPECT_EQ(t.rows.back().size(), t.header.size()) << p << ": " << line;
-  }
-  return t;
-}
+using Table = cairn::testing::CsvFile;  // a plain reader, independent of stats/csv_table
+Table read(const fs::path& p) { return cairn::testing::read_csv_file(p); }
 double d(const std::string& s) { return std::stod(s); }
 
 const char* scene_f04 = R"(
@@ -97,10 +63,9 @@ const std::string bin_header =
 
 class ReportOnHandMadeSuite : public ::testing::Test {
  protected:
-  fs::path dir;
+  cairn::testing::TempDir tmp{"report_test"};  // CAIRN_KEEP_TEMP=1 keeps it
+  const fs::path dir = tmp.path();
   void SetUp() override {
-    dir = fs::temp_directory_path() / ("cairn_report_test_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
     // Run 1 (suite 1, f = 0.4): five aggregates, a triple (1, 2, 3), a single (4) and a
     // below-cut single (5); one true binary (1-2, a/R_H = 0.02) and a bouncing pair.
     const fs::path r1 = dir / "runs" / "s1-f0.4-r01";
@@ -147,7 +112,6 @@ class ReportOnHandMadeSuite : public ::testing::Test {
     // Run 4: never analysed.
     put(dir / "runs" / "s1-f0.4-r03" / "scene.toml", with_seed(scene_f04, 4));
   }
-  void TearDown() override { if (!std::getenv("KEEP")) fs::remove_all(dir); }
 
   ReportOptions options() const {
     ReportOptions o;
@@ -355,8 +319,8 @@ TEST_F(ReportOnHandMadeSuite, MissingColumnIsNamed) {
 }
 
 TEST(Report, NoAnalysedRunIsAnError) {
-  const fs::path dir = fs::temp_directory_path() / ("cairn_report_empty_" + std::to_string(::getpid()));
+  const cairn::testing::TempDir tmp("report_empty");
+  const fs::path dir = tmp.path();
   fs::create_directories(dir / "runs" / "a");
   EXPECT_THROW(write_report(dir.string(), ReportOptions{}), cairn::Error);
-  fs::remove_all(dir);
 }
