@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "analysis/csv_writer.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/hdf5_util.hpp"
@@ -45,26 +46,7 @@ std::string orbit_flags(const OrbitalElements& o) {
 
 std::string opt(const std::optional<double>& x) { return x ? csv_number(*x) : std::string(); }
 
-class Row {
- public:
-  Row& operator<<(const std::string& s) { return cell(s); }
-  Row& operator<<(const char* s) { return cell(s); }
-  Row& operator<<(double x) { return cell(csv_number(x)); }
-  Row& operator<<(int x) { return cell(std::to_string(x)); }
-  Row& operator<<(std::uint32_t x) { return cell(std::to_string(x)); }
-  Row& operator<<(std::uint64_t x) { return cell(std::to_string(x)); }
-  std::string str() const { return line_ + "\n"; }
-
- private:
-  Row& cell(const std::string& s) {
-    if (!first_) line_ += ",";
-    line_ += s;
-    first_ = false;
-    return *this;
-  }
-  std::string line_;
-  bool first_ = true;
-};
+using Row = CsvRow;
 
 std::uint64_t u64(std::size_t x) { return static_cast<std::uint64_t>(x); }
 

@@ -1,42 +1,38 @@
 // cairn inspect FILE [--json]: validate one snapshot and summarise it.
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/commands.hpp"
 #include "core/formats.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace cairn::cli {
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+// JSON through nlohmann-json in key order; a non-finite number is written as null.
+std::string inspect_json(const std::string& path, const LoadedSnapshot& loaded, const Vec3& com, double mass,
+                         double bound, const std::vector<std::string>& groups) {
+  const Snapshot& s = loaded.snapshot;
+  nlohmann::ordered_json j;
+  j["file"] = path;
+  j["format"] = loaded.format;
+  j["variant"] = loaded.variant;
+  j["n_particles"] = s.particles.size();
+  j["time_s"] = s.time_s;
+  j["step"] = s.step;
+  j["total_mass_kg"] = mass;
+  j["centre_of_mass_m"] = {com.x(), com.y(), com.z()};
+  j["bounding_radius_m"] = bound;
+  j["has_velocity"] = loaded.has_velocity;
+  j["has_spin"] = loaded.has_spin;
+  j["optional_groups"] = groups;
+  j["n_contacts"] = s.contacts ? s.contacts->size() : 0;
+  j["notes"] = loaded.notes;
+  return j.dump() + "\n";
 }
 
 void inspect(const std::string& path, bool as_json) {
@@ -54,19 +50,7 @@ void inspect(const std::string& path, bool as_json) {
   if (s.scene) groups.push_back("scene");
 
   if (as_json) {
-    std::ostringstream o;
-    o << "{\"file\": " << json_string(path) << ", \"format\": " << json_string(loaded.format)
-      << ", \"variant\": " << json_string(loaded.variant) << ", \"n_particles\": " << p.size()
-      << ", \"time_s\": " << num(s.time_s) << ", \"step\": " << s.step
-      << ", \"total_mass_kg\": " << num(mass) << ", \"centre_of_mass_m\": [" << num(com.x()) << ", "
-      << num(com.y()) << ", " << num(com.z()) << "], \"bounding_radius_m\": " << num(bound)
-      << ", \"has_velocity\": " << (loaded.has_velocity ? "true" : "false")
-      << ", \"has_spin\": " << (loaded.has_spin ? "true" : "false") << ", \"optional_groups\": [";
-    for (std::size_t i = 0; i < groups.size(); ++i) o << (i ? ", " : "") << json_string(groups[i]);
-    o << "], \"n_contacts\": " << (s.contacts ? s.contacts->size() : 0) << ", \"notes\": [";
-    for (std::size_t i = 0; i < loaded.notes.size(); ++i) o << (i ? ", " : "") << json_string(loaded.notes[i]);
-    o << "]}\n";
-    std::cout << o.str();
+    std::cout << inspect_json(path, loaded, com, mass, bound, groups);
     return;
   }
   std::printf("file              %s\n", path.c_str());

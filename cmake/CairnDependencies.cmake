@@ -33,6 +33,9 @@ cairn_require(toml11_FOUND "toml11" libtoml11-dev)
 find_package(CLI11 QUIET)
 cairn_require(CLI11_FOUND "CLI11" libcli11-dev)
 
+find_package(nlohmann_json 3 QUIET)
+cairn_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+
 if(CAIRN_OPENMP)
   find_package(OpenMP QUIET COMPONENTS CXX)
   cairn_require(OpenMP_CXX_FOUND "OpenMP (comes with g++)" g++)

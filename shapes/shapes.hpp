@@ -106,7 +106,8 @@ std::string phi_grid_omega_gamma_csv(double beta, int n_omega, int n_gamma);
 std::string phi_grid_omega_beta_csv(double gamma, int n_omega, int n_beta);
 
 // `cairn shape` output: a text block, or one JSON object with exactly the keys
-// E_a, E_b, E_c, sigma_a, sigma_b, sigma_c, phi_min_deg (null when unsupported).
+// E_a, E_b, E_c, sigma_a, sigma_b, sigma_c, phi_min_deg (null when unsupported; JSON
+// never holds inf or NaN: a non-finite number is written as null).
 std::string format_ellipsoid_stress_text(double beta, double gamma, double Omega,
                                          const EllipsoidStress& s);
 std::string format_ellipsoid_stress_json(const EllipsoidStress& s);

@@ -9,6 +9,7 @@
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_sf_ellint.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -121,12 +122,15 @@ std::string format_ellipsoid_stress_text(double beta, double gamma, double Omega
 }
 
 std::string format_ellipsoid_stress_json(const EllipsoidStress& s) {
-  std::ostringstream os;
-  os << "{\"E_a\": " << num(s.E_a) << ", \"E_b\": " << num(s.E_b) << ", \"E_c\": " << num(s.E_c)
-     << ", \"sigma_a\": " << num(s.sigma_a) << ", \"sigma_b\": " << num(s.sigma_b)
-     << ", \"sigma_c\": " << num(s.sigma_c)
-     << ", \"phi_min_deg\": " << (s.phi_min_deg ? num(*s.phi_min_deg) : std::string("null")) << "}\n";
-  return os.str();
+  nlohmann::ordered_json j;  // key order as documented; a non-finite number is written as null
+  j["E_a"] = s.E_a;
+  j["E_b"] = s.E_b;
+  j["E_c"] = s.E_c;
+  j["sigma_a"] = s.sigma_a;
+  j["sigma_b"] = s.sigma_b;
+  j["sigma_c"] = s.sigma_c;
+  j["phi_min_deg"] = s.phi_min_deg ? nlohmann::ordered_json(*s.phi_min_deg) : nlohmann::ordered_json(nullptr);
+  return j.dump() + "\n";
 }
 
 }  // namespace cairn

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "analysis/csv_writer.hpp"
+
 namespace cairn::stats {
 
 struct CsvTable {
@@ -28,9 +30,10 @@ double cell_double(const CsvTable& table, std::size_t row, std::size_t column);
 std::optional<double> cell_optional_double(const CsvTable& table, std::size_t row, std::size_t column);
 long long cell_integer(const CsvTable& table, std::size_t row, std::size_t column);
 
-// Writing: cells are quoted only when they contain ',', '"' or a newline.
-std::string csv_escape(const std::string& cell);
-std::string csv_line(const std::vector<std::string>& cells);
+// Writing: the one CSV writer (analysis/csv_writer.hpp); a cell is quoted only when
+// it contains ',', '"', CR or LF.
+using ::cairn::csv_escape;
+using ::cairn::csv_line;
 // Shortest text that reads back to the same double; NaN / nullopt -> empty cell.
 std::string format_number(double value);
 std::string format_number(const std::optional<double>& value);
