@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/units.hpp"
 #include "shapes/shapes.hpp"
 
 namespace cairn {
@@ -30,6 +31,16 @@ void fill_shape(const Particles& p, std::span<const std::uint32_t> members,
   rec.Omega = rec.spin.omega_rad_s.norm() / disruption_spin_rad_s(bulk_density_kg_m3);
   rec.phi_min_deg = ellipsoid_stress(rec.beta, rec.gamma, rec.Omega).phi_min_deg;
   rec.shape_class = shape_class_name(classify_shape(e, x, r));
+  // Hull measures at the members' own density rho_p = M / sum (4/3) pi r_i^3, so the
+  // packing fraction M / (rho_p V_hull) is the solid volume over the hull volume.
+  double solid_m3 = 0.0, mass_kg = 0.0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    solid_m3 += 4.0 / 3.0 * units::pi * r[k] * r[k] * r[k];  // sphere volume
+    mass_kg += m[k];
+  }
+  const HullMeasures hull = hull_measures(x, m, r, mass_kg / solid_m3);
+  rec.hull_volume_m3 = hull.volume_m3;
+  rec.packing_fraction = hull.packing_fraction;
 }
 
 }  // namespace cairn

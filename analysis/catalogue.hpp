@@ -53,6 +53,8 @@ struct AggregateRecord {
   double Omega = 0.0;                  // |omega| / omega_d(bulk density)
   std::optional<double> phi_min_deg;   // empty: no cohesionless state holds
   std::string shape_class;
+  double hull_volume_m3 = 0.0;         // convex hull of the member spheres (shapes/hull.cpp)
+  double packing_fraction = 0.0;       // solid volume of the members / hull volume
   int system_id = -1;
 };
 

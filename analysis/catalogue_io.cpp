@@ -65,7 +65,8 @@ std::string aggregates_csv(const Catalogue& c) {
       "gamma,Omega,phi_min_deg,shape_class,mass_fraction,system_id,spin_state,spin_rad_s,"
       "omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,L_x_kg_m2_s,L_y_kg_m2_s,L_z_kg_m2_s,"
       "L_particle_spin_fraction,I1_kg_m2,I2_kg_m2,I3_kg_m2,I_d_kg_m2,I_d_over_I2,non_rigidity,"
-      "bounding_radius_km,com_x_m,com_y_m,com_z_m,vel_x_m_s,vel_y_m_s,vel_z_m_s\n";
+      "bounding_radius_km,com_x_m,com_y_m,com_z_m,vel_x_m_s,vel_y_m_s,vel_z_m_s,hull_volume_m3,"
+      "packing_fraction\n";
   for (const AggregateRecord& a : c.planetesimals) {
     const RigidSpin& s = a.spin;
     const double L = s.angular_momentum_kg_m2_s.norm();
@@ -85,7 +86,7 @@ std::string aggregates_csv(const Catalogue& c) {
       << (rotating ? s.I_d_kg_m2 / s.principal_moments_kg_m2[1] : std::nan(""))
       << (rotating ? s.non_rigidity : std::nan("")) << s.bounding_radius_m / units::km_m
       << s.com_m.x() << s.com_m.y() << s.com_m.z() << s.velocity_m_s.x() << s.velocity_m_s.y()
-      << s.velocity_m_s.z();
+      << s.velocity_m_s.z() << a.hull_volume_m3 << a.packing_fraction;
     out += r.str();
   }
   return out;
