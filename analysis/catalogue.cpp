@@ -55,29 +55,11 @@ constexpr double kRadToDeg = 180.0 / units::pi;
 
 }  // namespace
 
-Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
-                           const AnalysisParams& params,
-                           std::optional<std::span<const IndexPair>> contacts) {
-  validate_inputs(cloud, params);
-  Catalogue cat;
-  cat.time_s = snapshot.time_s;
-  cat.step = snapshot.step;
-  cat.cloud = cloud;
-  cat.params = params;
-  cat.frame = snapshot.frame ? "hill" : "inertial";
-  cat.contacts_source = contacts ? "sidecar" : "geometric";
-  const Particles P = inertial_particles(snapshot);
-  cat.n_particles = P.size();
-  cat.particle_id = P.id;
+namespace {
 
-  const Aggregates agg = contacts ? group_aggregates(P, *contacts) : find_aggregates(P, params.aggregates);
-  cat.particle_aggregate = agg.aggregate_of;
-  cat.aggregate_mass_kg = agg.mass_kg;
-  cat.aggregate_n_particles.reserve(agg.size());
-  for (const auto& m : agg.members) cat.aggregate_n_particles.push_back(static_cast<std::uint32_t>(m.size()));
-
-  // Planetesimal properties (aggregates are independent: fill in parallel, each
-  // one's result depends only on its own members, so the thread count does not matter).
+// Spin and shape of every planetesimal (aggregates are independent: filled in parallel,
+// each one's result depends only on its own members, so the thread count does not matter).
+void fill_planetesimals(const Particles& P, const Aggregates& agg, const AnalysisParams& params, Catalogue& cat) {
   std::vector<std::uint32_t> planetesimal_ids;
   for (std::uint32_t k = 0; k < agg.size(); ++k)
     if (agg.members[k].size() >= params.aggregates.min_particles) planetesimal_ids.push_back(k);
@@ -109,25 +91,13 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     }
   }
 
-  // Bound hierarchy among planetesimals.
-  std::vector<Body> bodies(cat.planetesimals.size());
-  for (std::size_t j = 0; j < bodies.size(); ++j) {
-    const AggregateRecord& rec = cat.planetesimals[j];
-    bodies[j] = Body{rec.aggregate_id, rec.spin.mass_kg, rec.spin.com_m, rec.spin.velocity_m_s,
-                     rec.spin.bounding_radius_m};
-  }
-  HierarchyParams hp;
-  hp.G = snapshot.G;
-  hp.a_sun_m = cloud.a_sun_m;
-  hp.hill_factor = params.hill_factor;
-  hp.max_multiplicity = params.max_multiplicity;
-  hp.check_stability = params.check_stability;
-  hp.reference_axis = cloud.reference_axis;
-  cat.hierarchy = build_hierarchy(bodies, hp);
-  const Hierarchy& H = cat.hierarchy;
+}
 
-  // Systems: one per root, in root order (decreasing mass).
-  std::vector<int> system_of_node(H.nodes.size(), -1);
+// Systems, one per root in root order (decreasing mass), and their mutual orbits top
+// down; system_of_node maps every hierarchy node to its system.
+void list_systems(const Hierarchy& H, const std::vector<Body>& bodies, const CloudReference& cloud,
+                  const AnalysisParams& params, Catalogue& cat, std::vector<int>& system_of_node) {
+  system_of_node.assign(H.nodes.size(), -1);
   std::function<std::string(int)> structure = [&](int node) -> std::string {
     const HierarchyNode& N = H.nodes[node];
     if (N.is_leaf()) return std::to_string(N.key);
@@ -186,8 +156,11 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     walk(root, 0);
     cat.systems.push_back(std::move(sys));
   }
-  // The binary of a multiple system: the orbit that separates its two largest members
-  // (their lowest common ancestor), so a triple or quadruple counts once.
+}
+
+// The binary of a multiple system: the orbit that separates its two largest members
+// (their lowest common ancestor), so a triple or quadruple counts once.
+void list_binaries(const Hierarchy& H, const std::vector<Body>& bodies, Catalogue& cat) {
   for (const SystemRecord& sys : cat.systems) {
     if (sys.multiplicity < 2) continue;
     int node = -1;  // leaf of the second-largest member
@@ -202,7 +175,11 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     for (const OrbitRecord& o : cat.orbits)
       if (o.node == node) cat.binaries.push_back(o);
   }
-  // Bouncing pairs: listed (bouncing = 1) under the system of their primary, never merged.
+}
+
+// Bouncing pairs: listed (bouncing = 1) under the system of their primary, never merged.
+void list_bouncing_pairs(const Hierarchy& H, const CloudReference& cloud, const AnalysisParams& params,
+                         const std::vector<int>& system_of_node, Catalogue& cat) {
   for (const RejectedPair& r : H.rejected) {
     if (r.verdict != PairVerdict::bouncing) continue;
     const HierarchyNode& A = H.nodes[r.primary];
@@ -226,6 +203,54 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     o.category = binary_category(o.m1_kg, o.m2_kg, cloud.mass_kg, params.categories);
     cat.binaries.push_back(o);
   }
+}
+
+}  // namespace
+
+Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
+                           const AnalysisParams& params,
+                           std::optional<std::span<const IndexPair>> contacts) {
+  validate_inputs(cloud, params);
+  Catalogue cat;
+  cat.time_s = snapshot.time_s;
+  cat.step = snapshot.step;
+  cat.cloud = cloud;
+  cat.params = params;
+  cat.frame = snapshot.frame ? "hill" : "inertial";
+  cat.contacts_source = contacts ? "sidecar" : "geometric";
+  const Particles P = inertial_particles(snapshot);
+  cat.n_particles = P.size();
+  cat.particle_id = P.id;
+
+  const Aggregates agg = contacts ? group_aggregates(P, *contacts) : find_aggregates(P, params.aggregates);
+  cat.particle_aggregate = agg.aggregate_of;
+  cat.aggregate_mass_kg = agg.mass_kg;
+  cat.aggregate_n_particles.reserve(agg.size());
+  for (const auto& m : agg.members) cat.aggregate_n_particles.push_back(static_cast<std::uint32_t>(m.size()));
+
+  fill_planetesimals(P, agg, params, cat);
+
+  // Bound hierarchy among planetesimals.
+  std::vector<Body> bodies(cat.planetesimals.size());
+  for (std::size_t j = 0; j < bodies.size(); ++j) {
+    const AggregateRecord& rec = cat.planetesimals[j];
+    bodies[j] = Body{rec.aggregate_id, rec.spin.mass_kg, rec.spin.com_m, rec.spin.velocity_m_s,
+                     rec.spin.bounding_radius_m};
+  }
+  HierarchyParams hp;
+  hp.G = snapshot.G;
+  hp.a_sun_m = cloud.a_sun_m;
+  hp.hill_factor = params.hill_factor;
+  hp.max_multiplicity = params.max_multiplicity;
+  hp.check_stability = params.check_stability;
+  hp.reference_axis = cloud.reference_axis;
+  cat.hierarchy = build_hierarchy(bodies, hp);
+  const Hierarchy& H = cat.hierarchy;
+
+  std::vector<int> system_of_node;
+  list_systems(H, bodies, cloud, params, cat, system_of_node);
+  list_binaries(H, bodies, cat);
+  list_bouncing_pairs(H, cloud, params, system_of_node, cat);
   return cat;
 }
 

@@ -120,22 +120,38 @@ ConvexBody measure_hull_3(const std::vector<Point3>& points) {
   return b;
 }
 
+// Mean, covariance (divided by n) and largest distance from the mean of the centres:
+// the dimension test of the hull routines below.
+struct CentreSpread {
+  Vec3 mean;
+  Eigen::Matrix3d covariance;
+  double extent = 0.0;
+};
+CentreSpread centre_spread(std::span<const Vec3> centre_m) {
+  const std::size_t n = centre_m.size();
+  CentreSpread s;
+  s.mean = Vec3::Zero();
+  for (const Vec3& x : centre_m) s.mean += x;
+  s.mean /= static_cast<double>(n);
+  s.covariance = Eigen::Matrix3d::Zero();
+  for (const Vec3& x : centre_m) {
+    const Vec3 d = x - s.mean;
+    s.covariance += d * d.transpose();
+    s.extent = std::max(s.extent, d.norm());
+  }
+  s.covariance /= static_cast<double>(n);
+  return s;
+}
+
 // The centres' hull inflated by r: Steiner's formula V + S r + M r^2 + (4/3) pi r^3
 // (derivation: DERIVATION.md sec. 5), with the lower-dimensional
 // hulls (point, segment, polygon) handled by their own coefficients.
 double inflated_hull_volume(std::span<const Vec3> centre_m, double r) {
   const std::size_t n = centre_m.size();
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& x : centre_m) mean += x;
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  double extent = 0.0;
-  for (const Vec3& x : centre_m) {
-    const Vec3 d = x - mean;
-    cov += d * d.transpose();
-    extent = std::max(extent, d.norm());
-  }
-  cov /= static_cast<double>(n);
+  const CentreSpread spread = centre_spread(centre_m);
+  const Vec3& mean = spread.mean;
+  const Eigen::Matrix3d& cov = spread.covariance;
+  const double extent = spread.extent;
   const double ball = 4.0 / 3.0 * units::pi * r * r * r;
   if (extent == 0.0) return ball;  // one point (or all centres coincide)
 
@@ -182,16 +198,9 @@ std::vector<bool> buried_spheres(std::span<const Vec3> centre_m, std::span<const
   const std::size_t n = centre_m.size();
   std::vector<bool> buried(n, false);
   if (n < 5) return buried;
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& x : centre_m) mean += x;
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  double extent = 0.0;
-  for (const Vec3& x : centre_m) {
-    cov += (x - mean) * (x - mean).transpose();
-    extent = std::max(extent, (x - mean).norm());
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov / static_cast<double>(n));
+  const CentreSpread spread = centre_spread(centre_m);
+  const double extent = spread.extent;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(spread.covariance);
   if (solver.info() != Eigen::Success ||
       std::sqrt(std::max(solver.eigenvalues()[0], 0.0)) <= degenerate_rel_tol * extent) {
     return buried;  // flat or linear centres: keep every sphere
