@@ -13,5 +13,6 @@ void add_shape_command(CLI::App& app);
 void add_suite_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
+void add_render_command(CLI::App& app);
 
 }  // namespace cairn::cli
