@@ -4,7 +4,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cp
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cairn::stats cairn::analysis cairn::shapes
+  target_link_libraries(${name} PRIVATE cairn::render cairn::stats cairn::analysis cairn::shapes
                         cairn::integrator cairn::core)
   cairn_link_openmp(${name})
 endforeach()

@@ -76,7 +76,7 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
   png_set_write_fn(png, &out, append_bytes, no_flush);
   png_set_IHDR(png, info, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
+  png_set_compression_level(png, 3);   // pictures are mostly flat: fast and still small
   for (int y = 0; y < image.height; ++y)
     rows[y] = const_cast<png_bytep>(image.rgb.data() + 3 * static_cast<std::size_t>(y) * image.width);
   png_write_info(png, info);

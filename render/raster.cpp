@@ -108,14 +108,25 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
 #pragma omp parallel for schedule(dynamic, 1)
   for (int b = 0; b < n_bands; ++b) {
     const int row_lo = b * kBandRows, row_hi = std::min(H - 1, row_lo + kBandRows - 1);
-    for (const std::uint32_t i : band[b]) {
+    // Front to back (nearest point first, then index): hidden samples are rejected before
+    // the square root. The order is a function of the scene, not of the threads.
+    std::vector<std::uint32_t>& list = band[b];
+    std::sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t c) {
+      const double fa = cs[a].z - cs[a].r, fc = cs[c].z - cs[c].r;
+      return fa < fc || (fa == fc && a < c);
+    });
+    for (const std::uint32_t i : list) {
       const CameraSpace& c = cs[i];
       const double r2 = c.r * c.r;
+      // Nearest possible depth along any ray (ortho: z - r; perspective: from the eye).
+      const float front = static_cast<float>(persp ? std::sqrt(c.x * c.x + c.y * c.y + (c.z + D) * (c.z + D)) - c.r
+                                                   : c.z - c.r);
       const int y0 = std::max(row_lo, box[i].y0), y1 = std::min(row_hi, box[i].y1);
       for (int row = y0; row <= y1; ++row) {
         const double v = (0.5 * H - row - 0.5) * sample_m;
         std::size_t k = static_cast<std::size_t>(row) * W + box[i].x0;
         for (int col = box[i].x0; col <= box[i].x1; ++col, ++k) {
+          if (front >= depth[k]) continue;   // this sphere cannot be nearer here
           const double u = (col + 0.5 - 0.5 * W) * sample_m;
           double t;
           if (!persp) {
@@ -181,7 +192,8 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
           const double nl = std::max(0.0, normal.dot(light));
           const double nh = std::max(0.0, normal.dot(half_vec));
           const double lit = s.ambient + s.diffuse * nl;
-          const double spec = s.specular * std::pow(nh, s.shininess);
+          // (n.h)^shininess is below 1e-3 of the highlight away from it: skip the pow there.
+          const double spec = nh > 0.8 ? s.specular * std::pow(nh, s.shininess) : 0.0;
           const Colour& base = spheres.colour[i];
           acc[0] += static_cast<float>(255.0 * std::min(1.0, base.r * lit + spec));
           acc[1] += static_cast<float>(255.0 * std::min(1.0, base.g * lit + spec));

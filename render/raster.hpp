@@ -2,7 +2,8 @@
 // Sphere rasteriser: exact ray-sphere depth per sample (orthographic or perspective),
 // a depth buffer, Lambert + Blinn-Phong shading, and supersampled anti-aliasing.
 // The picture depends only on the inputs, never on the thread count: every sample
-// row belongs to one fixed band, and ties in depth go to the lower sphere index.
+// row belongs to one fixed band, drawn front to back in an order fixed by the scene
+// (nearest point, then index), and a tie in depth goes to the sphere drawn first.
 #include <cstdint>
 #include <vector>
 

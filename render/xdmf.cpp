@@ -61,7 +61,7 @@ XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params)
   std::ostringstream x;
   x.precision(17);
   x << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
-       "<!-- Written by cairn render --xdmf: points into the run's HDF5 snapshots (nothing copied). -->\n"
+       "<!-- Written by cairn render (xdmf option): points into the run's HDF5 snapshots (nothing copied). -->\n"
        "<Xdmf Version=\"3.0\">\n <Domain>\n"
        "  <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const std::string& file : files) {
