@@ -77,7 +77,13 @@ Snapshot load(const std::string& file) {
 }
 
 void run_gallery(const RenderArgs& a, const render::ViewOptions& v) {
-  const Snapshot snap = load(a.input);
+  std::string file = a.input;
+  if (fs::is_directory(file)) {   // a run folder: its last snapshot
+    const std::vector<std::string> files = list_snapshot_series(file);
+    if (files.empty()) throw FileError(file, "", "no snapshots found (expected snap_NNNNNN.h5)");
+    file = files.back();
+  }
+  const Snapshot snap = load(file);
   const Particles p = inertial_particles(snap);
   CloudReference cloud;
   cloud.mass_kg = snap.cloud && snap.cloud->mass_kg > 0 ? snap.cloud->mass_kg : total_mass_kg(p);
@@ -145,13 +151,13 @@ void add_render_command(CLI::App& app) {
       "render",
       "Pictures of the particles: shaded spheres of a SNAPSHOT (--out PNG), a movie of a RUN_DIR\n"
       "(--movie MP4, needs ffmpeg), an XDMF file for ParaView/VisIt (RUN_DIR --xdmf), the shape\n"
-      "gallery of the largest bodies (SNAPSHOT --gallery DIR), or report.html from a report.md\n"
+      "gallery of the largest bodies (SNAPSHOT or RUN_DIR --gallery DIR), or report.html from a report.md\n"
       "(--html REPORT_MD). Options: render/RENDER.md.");
   sub->add_option("input", a->input, "snapshot file (any supported format) or run folder");
   sub->add_option("--out,-o", a->out, "PNG to write (one snapshot)");
   sub->add_option("--movie", a->movie, "MP4 to write from every snapshot of RUN_DIR (fixed camera)");
   sub->add_flag("--xdmf", a->xdmf, "write RUN_DIR/snapshots.xmf pointing into the HDF5 snapshots");
-  sub->add_option("--gallery", a->gallery, "folder for the equator and pole pictures of the largest bodies");
+  sub->add_option("--gallery", a->gallery, "folder for the equator and pole pictures of the largest bodies (of a RUN_DIR: its last snapshot)");
   sub->add_option("--gallery-count", a->gallery_count, "bodies in the gallery (default 6)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000}));
   sub->add_option("--gallery-size", a->gallery_size, "gallery picture size in pixels (default 480)")

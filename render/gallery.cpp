@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "core/formats.hpp"
 #include "render/image.hpp"
 
 namespace cairn::render {
@@ -88,6 +89,17 @@ std::vector<GalleryEntry> render_gallery(const Snapshot& snapshot, const Catalog
     out.push_back(std::move(e));
   }
   return out;
+}
+
+std::vector<GalleryEntry> render_run_gallery(const std::string& run_dir, const std::string& out_dir,
+                                             const GalleryOptions& options, const AnalysisParams& params) {
+  const std::vector<std::string> files = list_snapshot_series(run_dir);
+  if (files.empty()) throw FileError(run_dir, "", "no snapshots found for the gallery");
+  const Snapshot snap = load_snapshot_any(files.back()).snapshot;
+  if (!snap.cloud || !(snap.cloud->mass_kg > 0.0) || !(snap.cloud->a_sun_m > 0.0))
+    throw FileError(files.back(), "/cloud", "missing: the gallery needs the cloud mass and a_sun for the catalogue");
+  const CloudReference cloud{snap.cloud->mass_kg, snap.cloud->a_sun_m, snap.cloud->angular_momentum_direction};
+  return render_gallery(snap, analyze_snapshot(snap, cloud, params), out_dir, options);
 }
 
 std::string gallery_markdown(const std::vector<GalleryEntry>& entries, const std::string& dir) {

@@ -36,6 +36,12 @@ struct GalleryEntry {
 std::vector<GalleryEntry> render_gallery(const Snapshot& snapshot, const Catalogue& catalogue,
                                          const std::string& out_dir, const GalleryOptions& options);
 
+// For a report: the last snapshot of `run_dir` (list_snapshot_series), its catalogue
+// computed with `params` and the snapshot's /cloud (a snapshot without /cloud is an
+// error naming it), then render_gallery. Throws FileError for a folder without snapshots.
+std::vector<GalleryEntry> render_run_gallery(const std::string& run_dir, const std::string& out_dir,
+                                             const GalleryOptions& options, const AnalysisParams& params = {});
+
 // The caption of one planetesimal (numbers to 2 decimals, period in hours to 3 digits).
 std::string gallery_caption(const AggregateRecord& record);
 

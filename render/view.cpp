@@ -260,7 +260,7 @@ std::string format_number(double x, int significant) {
 }
 
 void decorate(Image& image, const Camera& cam, const ViewOptions& o, double cmin, double cmax) {
-  const int scale = std::max(1, image.height / 360);
+  const int scale = std::max(1, static_cast<int>(std::lround(image.height / 320.0)));
   const int pad = 8 * scale;
   const Rgb white{235, 235, 235};
   if (o.scale_bar) {

@@ -81,5 +81,25 @@ TEST(Gallery, ASnapshotThatDoesNotMatchTheCatalogueIsAnError) {
   EXPECT_THROW(render_gallery(other, c, testing::fresh_dir("gallery_bad").string(), GalleryOptions{}), Error);
 }
 
+TEST(Gallery, ARunFolderUsesItsLastSnapshot) {
+  const fs::path run = testing::fresh_dir("gallery_run");
+  Snapshot early = testing::rods_snapshot(0.0);
+  early.particles.position_m[0] += Vec3(1e5, 0, 0);   // first rod broken in the early snapshot
+  write_snapshot((run / snapshot_file_name(0)).string(), early);
+  Snapshot late = testing::rods_snapshot(500.0);
+  late.step = 50;
+  write_snapshot((run / snapshot_file_name(50)).string(), late);
+  GalleryOptions o;
+  o.n_largest = 10;
+  o.size_px = 64;
+  const auto g = render_run_gallery(run.string(), (run / "gallery").string(), o);
+  ASSERT_EQ(g.size(), 3u);
+  EXPECT_EQ(g[0].n_particles, 24u);   // the late snapshot's whole rod
+  late.cloud.reset();
+  write_snapshot((run / snapshot_file_name(50)).string(), late);
+  EXPECT_THROW(render_run_gallery(run.string(), (run / "gallery").string(), o), FileError);
+  EXPECT_THROW(render_run_gallery((run / "none").string(), (run / "gallery").string(), o), Error);
+}
+
 }  // namespace
 }  // namespace cairn::render
