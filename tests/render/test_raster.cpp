@@ -132,6 +132,48 @@ TEST(Raster, PerspectiveDiscRadiusMatchesTheTangentCone) {
   EXPECT_NEAR(px.x(), 100.0 + 40.0 * 6.0 / 30.0 / 0.1, 1e-9);
 }
 
+TEST(Raster, PerspectiveCoverageMatchesABruteForceRayTest) {
+  // Off-axis spheres project to ellipses; the rasteriser's bounding boxes must not clip
+  // them. Oracle: for every pixel centre, the ray from the eye through that point of the
+  // target plane hits the sphere iff the line passes within r of its centre.
+  RasterSettings s;
+  s.width = 160;
+  s.height = 120;
+  s.supersample = 1;
+  Camera cam;
+  cam.target_m = Vec3(1.0, -2.0, 0.5);
+  cam.forward = Vec3(0.3, -0.2, -1.0).normalized();
+  cam.up = (Vec3::UnitY() - Vec3::UnitY().dot(cam.forward) * cam.forward).normalized();
+  cam.half_height_m = 6.0;
+  cam.projection = Projection::perspective;
+  cam.distance_m = 12.0;   // wide angle: strong distortion at the edges
+  const Vec3 eye = cam.target_m - cam.distance_m * cam.forward;
+  const Vec3 right = cam.right();
+  const double pixel_m = 2.0 * cam.half_height_m / s.height;
+  for (const Vec3 offset : {Vec3(6.5, 4.0, 0.0), Vec3(-7.0, -3.5, 2.0), Vec3(0.5, 0.5, -3.0)}) {
+    SphereSet one;
+    one.centre_m = {cam.target_m + offset.x() * right + offset.y() * cam.up - offset.z() * cam.forward};
+    one.radius_m = {1.7};
+    one.colour = {kRed};
+    const Image im = render_spheres(one, cam, s);
+    int mismatches = 0, covered = 0;
+    for (int j = 0; j < s.height; ++j)
+      for (int i = 0; i < s.width; ++i) {
+        const Vec3 on_plane = cam.target_m + (i + 0.5 - 0.5 * s.width) * pixel_m * right +
+                              (0.5 * s.height - j - 0.5) * pixel_m * cam.up;
+        const Vec3 dir = (on_plane - eye).normalized();
+        const Vec3 to_centre = one.centre_m[0] - eye;
+        const double along = to_centre.dot(dir);
+        const bool hit = along > 0.0 && (to_centre - along * dir).norm() < one.radius_m[0];
+        const bool drawn = im.at(i, j) != s.background;
+        mismatches += hit != drawn;
+        covered += hit;
+      }
+    EXPECT_GT(covered, 100) << offset.transpose();
+    EXPECT_LE(mismatches, 2) << offset.transpose();   // only pixels whose centre is on the rim
+  }
+}
+
 TEST(Raster, EdgesAreAntiAliasedAndTheLitSideIsBrighter) {
   RasterSettings s;
   s.width = s.height = 120;
