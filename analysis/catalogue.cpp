@@ -23,6 +23,35 @@ std::string binary_category(double m1, double m2, double cloud_mass,
   return "other";
 }
 
+const char* hill_cut_name(HillCut c) {
+  switch (c) {
+    case HillCut::if_tides: return "if-tides";
+    case HillCut::always: return "always";
+    case HillCut::never: return "never";
+  }
+  return "unknown";
+}
+
+const char* planetesimal_criterion_name(PlanetesimalCriterion c) {
+  switch (c) {
+    case PlanetesimalCriterion::particles: return "particles";
+    case PlanetesimalCriterion::mass: return "mass";
+    case PlanetesimalCriterion::both: return "both";
+  }
+  return "unknown";
+}
+
+bool is_planetesimal(std::size_t n_particles, double mass_kg, const AnalysisParams& params) {
+  const bool by_count = n_particles >= params.aggregates.min_particles;
+  const bool by_mass = n_particles > 0 && mass_kg >= params.planetesimal_min_mass_kg;
+  switch (params.planetesimal_criterion) {
+    case PlanetesimalCriterion::particles: return by_count;
+    case PlanetesimalCriterion::mass: return by_mass;
+    case PlanetesimalCriterion::both: return by_count && by_mass;
+  }
+  return by_count;
+}
+
 Particles inertial_particles(const Snapshot& snapshot) {
   Particles p = snapshot.particles;
   if (!snapshot.frame) return p;
@@ -49,6 +78,9 @@ void validate_inputs(const CloudReference& cloud, const AnalysisParams& params) 
     throw Error("reference axis must be a finite nonzero vector");
   if (!(params.bulk_density_kg_m3 > 0.0) || !std::isfinite(params.bulk_density_kg_m3))
     throw Error("bulk_density_kg_m3 must be > 0 (got " + std::to_string(params.bulk_density_kg_m3) + ")");
+  if (!(params.planetesimal_min_mass_kg > 0.0) || !std::isfinite(params.planetesimal_min_mass_kg))
+    throw Error("planetesimal_min_mass_kg must be > 0 (got " + std::to_string(params.planetesimal_min_mass_kg) + ")");
+  validate(params.persistence);
 }
 
 constexpr double kRadToDeg = 180.0 / units::pi;
@@ -58,6 +90,17 @@ constexpr double kRadToDeg = 180.0 / units::pi;
 Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
                            const AnalysisParams& params,
                            std::optional<std::span<const IndexPair>> contacts) {
+  return analyze_snapshot(snapshot, cloud, params, contacts, {});
+}
+
+BindingRecord binding_record(const Catalogue& c) {
+  return make_binding_record(c.time_s, c.particle_id, c.particle_aggregate, c.single_snapshot_system_of_aggregate);
+}
+
+Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
+                           const AnalysisParams& params,
+                           std::optional<std::span<const IndexPair>> contacts,
+                           std::span<const BindingRecord> previous) {
   validate_inputs(cloud, params);
   Catalogue cat;
   cat.time_s = snapshot.time_s;
@@ -80,7 +123,7 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
   // one's result depends only on its own members, so the thread count does not matter).
   std::vector<std::uint32_t> planetesimal_ids;
   for (std::uint32_t k = 0; k < agg.size(); ++k)
-    if (agg.members[k].size() >= params.aggregates.min_particles) planetesimal_ids.push_back(k);
+    if (is_planetesimal(agg.members[k].size(), agg.mass_kg[k], params)) planetesimal_ids.push_back(k);
   cat.planetesimals.resize(planetesimal_ids.size());
   const long n_p = static_cast<long>(planetesimal_ids.size());
   // Exceptions must not leave the parallel region: keep each one, rethrow the first by index.
@@ -119,27 +162,84 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
   HierarchyParams hp;
   hp.G = snapshot.G;
   hp.a_sun_m = cloud.a_sun_m;
+  hp.pair_order = params.pair_order;
+  // The Hill cut belongs to a cloud in the solar tide (paper Sec. 2.2); without tides
+  // nothing in the run limits a binary to its Hill sphere.
+  cat.hill_cut_applied = params.hill_cut == HillCut::always ||
+                         (params.hill_cut == HillCut::if_tides && snapshot.frame.has_value());
+  hp.apply_hill_cut = cat.hill_cut_applied;
   hp.hill_factor = params.hill_factor;
   hp.max_multiplicity = params.max_multiplicity;
   hp.check_stability = params.check_stability;
   hp.reference_axis = cloud.reference_axis;
-  cat.hierarchy = build_hierarchy(bodies, hp);
+  // Single-snapshot hierarchy first: it is what later snapshots check against.
+  const Hierarchy single = build_hierarchy(bodies, hp);
+  cat.single_snapshot_system_of_aggregate.assign(agg.size(), -1);
+  for (std::size_t s = 0; s < single.roots.size(); ++s)
+    for (std::uint32_t b : single.nodes[single.roots[s]].bodies)
+      cat.single_snapshot_system_of_aggregate[bodies[b].id] = static_cast<int>(s);
+  cat.persistence = persistence_basis(previous.size(), params.persistence);
+  if (snapshots_checked(previous.size(), params.persistence) == 0) {
+    cat.hierarchy = single;
+  } else {
+    std::vector<std::vector<std::uint64_t>> body_particles(bodies.size());
+    for (std::size_t j = 0; j < bodies.size(); ++j)
+      for (std::uint32_t i : agg.members[bodies[j].id]) body_particles[j].push_back(P.id[i]);
+    hp.history_check = make_history_check(previous, std::move(body_particles), params.persistence);
+    cat.hierarchy = build_hierarchy(bodies, hp);
+  }
   const Hierarchy& H = cat.hierarchy;
 
-  // Systems: one per root, in root order (decreasing mass).
-  std::vector<int> system_of_node(H.nodes.size(), -1);
+  // Members: leaves and bouncing groups (the top-most bouncing node of a group).
+  auto is_member = [&](int node) { return H.nodes[node].is_leaf() || H.nodes[node].bouncing; };
   std::function<std::string(int)> structure = [&](int node) -> std::string {
     const HierarchyNode& N = H.nodes[node];
     if (N.is_leaf()) return std::to_string(N.key);
-    std::string out(1, '(');
+    std::string out(1, N.bouncing ? '[' : '(');
+    if (N.bouncing) {  // a bouncing group: its aggregates by id, flat
+      for (std::size_t k = 0; k < N.bodies.size(); ++k)
+      {
+        if (k) out.push_back(' ');
+        out.append(std::to_string(bodies[N.bodies[k]].id));
+      }
+      return out + "]";
+    }
     out.append(structure(N.primary));
     out.push_back(' ');
     out.append(structure(N.secondary));
     out.push_back(')');
     return out;
   };
+  auto root_of = [&](int node) {
+    while (H.nodes[node].parent >= 0) node = H.nodes[node].parent;
+    return node;
+  };
+  auto bouncing_row = [&](int node, int system_id) {
+    const HierarchyNode& N = H.nodes[node];
+    const HierarchyNode& A = H.nodes[N.primary];
+    const HierarchyNode& B = H.nodes[N.secondary];
+    OrbitRecord o;
+    o.system_id = system_id;
+    o.node = -1;
+    o.level = -1;
+    o.primary_id = A.key;
+    o.secondary_id = B.key;
+    for (std::uint32_t b : A.bodies) o.primary_members.push_back(bodies[b].id);
+    for (std::uint32_t b : B.bodies) o.secondary_members.push_back(bodies[b].id);
+    o.m1_kg = A.mass_kg;
+    o.m2_kg = B.mass_kg;
+    o.orbit = N.orbit;
+    o.r_hill_m = N.r_hill_m;
+    o.energy_J = N.energy_J;
+    o.bouncing = true;
+    o.category = binary_category(o.m1_kg, o.m2_kg, cloud.mass_kg, params.categories);
+    return o;
+  };
+  std::vector<OrbitRecord> bouncing_rows;
+  std::vector<int> system_of_root(H.nodes.size(), -1);
   for (std::size_t s = 0; s < H.roots.size(); ++s) {
     const int root = H.roots[s];
+    system_of_root[root] = static_cast<int>(s);
     const HierarchyNode& R = H.nodes[root];
     SystemRecord sys;
     sys.system_id = static_cast<int>(s);
@@ -148,18 +248,32 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     for (std::uint32_t b : R.bodies) sys.member_ids.push_back(bodies[b].id);  // ids ascending = mass descending
     sys.primary_id = sys.member_ids.front();
     sys.total_mass_kg = R.mass_kg;
-    sys.primary_mass_fraction = bodies[R.bodies.front()].mass_kg / cloud.mass_kg;
-    if (!R.is_leaf()) {
+    if (!is_member(root)) {
       const int a = H.nodes[R.primary].multiplicity, b = H.nodes[R.secondary].multiplicity;
       sys.architecture = std::to_string(std::max(a, b)) + "+" + std::to_string(std::min(a, b));
     }
     sys.structure = structure(root);
     for (std::uint32_t b : R.bodies) cat.planetesimals[b].system_id = sys.system_id;
-    // Mutual orbits, top down, primary side first.
+    // Mutual orbits, top down, primary side first; members (bodies, bouncing groups) end the walk.
+    std::vector<int> members;
     std::function<void(int, int)> walk = [&](int node, int level) {
       const HierarchyNode& N = H.nodes[node];
-      system_of_node[node] = sys.system_id;
-      if (N.is_leaf()) return;
+      if (is_member(node)) {
+        members.push_back(node);
+        if (N.bouncing) {
+          std::vector<std::uint32_t> group;
+          for (std::uint32_t b : N.bodies) group.push_back(bodies[b].id);
+          sys.bouncing_groups.push_back(std::move(group));
+          std::function<void(int)> rows = [&](int k) {  // every bouncing pairing inside the group
+            if (!H.nodes[k].bouncing) return;
+            bouncing_rows.push_back(bouncing_row(k, sys.system_id));
+            rows(H.nodes[k].primary);
+            rows(H.nodes[k].secondary);
+          };
+          rows(node);
+        }
+        return;
+      }
       const HierarchyNode& A = H.nodes[N.primary];
       const HierarchyNode& B = H.nodes[N.secondary];
       OrbitRecord o;
@@ -184,47 +298,35 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
       walk(N.secondary, level + 1);
     };
     walk(root, 0);
+    // The most massive member (a bouncing group weighs its whole mass); ties: lower key.
+    std::sort(members.begin(), members.end(), [&](int x, int y) {
+      if (H.nodes[x].mass_kg != H.nodes[y].mass_kg) return H.nodes[x].mass_kg > H.nodes[y].mass_kg;
+      return H.nodes[x].key < H.nodes[y].key;
+    });
+    sys.primary_mass_fraction = H.nodes[members.front()].mass_kg / cloud.mass_kg;
+    // The binary of a multiple system: the orbit that separates its two largest members
+    // (their lowest common ancestor), so a triple or quadruple counts once.
+    if (members.size() >= 2) {
+      int node = members[1];
+      auto contains = [&](int anc, int x) {
+        while (x >= 0 && x != anc) x = H.nodes[x].parent;
+        return x == anc;
+      };
+      while (!contains(node, members[0])) node = H.nodes[node].parent;
+      for (const OrbitRecord& o : cat.orbits)
+        if (o.node == node) cat.binaries.push_back(o);
+    }
     cat.systems.push_back(std::move(sys));
   }
-  // The binary of a multiple system: the orbit that separates its two largest members
-  // (their lowest common ancestor), so a triple or quadruple counts once.
-  for (const SystemRecord& sys : cat.systems) {
-    if (sys.multiplicity < 2) continue;
-    int node = -1;  // leaf of the second-largest member
-    for (std::size_t j = 0; j < bodies.size(); ++j)
-      if (bodies[j].id == sys.member_ids[1]) node = static_cast<int>(j);
-    const std::uint32_t first = sys.member_ids[0];
-    auto contains_first = [&](int n) {
-      const auto& b = H.nodes[n].bodies;
-      return std::any_of(b.begin(), b.end(), [&](std::uint32_t x) { return bodies[x].id == first; });
-    };
-    while (!contains_first(node)) node = H.nodes[node].parent;
-    for (const OrbitRecord& o : cat.orbits)
-      if (o.node == node) cat.binaries.push_back(o);
-  }
-  // Bouncing pairs: listed (bouncing = 1) under the system of their primary, never merged.
+  // Bouncing pairs: listed (bouncing = 1) after the binaries.
+  cat.binaries.insert(cat.binaries.end(), bouncing_rows.begin(), bouncing_rows.end());
+  // Rejections, under every system that holds one of the two sides.
   for (const RejectedPair& r : H.rejected) {
-    if (r.verdict != PairVerdict::bouncing) continue;
-    const HierarchyNode& A = H.nodes[r.primary];
-    const HierarchyNode& B = H.nodes[r.secondary];
-    OrbitRecord o;
-    int top = r.primary;
-    while (H.nodes[top].parent >= 0) top = H.nodes[top].parent;
-    o.system_id = system_of_node[top];
-    o.node = -1;
-    o.level = -1;
-    o.primary_id = A.key;
-    o.secondary_id = B.key;
-    o.primary_members = {A.key};
-    o.secondary_members = {B.key};
-    o.m1_kg = A.mass_kg;
-    o.m2_kg = B.mass_kg;
-    o.orbit = r.orbit;
-    o.r_hill_m = r.r_hill_m;
-    o.energy_J = r.energy_J;
-    o.bouncing = true;
-    o.category = binary_category(o.m1_kg, o.m2_kg, cloud.mass_kg, params.categories);
-    cat.binaries.push_back(o);
+    std::string line = structure(r.primary) + "/" + structure(r.secondary) + " " + pair_verdict_name(r.verdict) +
+                       " " + pair_criterion_name(r.verdict) + ": " + r.detail;
+    const int sa = system_of_root[root_of(r.primary)], sb = system_of_root[root_of(r.secondary)];
+    cat.systems[static_cast<std::size_t>(sa)].rejections.push_back(line);
+    if (sb != sa) cat.systems[static_cast<std::size_t>(sb)].rejections.push_back(line);
   }
   return cat;
 }

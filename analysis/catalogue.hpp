@@ -9,6 +9,7 @@
 
 #include "analysis/aggregates.hpp"
 #include "analysis/hierarchy.hpp"
+#include "analysis/persistence.hpp"
 #include "analysis/spin.hpp"
 #include "core/snapshot.hpp"
 
@@ -27,6 +28,25 @@ struct BinaryCategoryParams {
 std::string binary_category(double m1_kg, double m2_kg, double cloud_mass_kg,
                             const BinaryCategoryParams& params);
 
+// Whether pairs beyond hill_factor R_Hill are rejected (ANALYSIS.md H3).
+enum class HillCut {
+  if_tides,  // default: only when the snapshot says the solar tide was on (a /frame group)
+  always,
+  never,
+};
+const char* hill_cut_name(HillCut c);  // "if-tides", "always", "never"
+
+// Which aggregates are planetesimals (ANALYSIS.md A6).
+enum class PlanetesimalCriterion {
+  particles,  // default: n >= aggregates.min_particles (the paper's "10 or more")
+  mass,       // mass >= planetesimal_min_mass_kg (compare resolutions at equal mass)
+  both,       // both of the above
+};
+const char* planetesimal_criterion_name(PlanetesimalCriterion c);  // "particles", "mass", "both"
+
+// 10 of the paper's particles (4.19e13 kg each, paper Sec. 2.2).
+inline constexpr double kPaperPlanetesimalMinMassKg = 4.19e14;
+
 struct AnalysisParams {
   AggregateParams aggregates;
   SpinParams spin;
@@ -35,7 +55,14 @@ struct AnalysisParams {
   std::optional<int> max_multiplicity;
   bool check_stability = true;
   BinaryCategoryParams categories;
+  HillCut hill_cut = HillCut::if_tides;
+  PairOrder pair_order = PairOrder::shortest_period;
+  PlanetesimalCriterion planetesimal_criterion = PlanetesimalCriterion::particles;
+  double planetesimal_min_mass_kg = kPaperPlanetesimalMinMassKg;  // used by the mass criteria
+  PersistenceParams persistence;       // K, used when earlier snapshots are given
 };
+// Planetesimal test under params (criterion, min_particles, planetesimal_min_mass_kg).
+bool is_planetesimal(std::size_t n_particles, double mass_kg, const AnalysisParams& params);
 
 // What the cloud contributes: from /cloud or from the user's flags.
 struct CloudReference {
@@ -65,7 +92,9 @@ struct SystemRecord {
   double total_mass_kg = 0.0;
   double primary_mass_fraction = 0.0;      // m1 / M_cloud
   std::string architecture;                // sizes of the top split, "1+1", "2+1", "2+2", "3+1"; "" for singles
-  std::string structure;                   // nested pairs of aggregate ids, space-separated (no commas in CSV), e.g. "((0 3) (1 2))"
+  std::string structure;                   // nested pairs of aggregate ids, space-separated (no commas in CSV), e.g. "((0 3) (1 2))"; a bouncing group in brackets "[3 7]"
+  std::vector<std::vector<std::uint32_t>> bouncing_groups;  // aggregates that form one bouncing member, by id
+  std::vector<std::string> rejections;     // rejected pairs involving the system: "SIDE/SIDE verdict criterion: detail"
 };
 
 // One mutual orbit: the secondary node about the primary node.
@@ -99,8 +128,11 @@ struct Catalogue {
   std::vector<AggregateRecord> planetesimals;    // aggregates with >= min_particles, by id
   std::vector<SystemRecord> systems;             // by decreasing total mass
   std::vector<OrbitRecord> binaries;             // one per multiple system (its two largest members), then bouncing pairs
-  std::vector<OrbitRecord> orbits;               // every merge of the hierarchy
+  std::vector<OrbitRecord> orbits;               // every merge of the hierarchy (bouncing groups excluded)
   Hierarchy hierarchy;                           // bodies = planetesimals in id order
+  bool hill_cut_applied = true;                  // from params.hill_cut and the snapshot's frame
+  std::string persistence = "single-snapshot";   // persistence_basis(): how many snapshots a pair had to be bound in
+  std::vector<int> single_snapshot_system_of_aggregate;  // by aggregate id, -1 below the threshold (for BindingRecord)
   double largest_mass_kg() const { return aggregate_mass_kg.empty() ? 0.0 : aggregate_mass_kg[0]; }
 };
 
@@ -113,5 +145,14 @@ Particles inertial_particles(const Snapshot& snapshot);
 Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
                            const AnalysisParams& params,
                            std::optional<std::span<const IndexPair>> contacts = std::nullopt);
+// The same, keeping only pairs bound in each of the last K snapshots: `previous` holds
+// binding_record() of earlier snapshots of the same run, oldest first (the last K - 1
+// are used; fewer give a shorter check, named in Catalogue::persistence).
+Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
+                           const AnalysisParams& params,
+                           std::optional<std::span<const IndexPair>> contacts,
+                           std::span<const BindingRecord> previous);
+// What this snapshot tells later ones (single-snapshot binding).
+BindingRecord binding_record(const Catalogue& catalogue);
 
 }  // namespace cairn

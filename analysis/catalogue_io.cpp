@@ -112,12 +112,24 @@ std::string aggregates_csv(const Catalogue& c) {
 std::string systems_csv(const Catalogue& c) {
   std::string out =
       "system_id,multiplicity,primary_id,member_ids,primary_mass_fraction,total_mass_kg,"
-      "total_mass_fraction,architecture,structure\n";
+      "total_mass_fraction,architecture,structure,bouncing_groups,n_rejections,rejections\n";
   for (const SystemRecord& s : c.systems) {
+    std::string groups, rejections;  // groups: ';' between groups, ' ' within; rejections: ';'-separated
+    for (const auto& g : s.bouncing_groups) {
+      if (!groups.empty()) groups += ';';
+      for (std::size_t k = 0; k < g.size(); ++k) {
+        if (k) groups.push_back(' ');
+        groups.append(std::to_string(g[k]));
+      }
+    }
+    for (const std::string& line : s.rejections) {
+      if (!rejections.empty()) rejections.push_back(';');
+      rejections.append(line);
+    }
     Row r;
     r << s.system_id << s.multiplicity << s.primary_id << ids(s.member_ids)
       << s.primary_mass_fraction << s.total_mass_kg << s.total_mass_kg / c.cloud.mass_kg
-      << s.architecture << s.structure;
+      << s.architecture << s.structure << groups << u64(s.rejections.size()) << rejections;
     out += r.str();
   }
   return out;
@@ -174,7 +186,8 @@ std::string summary_csv(const Catalogue& c) {
       "n_bouncing_pairs,largest_mass_kg,largest_mass_fraction,cloud_mass_kg,a_sun_m,"
       "reference_axis_x,reference_axis_y,reference_axis_z,min_particles,contact_tolerance,"
       "hill_factor,max_multiplicity,bulk_density_kg_m3,pair_order,stability_test,frame,"
-      "contacts_source,code_version\n";
+      "contacts_source,code_version,hill_cut,hill_cut_applied,planetesimal_criterion,"
+      "planetesimal_min_mass_kg,persistence\n";
   const Vec3 axis = c.cloud.reference_axis.normalized();
   Row r;
   r << c.time_s << c.step << u64(c.n_particles) << u64(c.aggregate_mass_kg.size())
@@ -183,9 +196,11 @@ std::string summary_csv(const Catalogue& c) {
     << c.cloud.a_sun_m << axis.x() << axis.y() << axis.z() << u64(c.params.aggregates.min_particles)
     << c.params.aggregates.contact_tolerance << c.params.hill_factor
     << (c.params.max_multiplicity ? std::to_string(*c.params.max_multiplicity) : std::string())
-    << c.params.bulk_density_kg_m3 << "most-bound"
+    << c.params.bulk_density_kg_m3 << pair_order_name(c.params.pair_order)
     << (c.params.check_stability ? "mardling-aarseth-2001" : "none") << c.frame << c.contacts_source
-    << version_line();
+    << version_line() << hill_cut_name(c.params.hill_cut) << (c.hill_cut_applied ? 1 : 0)
+    << planetesimal_criterion_name(c.params.planetesimal_criterion) << c.params.planetesimal_min_mass_kg
+    << c.persistence;
   return out + r.str();
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <queue>
 #include <string>
@@ -14,15 +15,15 @@ namespace cairn {
 namespace {
 
 struct Candidate {
-  double energy_J;
+  double order;  // period (s) or energy (J): smaller first
   std::uint32_t key_lo, key_hi;
   int a, b;
 };
-// Min-heap on (E, smaller key, larger key): the most bound pair first; keys are
-// unique among live nodes, so the order is total and independent of input order.
+// Min-heap on (order, smaller key, larger key); keys are unique among live nodes, so
+// the order is total and independent of input order.
 struct LaterCandidate {
   bool operator()(const Candidate& x, const Candidate& y) const {
-    if (x.energy_J != y.energy_J) return x.energy_J > y.energy_J;
+    if (x.order != y.order) return x.order > y.order;
     if (x.key_lo != y.key_lo) return x.key_lo > y.key_lo;
     return x.key_hi > y.key_hi;
   }
@@ -47,6 +48,27 @@ double pair_energy_J(const HierarchyNode& x, const HierarchyNode& y, double G) {
 
 }  // namespace
 
+const char* pair_order_name(PairOrder o) {
+  switch (o) {
+    case PairOrder::shortest_period: return "shortest-period";
+    case PairOrder::most_bound: return "most-bound";
+  }
+  return "unknown";
+}
+
+const char* pair_criterion_name(PairVerdict v) {
+  switch (v) {
+    case PairVerdict::merged: return "";
+    case PairVerdict::coincident: return "two-body";
+    case PairVerdict::outside_hill: return "hill";
+    case PairVerdict::bouncing: return "contact";
+    case PairVerdict::over_cap: return "max-multiplicity";
+    case PairVerdict::unstable: return "mardling-aarseth-2001";
+    case PairVerdict::transient: return "persistence";
+  }
+  return "unknown";
+}
+
 const char* pair_verdict_name(PairVerdict v) {
   switch (v) {
     case PairVerdict::merged: return "merged";
@@ -55,6 +77,7 @@ const char* pair_verdict_name(PairVerdict v) {
     case PairVerdict::bouncing: return "bouncing";
     case PairVerdict::over_cap: return "over-cap";
     case PairVerdict::unstable: return "unstable";
+    case PairVerdict::transient: return "transient";
   }
   return "unknown";
 }
@@ -85,6 +108,27 @@ bool mardling_aarseth_stable(double a_in, double a_out, double e_out, double q_o
   return a_out * (1.0 - e_out) / a_in > critical;
 }
 
+namespace {
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
+
+// Index (into the input span) of the most massive body below a node; ties: lower id.
+std::uint32_t largest_body(const HierarchyNode& n, std::span<const Body> bodies) {
+  std::uint32_t best = n.bodies.front();
+  for (std::uint32_t b : n.bodies)
+    if (bodies[b].mass_kg > bodies[best].mass_kg) best = b;
+  return best;
+}
+
+// A side that acts as one body: a leaf or a bouncing group.
+bool is_body(const HierarchyNode& n) { return n.is_leaf() || n.bouncing; }
+
+}  // namespace
+
 Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& params) {
   validate(params);
   Hierarchy h;
@@ -105,6 +149,7 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
       leaf.mass_kg = b.mass_kg;
       leaf.position_m = b.position_m;
       leaf.velocity_m_s = b.velocity_m_s;
+      leaf.radius_m = b.radius_m;
       leaf.bodies = {static_cast<std::uint32_t>(k)};
       h.nodes.push_back(std::move(leaf));
     }
@@ -112,15 +157,24 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
   std::vector<char> alive(n, 1);
   std::priority_queue<Candidate, std::vector<Candidate>, LaterCandidate> queue;
   auto consider = [&](int a, int b) {
-    const double E = pair_energy_J(h.nodes[a], h.nodes[b], params.G);
-    if (E < 0.0) {  // bound: strictly negative energy
-      const std::uint32_t ka = h.nodes[a].key, kb = h.nodes[b].key;
-      queue.push({E, std::min(ka, kb), std::max(ka, kb), a, b});
+    const HierarchyNode& A = h.nodes[a];
+    const HierarchyNode& B = h.nodes[b];
+    const double E = pair_energy_J(A, B, params.G);
+    if (!(E < 0.0)) return;  // bound: strictly negative energy
+    double order = E;
+    if (params.pair_order == PairOrder::shortest_period) {
+      // a = G m1 m2 / (-2E) from E = -G m1 m2/(2a); P = 2 pi sqrt(a^3 / (G M)) (Kepler III).
+      const double M = A.mass_kg + B.mass_kg;
+      const double sma = std::isinf(E) ? 0.0 : params.G * A.mass_kg * B.mass_kg / (-2.0 * E);
+      order = 2.0 * units::pi * std::sqrt(sma * sma * sma / (params.G * M));
     }
+    const std::uint32_t ka = A.key, kb = B.key;
+    queue.push({order, std::min(ka, kb), std::max(ka, kb), a, b});
   };
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) consider(static_cast<int>(a), static_cast<int>(b));
 
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   while (!queue.empty()) {
     const Candidate c = queue.top();
     queue.pop();
@@ -135,45 +189,82 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
     RejectedPair rec;
     rec.primary = p;
     rec.secondary = s;
-    rec.energy_J = c.energy_J;
+    rec.energy_J = pair_energy_J(P, S, params.G);
     rec.orbit = orbital_elements(params.G * m, dr, dv, params.reference_axis);
     rec.r_hill_m = hill_radius_m(m, params.a_sun_m, params.M_sun_kg);
-    auto reject = [&](PairVerdict v) {
+    auto reject = [&](PairVerdict v, double measured, double limit, std::string detail) {
       rec.verdict = v;
+      rec.measured = measured;
+      rec.limit = limit;
+      rec.detail = std::move(detail);
       h.rejected.push_back(rec);
     };
-    if (rec.orbit.status != OrbitStatus::ok) { reject(PairVerdict::coincident); continue; }
-    if (!(rec.orbit.a_m < params.hill_factor * rec.r_hill_m)) { reject(PairVerdict::outside_hill); continue; }
-    if (P.is_leaf() && S.is_leaf() &&
-        rec.orbit.periapsis_m < bodies[P.bodies[0]].radius_m + bodies[S.bodies[0]].radius_m) {
-      reject(PairVerdict::bouncing);
+    if (rec.orbit.status != OrbitStatus::ok) {
+      reject(PairVerdict::coincident, nan, nan, "no orbit (coincident centres of mass)");
       continue;
     }
-    if (params.max_multiplicity && P.multiplicity + S.multiplicity > *params.max_multiplicity) {
-      reject(PairVerdict::over_cap);
+    if (params.apply_hill_cut && !(rec.orbit.a_m < params.hill_factor * rec.r_hill_m)) {
+      const double x = rec.orbit.a_m / rec.r_hill_m;
+      reject(PairVerdict::outside_hill, x, params.hill_factor,
+             "a/R_Hill = " + fmt(x) + " >= " + fmt(params.hill_factor));
       continue;
     }
-    if (params.check_stability) {
+    // Contact (spec hierarchy.md 1.4, companion -q 0): a bound pair of bodies whose
+    // periapsis is below the sum of their radii bounces; it is one member (paper Sec. 3.3).
+    const bool bouncing = is_body(P) && is_body(S) && rec.orbit.periapsis_m < P.radius_m + S.radius_m;
+    const int members = bouncing ? 1 : P.multiplicity + S.multiplicity;
+    if (params.max_multiplicity && members > *params.max_multiplicity) {
+      reject(PairVerdict::over_cap, members, *params.max_multiplicity,
+             std::to_string(members) + " members > " + std::to_string(*params.max_multiplicity));
+      continue;
+    }
+    if (params.check_stability && !bouncing) {
       // Each side that is already a system is the inner binary of the new outer orbit.
       bool stable = true;
+      double worst_ratio = nan, worst_limit = nan;
       for (int inner : {p, s}) {
         const HierarchyNode& I = h.nodes[inner];
-        if (I.is_leaf()) continue;
+        if (is_body(I)) continue;
         const double other_mass = m - I.mass_kg;
         const double i_mut = angle_between_rad(I.orbit.h_m2_s, rec.orbit.h_m2_s);
-        stable = stable && mardling_aarseth_stable(I.orbit.a_m, rec.orbit.a_m, rec.orbit.e,
-                                                   other_mass / I.mass_kg, i_mut,
-                                                   params.ma_coefficient,
-                                                   params.ma_inclination_factor);
+        if (!mardling_aarseth_stable(I.orbit.a_m, rec.orbit.a_m, rec.orbit.e, other_mass / I.mass_kg,
+                                     i_mut, params.ma_coefficient, params.ma_inclination_factor)) {
+          stable = false;
+          const double e = rec.orbit.e;
+          worst_ratio = rec.orbit.a_m * (1.0 - e) / I.orbit.a_m;
+          worst_limit = e < 1.0 ? params.ma_coefficient *
+                                      std::pow((1.0 + other_mass / I.mass_kg) * (1.0 + e) / std::sqrt(1.0 - e), 0.4) *
+                                      (1.0 - params.ma_inclination_factor * i_mut / units::pi)
+                                : nan;
+        }
       }
-      if (!stable) { reject(PairVerdict::unstable); continue; }
+      if (!stable) {
+        reject(PairVerdict::unstable, worst_ratio, worst_limit,
+               "a_out(1-e_out)/a_in = " + fmt(worst_ratio) + " <= " + fmt(worst_limit) +
+                   (rec.orbit.e >= 1.0 ? " (e_out >= 1)" : ""));
+        continue;
+      }
+    }
+    if (params.history_check) {
+      if (auto why = params.history_check(largest_body(P, bodies), largest_body(S, bodies), bouncing)) {
+        reject(PairVerdict::transient, nan, nan, *why);
+        continue;
+      }
     }
     // Merge into a centre-of-mass node.
     HierarchyNode node;
     node.primary = p;
     node.secondary = s;
     node.key = std::min(P.key, S.key);
-    node.multiplicity = P.multiplicity + S.multiplicity;
+    node.multiplicity = members;
+    node.n_bodies = P.n_bodies + S.n_bodies;
+    node.bouncing = bouncing;
+    if (bouncing) {
+      // Extent of the group: each side's radius plus its distance from the centre of
+      // mass at apoapsis, (m_other/M) Q.
+      const double Q = rec.orbit.apoapsis_m;
+      node.radius_m = std::max(P.radius_m + (S.mass_kg / m) * Q, S.radius_m + (P.mass_kg / m) * Q);
+    }
     node.mass_kg = m;
     node.position_m = P.position_m + (S.mass_kg / m) * dr;
     node.velocity_m_s = P.velocity_m_s + (S.mass_kg / m) * dv;
@@ -182,7 +273,7 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
     std::sort(node.bodies.begin(), node.bodies.end(),
               [&](std::uint32_t x, std::uint32_t y) { return bodies[x].id < bodies[y].id; });
     node.orbit = rec.orbit;
-    node.energy_J = c.energy_J;
+    node.energy_J = rec.energy_J;
     node.r_hill_m = rec.r_hill_m;
     const int id = static_cast<int>(h.nodes.size());
     h.nodes[p].parent = id;

@@ -2,11 +2,15 @@
 // through the whole pipeline: contacts -> aggregates -> properties -> hierarchy.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numeric>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "analysis/catalogue.hpp"
+#include "analysis/catalogue_io.hpp"
 #include "analysis/testing_clumps.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -128,17 +132,25 @@ TEST(Hierarchy, ExactlyParabolicPairIsUnbound) {
   EXPECT_EQ(h.nodes[h.roots[0]].multiplicity, 2);
 }
 
-TEST(Hierarchy, BouncingPairIsListedButNotABinary) {
+TEST(Hierarchy, BouncingPairIsOneSingle) {
   // a = 30 km, e = 0.9: q = 3 km < R1 + R2 = 5.1 km. Placed at apoapsis (not touching).
+  // Paper Sec. 3.3: bouncing systems are not binaries and will accrete into one body.
   const Catalogue c = analyze(binary(1000.0, 700.0, 30e3, 0.9, 0.1, units::pi));
   ASSERT_EQ(c.planetesimals.size(), 2u);
-  EXPECT_EQ(c.systems.size(), 2u);
+  ASSERT_EQ(c.systems.size(), 1u);
+  EXPECT_EQ(c.systems[0].multiplicity, 1);
+  EXPECT_EQ(c.systems[0].architecture, "");
+  EXPECT_EQ(c.systems[0].structure, "[0 1]");
+  ASSERT_EQ(c.systems[0].bouncing_groups.size(), 1u);
+  EXPECT_EQ(c.systems[0].bouncing_groups[0], (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_NEAR(c.systems[0].primary_mass_fraction, 1.0, 1e-12);  // the group's whole mass
   EXPECT_EQ(n_multiple(c), 0);
   EXPECT_TRUE(c.orbits.empty());
   ASSERT_EQ(c.binaries.size(), 1u);
   EXPECT_TRUE(c.binaries[0].bouncing);
   EXPECT_NEAR(c.binaries[0].orbit.periapsis_m / 3e3, 1.0, kOrbit);
-  EXPECT_TRUE(has_verdict(c, PairVerdict::bouncing));
+  EXPECT_FALSE(has_verdict(c, PairVerdict::bouncing));  // merged as one member, not rejected
+  EXPECT_NE(systems_csv(c).find(",[0 1],0 1,0,"), std::string::npos) << systems_csv(c);
   // The same orbit with q = 6 km > 5.1 km is a binary.
   const Catalogue d = analyze(binary(1000.0, 700.0, 30e3, 0.8, 0.1, units::pi));
   EXPECT_EQ(n_multiple(d), 1);
@@ -148,15 +160,20 @@ TEST(Hierarchy, BouncingPairIsListedButNotABinary) {
 
 TEST(Hierarchy, JustInsideAndJustOutsideTheHillRadius) {
   const double M = 2 * clump_mass(1000.0), RH = hill(M);
-  const Catalogue in = analyze(binary(1000.0, 1000.0, 0.999 * RH, 0.0, 0.0));
+  AnalysisParams cut;
+  cut.hill_cut = HillCut::always;
+  const Catalogue in = analyze(binary(1000.0, 1000.0, 0.999 * RH, 0.0, 0.0), cut);
   EXPECT_EQ(n_multiple(in), 1);
   ASSERT_EQ(in.binaries.size(), 1u);
   EXPECT_NEAR(in.binaries[0].orbit.a_m / in.binaries[0].r_hill_m, 0.999, 1e-9);
-  const Catalogue out = analyze(binary(1000.0, 1000.0, 1.001 * RH, 0.0, 0.0));
+  const Catalogue out = analyze(binary(1000.0, 1000.0, 1.001 * RH, 0.0, 0.0), cut);
   EXPECT_EQ(n_multiple(out), 0);
   EXPECT_TRUE(has_verdict(out, PairVerdict::outside_hill));
+  // The rejection is in systems.csv with its criterion and numbers.
+  const std::string csv = systems_csv(out);
+  EXPECT_NE(csv.find("outside-hill hill: a/R_Hill = 1.001 >= 1"), std::string::npos) << csv;
   // hill_factor scales the cut.
-  AnalysisParams half;
+  AnalysisParams half = cut;
   half.hill_factor = 0.5;
   EXPECT_EQ(n_multiple(analyze(binary(1000.0, 1000.0, 0.6 * RH, 0.0, 0.0), half)), 0);
   EXPECT_EQ(n_multiple(analyze(binary(1000.0, 1000.0, 0.4 * RH, 0.0, 0.0), half)), 1);
@@ -209,6 +226,12 @@ TEST(Hierarchy, TripleSqueezedBelowTheStabilityLimitIsNotMerged) {
   EXPECT_EQ(c.systems[0].multiplicity, 2);
   EXPECT_EQ(c.systems[1].multiplicity, 1);
   EXPECT_TRUE(has_verdict(c, PairVerdict::unstable));
+  // Recorded under both systems, with the measured ratio against its limit.
+  for (const SystemRecord& s : c.systems) {
+    ASSERT_EQ(s.rejections.size(), 1u);
+    EXPECT_EQ(s.rejections[0].rfind("(0 1)/2 unstable mardling-aarseth-2001: a_out(1-e_out)/a_in = 2.5 <= ", 0), 0u)
+        << s.rejections[0];
+  }
   // Without the check the same configuration is a triple.
   AnalysisParams off;
   off.check_stability = false;
@@ -284,9 +307,10 @@ TEST(Hierarchy, ThreePlusOneQuadruple) {
   EXPECT_NEAR(c.orbits[0].orbit.a_m / 400e3, 1.0, kOrbit);
 }
 
-TEST(Hierarchy, MostBoundNotShortestPeriodIsMergedFirst) {
+TEST(Hierarchy, ShortestPeriodNotMostBoundIsMergedFirst) {
   // A and B (1 km clumps) 60 km apart; c (0.3 km clump) 6 km from A. The A-B pair is
-  // the more bound (|E| ~ m_A m_B / a), the A-c pair has the shorter period.
+  // the more bound (|E| ~ m_A m_B / a), the A-c pair has the shorter period: c is A's
+  // moon, so A-c merges first and the system is the triple ((A c) B).
   const double mA = clump_mass(1000.0), mc = clump_mass(300.0);
   const Split ab = split(mA, mA, Vec3::Zero(), Vec3::Zero(), rel_state(2 * mA, 60e3, 0.0, 0.0));
   const Split ac = split(mA, mc, ab.x1, ab.v1, rel_state(mA + mc, 6e3, 0.0, 0.5));
@@ -309,10 +333,183 @@ TEST(Hierarchy, MostBoundNotShortestPeriodIsMergedFirst) {
   ASSERT_GT(Ac.a_m, 0.0);
   ASSERT_LT(Ac.period_s, AB.period_s);
   ASSERT_GT(mA * mA / AB.a_m, mA * mc / Ac.a_m);  // A-B more bound
-  // The first merge (node n_bodies) is A-B.
+  // The first merge (node n_bodies) is A-c, and the triple keeps the moon.
   const HierarchyNode& first = c.hierarchy.nodes.at(3);
   EXPECT_EQ(c.hierarchy.nodes[first.primary].key, 0u);
-  EXPECT_EQ(c.hierarchy.nodes[first.secondary].key, 1u);
+  EXPECT_EQ(c.hierarchy.nodes[first.secondary].key, 2u);
+  ASSERT_EQ(c.systems.size(), 1u);
+  EXPECT_EQ(c.systems[0].structure, "((0 2) 1)");
+  // The optional most-bound order merges A-B first and loses the moon.
+  AnalysisParams bound;
+  bound.pair_order = PairOrder::most_bound;
+  const Catalogue d = analyze(p, bound);
+  const HierarchyNode& first_d = d.hierarchy.nodes.at(3);
+  EXPECT_EQ(d.hierarchy.nodes[first_d.primary].key, 0u);
+  EXPECT_EQ(d.hierarchy.nodes[first_d.secondary].key, 1u);
+  EXPECT_EQ(d.systems.size(), 2u);
+}
+
+
+// ---- The geometry: paper-sized particles (r = 2.15 km, 1000 kg m^-3) packed on
+// a cubic lattice of touching spheres; bodies move rigidly.
+constexpr double kPaperR = 2150.0;
+double lattice_mass(int nx, int ny, int nz) { return nx * ny * nz * testing::sphere_mass(kPaperR); }
+void add_lattice(Particles& p, int nx, int ny, int nz, const Vec3& centre, const Vec3& v, std::uint64_t& id) {
+  const double s = 2.0 * kPaperR;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      for (int k = 0; k < nz; ++k) {
+        const Vec3 d(s * (i - 0.5 * (nx - 1)), s * (j - 0.5 * (ny - 1)), s * (k - 0.5 * (nz - 1)));
+        p.push_back(id++, testing::sphere_mass(kPaperR), kPaperR, centre + d, v, Vec3::Zero());
+      }
+}
+
+// Hosts A, B of 125 particles on a circular 400 km orbit (about the centre of mass of
+// A and its moon); a 12-particle moon on a circular 70 km orbit about A at orbital phase
+// `phase` (true anomaly), 10 deg inclined. With `moon_b`, B gets the same kind of moon at
+// phase + 100 deg: a 2+2 quadruple.
+Particles host_binary_with_moons(double phase, bool moon_b) {
+  const double mH = lattice_mass(5, 5, 5), mm = lattice_mass(3, 2, 2);
+  const double mA = mH + mm, mB = moon_b ? mH + mm : mH;
+  const Split outer = split(mA, mB, Vec3::Zero(), Vec3::Zero(), rel_state(mA + mB, 400e3, 0.0, 0.0, 0.0, 0.0, 0.3));
+  const Split a = split(mH, mm, outer.x1, outer.v1, rel_state(mH + mm, 70e3, 0.0, 10.0 * kDeg, 0.2, 0.0, phase));
+  Particles p;
+  std::uint64_t id = 0;
+  add_lattice(p, 5, 5, 5, a.x1, a.v1, id);       // A: aggregate 0
+  add_lattice(p, 3, 2, 2, a.x2, a.v2, id);       // A's moon: aggregate 2
+  if (moon_b) {
+    const Split b = split(mH, mm, outer.x2, outer.v2, rel_state(mH + mm, 70e3, 0.0, 10.0 * kDeg, 1.0, 0.0, phase + 100.0 * kDeg));
+    add_lattice(p, 5, 5, 5, b.x1, b.v1, id);     // B: aggregate 1
+    add_lattice(p, 3, 2, 2, b.x2, b.v2, id);     // B's moon: aggregate 3
+  } else {
+    add_lattice(p, 5, 5, 5, outer.x2, outer.v2, id);
+  }
+  return p;
+}
+
+TEST(Hierarchy, MoonOfABinaryMemberIsKeptAtEveryPhase) {
+  // The stable zone: a_out/a_in = 400/70 = 5.7 > 2.8 (1 + 125/137)^(2/5) = 3.6 (Mardling & Aarseth).
+  ASSERT_TRUE(mardling_aarseth_stable(70e3, 400e3, 0.0, 125.0 / 137.0, 10.0 * kDeg));
+  int most_bound_failures = 0;
+  for (int k = 0; k < 8; ++k) {
+    SCOPED_TRACE("phase " + std::to_string(45 * k) + " deg");
+    const Particles p = host_binary_with_moons(k * 45.0 * kDeg, false);
+    const Catalogue c = analyze(p);
+    ASSERT_EQ(c.planetesimals.size(), 3u);
+    ASSERT_EQ(c.planetesimals[2].spin.n_particles, 12u);
+    ASSERT_EQ(c.systems.size(), 1u);
+    EXPECT_EQ(c.systems[0].multiplicity, 3);
+    EXPECT_EQ(c.systems[0].architecture, "2+1");
+    EXPECT_EQ(c.systems[0].structure, "((0 2) 1)");
+    // The host binary: B about the centre of mass of A and its moon.
+    ASSERT_EQ(c.binaries.size(), 1u);
+    EXPECT_NEAR(c.binaries[0].orbit.a_m, 400e3, 2e3);
+    EXPECT_LT(c.binaries[0].orbit.e, 0.01);
+    EXPECT_EQ(c.binaries[0].secondary_id, 1u);
+    // The moon's orbit about its host.
+    ASSERT_EQ(c.orbits.size(), 2u);
+    EXPECT_EQ(c.orbits[1].primary_id, 0u);
+    EXPECT_EQ(c.orbits[1].secondary_id, 2u);
+    EXPECT_NEAR(c.orbits[1].orbit.a_m, 70e3, 1e-6 * 70e3);
+    EXPECT_LT(c.orbits[1].orbit.e, 1e-6);
+    EXPECT_NEAR(*c.orbits[1].mutual_inclination_deg, 10.0, 1e-6);
+    // The most-bound order (the old rule) gets the wrong answer at some phases.
+    AnalysisParams old;
+    old.pair_order = PairOrder::most_bound;
+    const Catalogue d = analyze(p, old);
+    std::printf("  phase %3d deg: shortest-period a = %.1f km e = %.4f; most-bound: %zu systems, a = %.1f km e = %.3f\n",
+                45 * k, c.binaries[0].orbit.a_m / 1e3, c.binaries[0].orbit.e, d.systems.size(),
+                d.binaries.at(0).orbit.a_m / 1e3, d.binaries.at(0).orbit.e);
+    if (d.systems.size() != 1 || std::abs(d.binaries.at(0).orbit.a_m - 400e3) > 2e3) ++most_bound_failures;
+  }
+  EXPECT_GT(most_bound_failures, 0);
+}
+
+TEST(Hierarchy, TwoPlusTwoQuadrupleWithOneMoonEach) {
+  for (int k = 0; k < 8; ++k) {
+    SCOPED_TRACE("phase " + std::to_string(45 * k) + " deg");
+    const Catalogue c = analyze(host_binary_with_moons(k * 45.0 * kDeg, true));
+    ASSERT_EQ(c.planetesimals.size(), 4u);
+    ASSERT_EQ(c.systems.size(), 1u);
+    EXPECT_EQ(c.systems[0].multiplicity, 4);
+    EXPECT_EQ(c.systems[0].architecture, "2+2");
+    EXPECT_EQ(c.systems[0].structure, "((0 2) (1 3))");
+    ASSERT_EQ(c.binaries.size(), 1u);
+    EXPECT_NEAR(c.binaries[0].orbit.a_m, 400e3, 2e3);
+    EXPECT_LT(c.binaries[0].orbit.e, 0.01);
+    ASSERT_EQ(c.orbits.size(), 3u);
+    EXPECT_NEAR(c.orbits[1].orbit.a_m, 70e3, 70.0);
+    EXPECT_NEAR(c.orbits[2].orbit.a_m, 70e3, 70.0);
+  }
+}
+
+TEST(Hierarchy, BouncingPairAboutAPrimaryIsOneMemberOfABinary) {
+  // A bouncing pair (0.7 km and 0.6 km clumps, q = 1 km < 3.9 km) on a 60 km orbit
+  // about a 1.5 km clump: a binary whose secondary is one (bouncing) member.
+  const double mP = clump_mass(1500.0), m1 = clump_mass(700.0), m2 = clump_mass(600.0);
+  const Split outer = split(mP, m1 + m2, Vec3::Zero(), Vec3::Zero(), rel_state(mP + m1 + m2, 60e3, 0.0, 0.1));
+  const Split pair = split(m1, m2, outer.x2, outer.v2, rel_state(m1 + m2, 6e3, 0.8, 0.2, 0.0, 0.0, units::pi));
+  Particles p;
+  std::uint64_t id = 0;
+  add_clump(p, outer.x1, outer.v1, 1500.0, id);
+  add_clump(p, pair.x1, pair.v1, 700.0, id);
+  add_clump(p, pair.x2, pair.v2, 600.0, id);
+  const Catalogue c = analyze(p);
+  ASSERT_EQ(c.systems.size(), 1u);
+  EXPECT_EQ(c.systems[0].multiplicity, 2);
+  EXPECT_EQ(c.systems[0].architecture, "1+1");
+  EXPECT_EQ(c.systems[0].structure, "(0 [1 2])");
+  ASSERT_EQ(c.binaries.size(), 2u);  // the binary, then the bouncing pair
+  EXPECT_FALSE(c.binaries[0].bouncing);
+  EXPECT_NEAR(c.binaries[0].orbit.a_m / 60e3, 1.0, kOrbit);
+  EXPECT_NEAR(c.binaries[0].m2_kg / (m1 + m2), 1.0, 1e-12);
+  EXPECT_TRUE(c.binaries[1].bouncing);
+  ASSERT_EQ(c.orbits.size(), 1u);  // a bouncing group has no mutual orbit of members
+}
+
+TEST(Hierarchy, HillCutOnlyWhereTheTideWasOn) {
+  // A binary beyond its Hill radius: a binary without tides (the default reads the
+  // snapshot), cut when the snapshot is in the Hill frame (tides on) or when asked.
+  const double M = 2 * clump_mass(1000.0), RH = hill(M);
+  const Particles inertial = binary(1000.0, 1000.0, 1.2 * RH, 0.0, 0.0);
+  const Catalogue no_tide = analyze(inertial);
+  EXPECT_FALSE(no_tide.hill_cut_applied);
+  EXPECT_EQ(n_multiple(no_tide), 1);
+  EXPECT_NE(summary_csv(no_tide).find(",if-tides,0,"), std::string::npos);
+  const double w = std::sqrt(kG * units::M_sun_kg / std::pow(units::AU_m, 3));
+  Particles rotating = inertial;
+  for (std::size_t k = 0; k < rotating.size(); ++k) {
+    rotating.velocity_m_s[k] -= Vec3(0.0, 0.0, w).cross(rotating.position_m[k]);
+    rotating.spin_rad_s[k] -= Vec3(0.0, 0.0, w);
+  }
+  const Catalogue tide = analyze(rotating, {}, FrameInfo{w});
+  EXPECT_TRUE(tide.hill_cut_applied);
+  EXPECT_EQ(n_multiple(tide), 0);
+  EXPECT_TRUE(has_verdict(tide, PairVerdict::outside_hill));
+  AnalysisParams never;
+  never.hill_cut = HillCut::never;
+  EXPECT_EQ(n_multiple(analyze(rotating, never, FrameInfo{w})), 1);
+}
+
+TEST(Hierarchy, PlanetesimalThresholdInMass) {
+  // Two 13-sphere clumps of 1 km and 0.4 km spheres: by count both are planetesimals
+  // only with min_particles <= 13; by mass only the heavier passes a cut between them.
+  const Particles p = binary(1000.0, 400.0, 30e3, 0.0, 0.0);
+  AnalysisParams by_mass;
+  by_mass.planetesimal_criterion = PlanetesimalCriterion::mass;
+  by_mass.planetesimal_min_mass_kg = 0.5 * (clump_mass(1000.0) + clump_mass(400.0));
+  const Catalogue c = analyze(p, by_mass);
+  ASSERT_EQ(c.planetesimals.size(), 1u);
+  EXPECT_EQ(c.planetesimals[0].spin.n_particles, 13u);
+  EXPECT_NEAR(c.planetesimals[0].spin.mass_kg / clump_mass(1000.0), 1.0, 1e-12);
+  EXPECT_NE(summary_csv(c).find(",mass,"), std::string::npos);
+  EXPECT_EQ(analyze(p).planetesimals.size(), 2u);  // default: by count (10 particles)
+  AnalysisParams both = by_mass;
+  both.planetesimal_criterion = PlanetesimalCriterion::both;
+  both.aggregates.min_particles = 14;
+  EXPECT_EQ(analyze(p, both).planetesimals.size(), 0u);
+  // The paper's default: 10 particles of 4.19e13 kg.
+  EXPECT_DOUBLE_EQ(AnalysisParams{}.planetesimal_min_mass_kg, 4.19e14);
 }
 
 TEST(Hierarchy, InvariantToInputOrderAndGalileanShift) {
