@@ -9,7 +9,8 @@
 
 namespace cairn::stats {
 
-MeanWithError mean_and_standard_error(std::span<const double> values) {
+MeanWithError mean_and_standard_error(std::span<const double> values, int ddof) {
+  if (ddof != 0 && ddof != 1) throw Error("standard error: ddof must be 0 or 1 (got " + std::to_string(ddof) + ")");
   MeanWithError out;
   out.n = values.size();
   if (values.empty()) return out;
@@ -20,8 +21,51 @@ MeanWithError mean_and_standard_error(std::span<const double> values) {
   if (values.size() < 2) return out;
   double sum_sq = 0.0;
   for (double v : values) sum_sq += (v - mean) * (v - mean);
-  const double sample_variance = sum_sq / static_cast<double>(values.size() - 1);  // ddof = 1
-  out.standard_error = std::sqrt(sample_variance / static_cast<double>(values.size()));
+  const double variance = sum_sq / static_cast<double>(values.size() - static_cast<std::size_t>(ddof));
+  out.standard_error = std::sqrt(variance / static_cast<double>(values.size()));
+  return out;
+}
+
+std::string ddof_description(int ddof) {
+  if (ddof == kPaperTableDdof) return "population standard deviation (ddof = 0, the paper's convention)";
+  return "sample standard deviation (ddof = " + std::to_string(ddof) + ")";
+}
+
+namespace {
+// Members after merging groups: each group is one member with summed count and mass.
+std::vector<Member> merge_groups(std::span<const Member> members) {
+  std::vector<Member> out;
+  std::map<int, std::size_t> slot;
+  for (const Member& m : members) {
+    if (m.group < 0) {
+      out.push_back(m);
+      continue;
+    }
+    auto [it, fresh] = slot.emplace(m.group, out.size());
+    if (fresh) {
+      out.push_back(m);
+    } else {
+      out[it->second].n_particles += m.n_particles;
+      out[it->second].mass_kg += m.mass_kg;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<bool> multiple_system_members(std::span<const Member> members, long long min_particles) {
+  const std::vector<Member> merged = merge_groups(members);
+  std::size_t kept = 0;
+  for (const Member& m : merged) kept += m.n_particles >= min_particles;
+  std::map<int, long long> group_count;
+  for (const Member& m : merged)
+    if (m.group >= 0) group_count[m.group] = m.n_particles;
+  std::vector<bool> out(members.size(), false);
+  if (kept < 2) return out;
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const long long n = members[k].group >= 0 ? group_count[members[k].group] : members[k].n_particles;
+    out[k] = n >= min_particles;
+  }
   return out;
 }
 
@@ -46,7 +90,7 @@ std::optional<SystemPoint> prune_system(std::span<const Member> members, long lo
   if (!(cloud_mass_kg > 0.0)) throw Error("prune_system: cloud mass must be > 0");
   std::size_t kept = 0;
   double primary_mass = 0.0;
-  for (const Member& m : members) {
+  for (const Member& m : merge_groups(members)) {
     if (m.n_particles < min_particles) continue;
     ++kept;
     primary_mass = std::max(primary_mass, m.mass_kg);

@@ -11,14 +11,24 @@
 
 namespace cairn::stats {
 
-// Mean and standard error of the mean, SE = s / sqrt(n) with the sample standard
-// deviation s (ddof = 1). n = 0: mean undefined; n = 1: SE undefined (never 0).
+// Mean and standard error of the mean, SE = s / sqrt(n), s^2 = sum (x - mean)^2 / (n - ddof):
+// ddof = 1 the sample standard deviation (the default), ddof = 0 the population one.
+// n = 0: mean undefined; n = 1: SE undefined (never 0) whatever ddof. Throws
+// cairn::Error unless ddof is 0 or 1.
 struct MeanWithError {
   std::size_t n = 0;
   std::optional<double> mean;
   std::optional<double> standard_error;
 };
-MeanWithError mean_and_standard_error(std::span<const double> values);
+MeanWithError mean_and_standard_error(std::span<const double> values, int ddof = 1);
+
+// The paper's Tables 2-3 "3-sigma standard errors" fit ddof = 0 in all 14 rows of
+// Table 3 (ten are impossible with ddof = 1, e.g. counts (0, 0, 1) print 0.3 +- 0.8):
+// use it when comparing with the paper (stats/REPORT.md).
+inline constexpr int kPaperTableDdof = 0;
+// One line for report.md: "population standard deviation (ddof = 0, the paper's)" or
+// "sample standard deviation (ddof = 1)".
+std::string ddof_description(int ddof);
 
 // Wilson (1927) score interval for k successes in n trials at z standard deviations
 // (Agresti & Coull 1998): centre (k + z^2/2)/(n + z^2), half-width
@@ -30,10 +40,13 @@ struct Interval {
 };
 Interval wilson_interval(std::size_t k, std::size_t n, double z);
 
-// One member of a bound system: its particle count and mass.
+// One member of a bound system: its particle count and mass. Aggregates with the same
+// group >= 0 (a bouncing group, systems.csv `bouncing_groups`) are one member: their
+// counts and masses add before any cut.
 struct Member {
   long long n_particles = 0;
   double mass_kg = 0.0;
+  int group = -1;
 };
 
 // A system reduced to what the multiplicity fractions need.
@@ -47,6 +60,12 @@ struct SystemPoint {
 // left is dropped (nullopt).
 std::optional<SystemPoint> prune_system(std::span<const Member> members, long long min_particles,
                                         double cloud_mass_kg);
+
+// The paper's "binary members" of the period distributions (Sec. 3.6): every member at or
+// above the cut of a system that keeps >= 2 members after the cut, so the third and later
+// members of a triple count as members of a multiple system, not as singles. One flag
+// per input entry (entries of one group share the group's flag).
+std::vector<bool> multiple_system_members(std::span<const Member> members, long long min_particles);
 
 // Cumulative MF = (B+T+Q+...)/(S+B+T+...) and HMF = (T+Q+...)/(S+B+T+...) over the
 // systems with primary_mass_fraction >= threshold (inclusive). An empty tail gives

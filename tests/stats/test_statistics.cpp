@@ -1,5 +1,10 @@
 // Statistics against hand-computed values (see each comment for the arithmetic).
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -223,4 +228,93 @@ TEST(OrbitClasses, BoundsBelongToTheUpperClass) {
   EXPECT_STREQ(orbit_class_name(orbit_class(0.04)), "tight");
   EXPECT_THROW(orbit_class(-0.01), cairn::Error);
   EXPECT_THROW(orbit_class(std::nan("")), cairn::Error);
+}
+
+TEST(StandardError, PaperConventionDdofZero) {
+  // Table 3's row (f = 0.4, eps = 0.9, mu = 0): counts (0, 0, 1) print 0.3 +- 0.8.
+  // ddof = 0: variance = (2 (1/3)^2 + (2/3)^2)/3 = 2/9, SE = sqrt(2/27), 3 SE = 0.8165.
+  // ddof = 1: variance 1/3, SE = 1/3, 3 SE = 1.0 - not what the paper prints.
+  const std::vector<double> v = {0, 0, 1};
+  ASSERT_EQ(kPaperTableDdof, 0);
+  const auto s0 = mean_and_standard_error(v, kPaperTableDdof);
+  ASSERT_TRUE(s0.mean && s0.standard_error);
+  EXPECT_NEAR(*s0.mean, 1.0 / 3.0, 1e-15);
+  EXPECT_NEAR(3.0 * *s0.standard_error, 3.0 * std::sqrt(2.0 / 27.0), 1e-15);
+  EXPECT_NEAR(3.0 * *s0.standard_error, 0.82, 0.005);
+  const auto s1 = mean_and_standard_error(v, 1);
+  EXPECT_NEAR(3.0 * *s1.standard_error, 1.0, 1e-15);
+  // One value stays undefined with ddof = 0 too (its population spread 0 says nothing).
+  EXPECT_FALSE(mean_and_standard_error(std::vector<double>{4}, 0).standard_error.has_value());
+  EXPECT_THROW(mean_and_standard_error(v, 2), cairn::Error);
+  EXPECT_NE(ddof_description(0).find("ddof = 0"), std::string::npos);
+  EXPECT_NE(ddof_description(1).find("ddof = 1"), std::string::npos);
+}
+
+namespace {
+// Whether some integer counts 0..max_count per run reproduce a printed mean +- 3 SE
+// (one decimal each) with the given ddof.
+bool printable(double mean, double three_se, int n_runs, int ddof) {
+  std::vector<double> c(static_cast<std::size_t>(n_runs), 0.0);
+  const int max_count = 16;
+  std::function<bool(int, int)> search = [&](int k, int lo) -> bool {
+    if (k == n_runs) {
+      const auto s = mean_and_standard_error(c, ddof);
+      return std::abs(*s.mean - mean) <= 0.05 + 1e-9 && std::abs(3.0 * *s.standard_error - three_se) <= 0.05 + 1e-9;
+    }
+    for (int x = lo; x <= max_count; ++x) {  // counts in non-decreasing order: order does not matter
+      c[static_cast<std::size_t>(k)] = x;
+      if (search(k + 1, x)) return true;
+    }
+    return false;
+  };
+  return search(0, 0);
+}
+}  // namespace
+
+TEST(StandardError, TableThreeFitsDdofZeroInEveryRow) {
+  // The published Table 3 (data/paper/): 5 runs per suite-1 row, 3 per suite-2 row.
+  std::ifstream in(std::string(CAIRN_SOURCE_DIR) + "/data/paper/table3_binaries_per_cloud.csv");
+  ASSERT_TRUE(in.good());
+  std::string line;
+  int rows = 0, fit0 = 0, fit1 = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("suite", 0) == 0) continue;
+    std::vector<std::string> cell;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) cell.push_back(x);
+    ASSERT_GE(cell.size(), 6u) << line;
+    const int n = cell[0] == "1" ? 5 : 3;
+    const double mean = std::stod(cell[4]), se3 = std::stod(cell[5]);
+    ++rows;
+    fit0 += printable(mean, se3, n, 0);
+    fit1 += printable(mean, se3, n, 1);
+  }
+  EXPECT_EQ(rows, 14);
+  EXPECT_EQ(fit0, 14);  // every row has counts that print as published with ddof = 0
+  EXPECT_LE(fit1, 4);   // ddof = 1 cannot print at least ten of them
+  std::printf("  Table 3 rows reproducible: ddof = 0: %d of %d, ddof = 1: %d of %d\n", fit0, rows, fit1, rows);
+}
+
+TEST(Multiplicity, TripleMembersAreMultipleSystemMembers) {
+  // A triple of 125, 125 and 12 particles: all three are members of a multiple system
+  // (the third is not a single in the period distributions).
+  const std::vector<Member> triple = {{125, 5.2e15}, {125, 5.2e15}, {12, 5e14}};
+  EXPECT_EQ(multiple_system_members(triple, 10), (std::vector<bool>{true, true, true}));
+  // At a cut of 30 the moon drops out; the other two still form a binary.
+  EXPECT_EQ(multiple_system_members(triple, 30), (std::vector<bool>{true, true, false}));
+  // A primary with a below-cut companion is a single after the cut: nobody is a member.
+  const std::vector<Member> lone = {{125, 5.2e15}, {5, 2e14}};
+  EXPECT_EQ(multiple_system_members(lone, 10), (std::vector<bool>{false, false}));
+  // A bouncing group is one member: a system that is only a bouncing pair is a single.
+  const std::vector<Member> bouncing = {{20, 8e14, 0}, {15, 6e14, 0}};
+  EXPECT_EQ(multiple_system_members(bouncing, 10), (std::vector<bool>{false, false}));
+  const auto p = prune_system(bouncing, 10, 1e16);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->multiplicity, 1u);
+  EXPECT_NEAR(p->primary_mass_fraction, 1.4e15 / 1e16, 1e-15);  // the group's whole mass
+  // Two 6-particle bouncing aggregates pass a cut of 10 together.
+  const std::vector<Member> small_group = {{100, 4e15}, {6, 2.4e14, 3}, {6, 2.4e14, 3}};
+  EXPECT_EQ(prune_system(small_group, 10, 1e16)->multiplicity, 2u);
+  EXPECT_EQ(multiple_system_members(small_group, 10), (std::vector<bool>{true, true, true}));
 }
