@@ -15,7 +15,8 @@ namespace {
 
 void check_params(const ShapeClassifierParams& p) {
   const bool ok = p.oblate_gamma_min >= 0.0 && p.flattened_gamma_min >= p.oblate_gamma_min &&
-                  p.prolate_beta_min >= 0.0 && p.egg_skewness_min >= 0.0 && p.ridge_min >= 0.0 &&
+                  p.prolate_beta_min >= 0.0 && p.prolate_gamma_min >= 0.0 && p.egg_beta_min >= 0.0 &&
+                  p.egg_gamma_min >= 0.0 && p.egg_skewness_min >= 0.0 && p.ridge_min >= 0.0 &&
                   p.ridge_equator_half_width_deg > 0.0 &&
                   p.ridge_mid_lat_lo_deg >= p.ridge_equator_half_width_deg &&
                   p.ridge_mid_lat_hi_deg > p.ridge_mid_lat_lo_deg && p.ridge_mid_lat_hi_deg <= 90.0 &&
@@ -121,8 +122,13 @@ ShapeFeatures shape_features(const InertiaEllipsoid& e, std::span<const Vec3> po
 ShapeClass classify_features(const ShapeFeatures& f, const ShapeClassifierParams& params) {
   check_params(params);
   if (f.gamma < params.oblate_gamma_min) return ShapeClass::spherical;
-  if (std::abs(f.end_skewness) >= params.egg_skewness_min) return ShapeClass::egg_shaped;
-  if (f.beta >= params.prolate_beta_min) return ShapeClass::prolate;
+  // The paper's prolate box first: its prolate bodies are "the most prolate", and its
+  // egg range (beta <~ 0.5, gamma <~ 0.6) only grazes that box.
+  if (f.beta >= params.prolate_beta_min && f.gamma >= params.prolate_gamma_min) return ShapeClass::prolate;
+  if (std::abs(f.end_skewness) >= params.egg_skewness_min && f.beta >= params.egg_beta_min &&
+      f.gamma >= params.egg_gamma_min)
+    return ShapeClass::egg_shaped;
+  if (f.beta >= params.prolate_beta_min) return ShapeClass::prolate;  // elongated, symmetric ends
   if (f.gamma >= params.flattened_gamma_min) return ShapeClass::flattened;
   if (f.ridge >= params.ridge_min) return ShapeClass::top_shaped;
   return ShapeClass::oblate;

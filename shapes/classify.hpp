@@ -9,17 +9,22 @@
 
 namespace cairn {
 
-// Decision, in this order:
-//   gamma <  oblate_gamma_min                        -> spherical
-//   |end_skewness| >= egg_skewness_min               -> egg-shaped
-//   beta  >= prolate_beta_min                        -> prolate
-//   gamma >= flattened_gamma_min                     -> flattened
-//   ridge >= ridge_min                               -> top-shaped
-//   otherwise                                        -> oblate
+// Decision, in this order (paper Sec. 3.7 ranges; each rule in shapes/DERIVATION.md 6):
+//   gamma <  oblate_gamma_min                                  -> spherical
+//   beta  >= prolate_beta_min and gamma >= prolate_gamma_min    -> prolate
+//   |end_skewness| >= egg_skewness_min,
+//       beta >= egg_beta_min and gamma >= egg_gamma_min         -> egg-shaped
+//   beta  >= prolate_beta_min                                   -> prolate
+//   gamma >= flattened_gamma_min                                -> flattened
+//   ridge >= ridge_min                                          -> top-shaped
+//   otherwise                                                   -> oblate
 struct ShapeClassifierParams {
   double oblate_gamma_min = 0.2;     // paper: spheres gamma <~ 0.2, oblate/top-shaped 0.2..0.4
   double flattened_gamma_min = 0.4;  // paper: flattened 0.4 <~ gamma <~ 0.6
   double prolate_beta_min = 0.4;     // paper: prolate 0.4 <~ beta <~ 0.7, others beta <~ 0.4
+  double prolate_gamma_min = 0.5;    // paper: prolate 0.5 <~ gamma <~ 0.8
+  double egg_beta_min = 0.1;         // paper: egg-shaped 0.1 <~ beta <~ 0.5
+  double egg_gamma_min = 0.3;        // paper: egg-shaped 0.3 <~ gamma <~ 0.6
   double egg_skewness_min = 0.1;     // |skewness| of volume along a; a 2:1 two-half egg has 0.18
   double ridge_min = 0.15;           // equatorial envelope over mid-latitude envelope, minus 1
   double ridge_equator_half_width_deg = 15.0;  // equatorial band |lat| < this (normalised latitude)

@@ -188,3 +188,40 @@ TEST(ShapeClass, TinyAggregatesAreFinite) {
 }
 
 }  // namespace
+
+TEST(ShapeClass, PaperOrderProlateBoxBeforeEggAndEachBoundary) {
+  // Each rule of classify.hpp at its boundary (inclusive lower bounds), with the
+  // thresholds taken from the defaults so a changed default moves the test with it.
+  const ShapeClassifierParams p;
+  auto cls = [&](double beta, double gamma, double skew, double ridge = 0.0) {
+    cairn::ShapeFeatures f;
+    f.beta = beta;
+    f.gamma = gamma;
+    f.end_skewness = skew;
+    f.ridge = ridge;
+    return cairn::classify_features(f, p);
+  };
+  const double egg = p.egg_skewness_min, below = -1e-12;
+  // Spherical below gamma 0.2, whatever the skewness.
+  EXPECT_EQ(cls(0.1, p.oblate_gamma_min + below, egg), ShapeClass::spherical);
+  // The paper's prolate box (beta >= 0.4, gamma >= 0.5) wins over a skewed body: the
+  // demo's egg-shaped bodies at beta 0.45-0.62, gamma 0.56-0.70 are prolate.
+  EXPECT_EQ(cls(p.prolate_beta_min, p.prolate_gamma_min, egg), ShapeClass::prolate);
+  EXPECT_EQ(cls(0.59, 0.70, 0.3), ShapeClass::prolate);
+  // Just outside the box, the skewed body is egg-shaped (egg range beta 0.1-0.5, gamma 0.3-0.6).
+  EXPECT_EQ(cls(p.prolate_beta_min, p.prolate_gamma_min + below, egg), ShapeClass::egg_shaped);
+  EXPECT_EQ(cls(p.prolate_beta_min + below, p.prolate_gamma_min, egg), ShapeClass::egg_shaped);
+  EXPECT_EQ(cls(p.egg_beta_min, p.egg_gamma_min, egg), ShapeClass::egg_shaped);
+  EXPECT_EQ(cls(p.egg_beta_min, p.egg_gamma_min, -egg), ShapeClass::egg_shaped);  // sign arbitrary
+  // Below the egg range's lower bounds or the skewness threshold: not an egg.
+  EXPECT_EQ(cls(p.egg_beta_min + below, 0.35, egg), ShapeClass::oblate);
+  EXPECT_EQ(cls(0.2, p.egg_gamma_min + below, egg), ShapeClass::oblate);
+  EXPECT_EQ(cls(0.2, 0.35, egg + below), ShapeClass::oblate);
+  // Elongated with symmetric ends outside the box: prolate, before flattened.
+  EXPECT_EQ(cls(p.prolate_beta_min, 0.45, 0.0), ShapeClass::prolate);
+  EXPECT_EQ(cls(p.prolate_beta_min + below, 0.45, 0.0), ShapeClass::flattened);
+  // Flattened from gamma 0.4, before the ridge test; top-shaped needs the ridge.
+  EXPECT_EQ(cls(0.1, p.flattened_gamma_min, 0.0, 1.0), ShapeClass::flattened);
+  EXPECT_EQ(cls(0.1, p.flattened_gamma_min + below, 0.0, p.ridge_min), ShapeClass::top_shaped);
+  EXPECT_EQ(cls(0.1, 0.3, 0.0, p.ridge_min + below), ShapeClass::oblate);
+}
