@@ -3,6 +3,8 @@
 // report.md from an analysed suite folder. What each file holds and the
 // conventions chosen: stats/REPORT.md.
 #include <functional>
+
+#include "stats/statistics.hpp"
 #include <string>
 #include <vector>
 
@@ -15,6 +17,8 @@ struct ReportOptions {
   double multiplicity_z = 1.0;                 // Wilson z for the MF/HMF bands
   double shape_z = 1.0;                        // Wilson z for shape frequencies (paper: 1 sigma)
   double standard_error_multiple = 3.0;        // tables 2-3 quote mean +- 3 SE
+  int standard_error_ddof = kPaperTableDdof;   // tables 2-3: 0 as the paper (1: sample sd); printed in report.md
+  std::string fig5_pool_suite = "1";           // Fig. 5 pools this suite's runs at f = 0.8 and 1.0
   double moving_average_sigma = 0.75;          // window D sigma <= D' <= D / sigma (Fig. 11)
   double tight_inclination_a_over_rhill = 0.1; // the second inclination CDF: a/R_Hill <= this
   double period_histogram_max_h = 30.0;        // period distributions: 0 .. this (Fig. 12)

@@ -13,13 +13,37 @@ namespace cairn::stats::report_detail {
 
 namespace fs = std::filesystem;
 
-PointKey point_key(const RunData& r) {
+PointKey point_key(const RunData& r, const std::vector<std::string>& varied_keys) {
   const auto& p = r.parameters;
-  return {r.suite_label, p.f_rotation, p.eps_n, p.eps_t, p.mu_s, p.mu_r, p.mu_t};
+  PointKey k{r.suite_label, p.f_rotation, p.eps_n, p.eps_t, p.mu_s, p.mu_r, p.mu_t, {}};
+  for (const auto& key : varied_keys) {
+    auto it = p.scene_values.find(key);
+    k.extra.push_back(it == p.scene_values.end() ? std::string() : it->second);
+  }
+  return k;
 }
 
 Row key_cells(const PointKey& k) {
-  return {k.suite, num(k.f), num(k.eps_n), num(k.eps_t), num(k.mu_s), num(k.mu_r), num(k.mu_t)};
+  return concat({k.suite, num(k.f), num(k.eps_n), num(k.eps_t), num(k.mu_s), num(k.mu_r), num(k.mu_t)}, k.extra);
+}
+
+std::vector<std::string> varied_scene_keys(const std::vector<const RunData*>& runs) {
+  static const std::set<std::string> fixed = {"cloud.f_rotation", "contacts.eps_n", "contacts.eps_t", "contacts.mu_s",
+                                              "contacts.mu_r",    "contacts.mu_t",  "run.seed"};
+  std::set<std::string> keys;
+  for (const auto* r : runs)
+    for (const auto& [k, v] : r->parameters.scene_values) keys.insert(k);
+  std::vector<std::string> out;
+  for (const auto& k : keys) {
+    if (fixed.count(k)) continue;
+    std::set<std::string> values;
+    for (const auto* r : runs) {
+      auto it = r->parameters.scene_values.find(k);
+      values.insert(it == r->parameters.scene_values.end() ? std::string() : it->second);
+    }
+    if (values.size() > 1) out.push_back(k);
+  }
+  return out;
 }
 const Row key_header = {"suite", "f", "eps_n", "eps_t", "mu_s", "mu_r", "mu_t"};
 
@@ -85,7 +109,8 @@ ReportContext::ReportContext(const std::string& suite, const ReportOptions& opti
   if (runs.empty())
     throw Error(suite + ": no analysed run (no runs/*/catalogue/ with aggregates.csv, systems.csv, "
                         "binaries.csv); run `cairn suite` or `cairn analyze` first");
-  for (const auto* r : runs) by_point[point_key(*r)].push_back(r);
+  varied_keys = varied_scene_keys(runs);
+  for (const auto* r : runs) by_point[point_key(*r, varied_keys)].push_back(r);
   report_dir = fs::path(suite) / "report";
   fs::create_directories(report_dir / "tables");
   fs::create_directories(report_dir / "figures");
@@ -184,23 +209,27 @@ const BinaryRow* most_massive(const std::vector<const BinaryRow*>& binaries) {
   return best;
 }
 
+std::vector<Member> system_members(const RunData& run, const SystemRow& s) {
+  std::map<long long, int> group_of;
+  for (std::size_t g = 0; g < s.bouncing_groups.size(); ++g)
+    for (long long id : s.bouncing_groups[g]) group_of[id] = static_cast<int>(g);
+  std::vector<Member> members;
+  for (long long id : s.member_ids) {
+    auto it = std::find_if(run.aggregates.begin(), run.aggregates.end(), [&](const AggregateRow& a) { return a.id == id; });
+    if (it == run.aggregates.end())
+      throw FileError((fs::path(run.directory) / "catalogue" / "systems.csv").string(),
+                      "system_id " + std::to_string(s.id), "member " + std::to_string(id) + " is not in aggregates.csv");
+    members.push_back({it->n_particles, it->mass_kg, group_of.count(id) ? group_of[id] : -1});
+  }
+  return members;
+}
+
 std::vector<SystemPoint> systems_after_cut(const RunData& run, long long cut) {
-  std::map<long long, const AggregateRow*> by_id;
-  for (const auto& a : run.aggregates) by_id[a.id] = &a;
   std::set<long long> listed;
   std::vector<SystemPoint> out;
   for (const auto& s : run.systems) {
-    std::vector<Member> members;
-    for (long long id : s.member_ids) {
-      auto it = by_id.find(id);
-      if (it == by_id.end())
-        throw FileError((fs::path(run.directory) / "catalogue" / "systems.csv").string(),
-                        "system_id " + std::to_string(s.id),
-                        "member " + std::to_string(id) + " is not in aggregates.csv");
-      listed.insert(id);
-      members.push_back({it->second->n_particles, it->second->mass_kg});
-    }
-    if (auto p = prune_system(members, cut, run.cloud_mass_kg)) out.push_back(*p);
+    for (long long id : s.member_ids) listed.insert(id);
+    if (auto p = prune_system(system_members(run, s), cut, run.cloud_mass_kg)) out.push_back(*p);
   }
   for (const auto& a : run.aggregates)
     if (!listed.count(a.id) && a.n_particles >= cut) out.push_back({a.mass_kg / run.cloud_mass_kg, 1});
@@ -214,10 +243,11 @@ double particle_radius_m(const RunParameters& p) {
 }
 
 std::vector<SpinningBody> spinning_planetesimals(const RunData& run, const ReportOptions& o) {
-  std::set<long long> members;
-  for (const auto* b : true_binaries(run, o)) {
-    members.insert(b->primary_id);
-    members.insert(b->secondary_id);
+  std::set<long long> members;  // members of multiple systems (paper Sec. 3.6), triples' third members included
+  for (const auto& s : run.systems) {
+    const std::vector<bool> in = multiple_system_members(system_members(run, s), o.planetesimal_min_particles);
+    for (std::size_t k = 0; k < in.size(); ++k)
+      if (in[k]) members.insert(s.member_ids[k]);
   }
   std::vector<SpinningBody> out;
   for (const auto& a : run.aggregates) {

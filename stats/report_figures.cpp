@@ -53,7 +53,7 @@ void write_fig_size_distribution(ReportContext& c) {
     for (const auto& p : cumulative_count_at_least(d))
       rows.push_back(concat(key_cells(key), {std::to_string(point_runs.size()), num(p.value), std::to_string(p.n_at_least)}));
   }
-  c.csv("figures/fig_size_distribution.csv", concat(key_header, {"n_runs", "diameter_km", "n_at_least"}), rows);
+  c.csv("figures/fig_size_distribution.csv", concat(concat(key_header, c.varied_keys), {"n_runs", "diameter_km", "n_at_least"}), rows);
   c.figures.push_back({"fig_size_distribution", "Cumulative number of planetesimals with diameter ≥ D (sum over runs)",
                        {"fig_size_distribution.csv"}});
 }
@@ -67,20 +67,22 @@ void write_fig_mf_hmf_per_f(ReportContext& c) {
     for (const auto& p : multiplicity(point_runs, cut, o.multiplicity_z))
       rows.push_back(concat(concat(key_cells(key), {std::to_string(point_runs.size()), std::to_string(cut)}),
                             multiplicity_cells(p)));
-  c.csv("figures/fig_mf_hmf_per_f.csv", concat(concat(key_header, {"n_runs", "mass_cut_particles"}), multiplicity_header),
+  c.csv("figures/fig_mf_hmf_per_f.csv", concat(concat(concat(key_header, c.varied_keys), {"n_runs", "mass_cut_particles"}), multiplicity_header),
         rows);
   c.figures.push_back({"fig_mf_hmf_per_f", "Cumulative multiplicity (MF) and high-multiplicity (HMF) fractions vs m1/M_cloud",
                        {"fig_mf_hmf_per_f.csv"}});
 }
 
-// MF / HMF per mass cut, pooled: the paper's Fig. 5 pools f = 0.8 and 1.0; all runs when the suite has neither.
+// MF / HMF per mass cut, pooled: the paper's Fig. 5 pools the 10 suite-1 runs at f = 0.8
+// and 1.0 (its caption); all runs when the suite has none of them.
 void write_fig_mf_hmf_per_mass_cut(ReportContext& c) {
   const ReportOptions& o = c.o;
   std::vector<const RunData*> pool;
   for (const auto* r : c.runs)
-    if (std::abs(r->parameters.f_rotation - 0.8) < 1e-9 || std::abs(r->parameters.f_rotation - 1.0) < 1e-9)
+    if (r->suite_label == o.fig5_pool_suite &&
+        (std::abs(r->parameters.f_rotation - 0.8) < 1e-9 || std::abs(r->parameters.f_rotation - 1.0) < 1e-9))
       pool.push_back(r);
-  const std::string pool_name = pool.empty() ? "all runs" : "f = 0.8 and 1.0";
+  const std::string pool_name = pool.empty() ? "all runs" : "suite " + o.fig5_pool_suite + " at f = 0.8 and 1.0";
   if (pool.empty()) pool = c.runs;
   std::vector<Row> rows;
   for (long long cut : o.mass_cuts_particles)
@@ -254,8 +256,8 @@ void write_fig_shape_frequency_per_f(ReportContext& c) {
 
 void write_fig_shape_frequency_per_contact(ReportContext& c) {
   Groups by_contact;
-  for (const auto* r : c.runs) by_contact[key_cells(point_key(*r))].push_back(r);
-  c.csv("figures/fig_shape_frequency_per_contact.csv", concat(key_header, shape_tail),
+  for (const auto* r : c.runs) by_contact[key_cells(point_key(*r, c.varied_keys))].push_back(r);
+  c.csv("figures/fig_shape_frequency_per_contact.csv", concat(concat(key_header, c.varied_keys), shape_tail),
         shape_frequency_rows(by_contact, c.o));
   c.figures.push_back({"fig_shape_frequency_per_contact", "Shape frequency per contact setting (1σ Wilson)",
                        {"fig_shape_frequency_per_contact.csv"}});

@@ -20,15 +20,22 @@ namespace cairn::stats::report_detail {
 using Row = std::vector<std::string>;
 
 // Rows of tables 2-3: one per suite label and contact/rotation setting.
+// `extra` holds the values of every other scene key that differs between the runs
+// (ReportContext::varied_keys, in that order), so a row never mixes two values of a key.
 struct PointKey {
   std::string suite;
   double f, eps_n, eps_t, mu_s, mu_r, mu_t;
-  auto tie() const { return std::tie(suite, f, eps_n, eps_t, mu_s, mu_r, mu_t); }
+  std::vector<std::string> extra;
+  auto tie() const { return std::tie(suite, f, eps_n, eps_t, mu_s, mu_r, mu_t, extra); }
   bool operator<(const PointKey& o) const { return tie() < o.tie(); }
 };
-PointKey point_key(const RunData& r);
-Row key_cells(const PointKey& k);
-extern const Row key_header;        // suite, f, eps_n, eps_t, mu_s, mu_r, mu_t
+PointKey point_key(const RunData& r, const std::vector<std::string>& varied_keys);
+Row key_cells(const PointKey& k);   // the fixed cells, then the extra values
+extern const Row key_header;        // suite, f, eps_n, eps_t, mu_s, mu_r, mu_t (then varied_keys)
+// Scene keys ("section.key") whose values differ between the runs, beyond the paper's axes
+// (f, eps_n, eps_t, mu_s, mu_r, mu_t) and the per-run seed; a key absent from a scene
+// counts as the value "" (the default). Sorted.
+std::vector<std::string> varied_scene_keys(const std::vector<const RunData*>& runs);
 Row run_cells(const RunData& r);    // the run columns of per-run figure rows
 extern const Row run_header;        // run, suite, f, eps_n, eps_t, mu_s
 
@@ -60,6 +67,7 @@ struct ReportContext {
   std::string suite_directory;
   std::vector<RunData> all_runs;                             // every run folder
   std::vector<const RunData*> runs;                          // the analysed ones
+  std::vector<std::string> varied_keys;                      // varied_scene_keys(runs)
   std::map<PointKey, std::vector<const RunData*>> by_point;  // analysed runs per table row
   PaperValues paper;
   std::filesystem::path report_dir;                          // SUITE/report
@@ -87,11 +95,15 @@ std::size_t count_planetesimals(const RunData& run, const ReportOptions& o);
 std::vector<const BinaryRow*> true_binaries(const RunData& run, const ReportOptions& o);
 std::size_t count_binary_systems(const std::vector<const BinaryRow*>& binaries);
 const BinaryRow* most_massive(const std::vector<const BinaryRow*>& binaries);
-// Systems after a mass cut; planetesimals at or above the cut that no system lists count as singles.
+// Systems after a mass cut; planetesimals at or above the cut that no system lists count as
+// singles; a bouncing group (systems.csv bouncing_groups) is one member.
 std::vector<SystemPoint> systems_after_cut(const RunData& run, long long cut);
+// Members (one per listed aggregate, group set for bouncing groups) of a system.
+std::vector<Member> system_members(const RunData& run, const SystemRow& s);
 double particle_radius_m(const RunParameters& p);
 
-// A planetesimal with a positive period: its spin and whether a true binary holds it.
+// A planetesimal with a positive period: its spin and whether it is a member of a
+// multiple system (>= 2 planetesimal members; a triple's third member included).
 struct SpinningBody {
   const AggregateRow* aggregate;
   double spin_rev_per_day;

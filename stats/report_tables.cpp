@@ -86,22 +86,25 @@ void write_count_table(ReportContext& c, const CountTable& t, std::vector<Row>& 
   for (const auto& [key, point_runs] : c.by_point) {
     std::vector<double> counts;
     for (const auto* r : point_runs) counts.push_back(static_cast<double>(t.count(*r, o)));
-    const auto s = mean_and_standard_error(counts);
+    const auto s = mean_and_standard_error(counts, o.standard_error_ddof);
     const std::optional<double> se =
         s.standard_error ? std::optional<double>(*s.standard_error * o.standard_error_multiple) : std::nullopt;
     const std::string nr = std::to_string(point_runs.size());
-    csv_rows.push_back(concat({key.suite, num(key.f), num(key.eps_n), num(key.mu_s), num(s.mean), num(se)},
-                              {nr, num(key.eps_t), num(key.mu_r), num(key.mu_t)}));
+    csv_rows.push_back(concat(concat({key.suite, num(key.f), num(key.eps_n), num(key.mu_s), num(s.mean), num(se)},
+                                     {nr, num(key.eps_t), num(key.mu_r), num(key.mu_t)}),
+                              key.extra));
     const std::string pm = fixed(s.mean, 1) + " ± " +
                            (s.standard_error ? fixed(*s.standard_error * o.standard_error_multiple, 1)
                                              : std::string("undefined (1 run)"));
     const auto pub = published_count(*t.published, key, t.symbol + "_mean", t.symbol + "_3sigma_se");
     const std::string contact = num(key.eps_n) + "/" + num(key.eps_t);
     const std::string friction = num(key.mu_s) + "/" + num(key.mu_r) + "/" + num(key.mu_t);
-    md_rows.push_back({key.suite, num(key.f), contact, friction, pm, pub ? pub->first + " ± " + pub->second : "", nr});
+    md_rows.push_back(concat({key.suite, num(key.f), contact, friction, pm, pub ? pub->first + " ± " + pub->second : "", nr},
+                             key.extra));
   }
   c.csv("tables/" + t.file,
-        {"suite", "f", "eps", "mu", t.symbol + "_mean", t.symbol + "_3sigma_se", "n_runs", "eps_t", "mu_r", "mu_t"},
+        concat({"suite", "f", "eps", "mu", t.symbol + "_mean", t.symbol + "_3sigma_se", "n_runs", "eps_t", "mu_r", "mu_t"},
+               c.varied_keys),
         csv_rows);
 }
 
@@ -116,9 +119,11 @@ void write_table2_planetesimals(ReportContext& c) {
   write_count_table(c, {"table2_planetesimals_per_cloud.csv", "N_p", &c.paper.planetesimals, count_planetesimals}, md);
   c.md += "## Table 2: planetesimals per cloud\n\nMean number of aggregates of ≥ " +
           std::to_string(c.o.planetesimal_min_particles) +
-          " particles per cloud ± 3 standard errors (sample sd, ddof = 1; undefined for one run). "
+          " particles per cloud ± 3 standard errors, SE = sd/√n with the " + ddof_description(c.o.standard_error_ddof) +
+          " (undefined for one run). "
           "`tables/table2_planetesimals_per_cloud.csv`.\n\n";
-  c.md += markdown_table({"suite", "f", "ε_n/ε_t", "μ_s/μ_r/μ_t", "N_p (this suite)", "N_p (paper)", "n_runs"}, md);
+  c.md += markdown_table(concat({"suite", "f", "ε_n/ε_t", "μ_s/μ_r/μ_t", "N_p (this suite)", "N_p (paper)", "n_runs"},
+                                c.varied_keys), md);
 }
 
 void write_table3_binaries(ReportContext& c) {
@@ -126,8 +131,10 @@ void write_table3_binaries(ReportContext& c) {
   write_count_table(c, {"table3_binaries_per_cloud.csv", "N_b", &c.paper.binaries, count_binaries}, md);
   c.md += "\n## Table 3: binaries per cloud\n\nMean number of non-bouncing binary systems whose two members both "
           "have ≥ " + std::to_string(c.o.planetesimal_min_particles) +
-          " particles, ± 3 standard errors. `tables/table3_binaries_per_cloud.csv`.\n\n";
-  c.md += markdown_table({"suite", "f", "ε_n/ε_t", "μ_s/μ_r/μ_t", "N_b (this suite)", "N_b (paper)", "n_runs"}, md);
+          " particles, ± 3 standard errors (" + ddof_description(c.o.standard_error_ddof) +
+          "). `tables/table3_binaries_per_cloud.csv`.\n\n";
+  c.md += markdown_table(concat({"suite", "f", "ε_n/ε_t", "μ_s/μ_r/μ_t", "N_b (this suite)", "N_b (paper)", "n_runs"},
+                                c.varied_keys), md);
 }
 
 namespace {
@@ -187,6 +194,14 @@ void write_table4_shapes(ReportContext& c) {
           " (the CSV also gives its ends). " + paper_shape_sample_sentence(c.paper) +
           "Cairn's classes are computed. `tables/table4_shape_frequency.csv`.\n\n";
   c.md += markdown_table({"shape", "this suite", "paper", "count"}, md4);
+  if (c.paper.shapes) {  // errata on the published values (data/paper/ `note` column)
+    const auto cn = find_column(*c.paper.shapes, "note");
+    if (cn)
+      for (const auto& row : c.paper.shapes->rows)
+        if (!row[*cn].empty()) c.md += "\nNote on the published values: " + row[*cn] + ".\n";
+  }
+  c.md += "\nShape classes are assigned in the paper's order (shapes/DERIVATION.md sec. 6): spherical, the "
+          "prolate box (β ≥ 0.4 and γ ≥ 0.5), egg-shaped, prolate, flattened, top-shaped, oblate.\n";
 }
 
 namespace {
@@ -279,12 +294,20 @@ RunRows run_rows(const RunData& r, const ReportOptions& o) {
 
 void write_runs_csv(ReportContext& c) {
   std::vector<Row> rows;
-  for (const auto& r : c.all_runs) rows.push_back(run_rows(r, c.o).csv);
+  for (const auto& r : c.all_runs) {
+    Row row = run_rows(r, c.o).csv;
+    for (const auto& key : c.varied_keys) {  // every other scene key that differs between runs
+      auto it = r.parameters.scene_values.find(key);
+      row.push_back(it == r.parameters.scene_values.end() ? std::string() : it->second);
+    }
+    rows.push_back(std::move(row));
+  }
   c.csv("tables/runs.csv",
-        {"run", "suite", "f", "eps_n", "eps_t", "mu_s", "mu_r", "mu_t", "seed", "n_particles", "particle_radius_m",
-         "dt_s", "dt_used_s", "k_n", "t_end_s", "time_reached_s", "wall_s", "relative_energy_error",
-         "relative_angular_momentum_error", "max_overlap_fraction", "analysed", "n_planetesimals", "n_binaries",
-         "problem"},
+        concat({"run", "suite", "f", "eps_n", "eps_t", "mu_s", "mu_r", "mu_t", "seed", "n_particles", "particle_radius_m",
+                "dt_s", "dt_used_s", "k_n", "t_end_s", "time_reached_s", "wall_s", "relative_energy_error",
+                "relative_angular_momentum_error", "max_overlap_fraction", "analysed", "n_planetesimals", "n_binaries",
+                "problem"},
+               c.varied_keys),
         rows);
 }
 
@@ -311,40 +334,136 @@ std::string published_total(const PaperValues& paper, const std::string& quantit
 
 }  // namespace
 
+namespace {
+
+// The `note` cell of a published quantity (errata: where the paper is inconsistent); "".
+std::string headline_note(const PaperValues& paper, const std::string& quantity) {
+  if (!paper.headline) return "";
+  const auto cq = require_column(*paper.headline, "quantity");
+  const auto cn = find_column(*paper.headline, "note");
+  if (!cn) return "";
+  for (const auto& row : paper.headline->rows)
+    if (row[cq] == quantity) return row[*cn];
+  return "";
+}
+
+// Population standard deviation (ddof = 0) of values; undefined below two values.
+std::optional<double> population_sd(const std::vector<double>& v) {
+  const auto s = mean_and_standard_error(v, 0);
+  if (!s.standard_error) return std::nullopt;
+  return *s.standard_error * std::sqrt(static_cast<double>(v.size()));
+}
+
+}  // namespace
+
 void write_headline_numbers(ReportContext& c) {
   const ReportOptions& o = c.o;
   c.md += "## Headline numbers\n\n";
   std::vector<Row> rows;
   std::map<std::string, std::pair<std::size_t, std::size_t>> per_suite;  // planetesimals, binaries
   std::map<std::string, std::size_t> runs_per_suite;
+  std::map<std::string, std::vector<double>> periods_per_suite;
   std::vector<double> periods_members, periods_singles;
   std::size_t n_true_binaries = 0, n_le_tight = 0;
+  std::map<std::string, std::pair<std::size_t, std::size_t>> prograde;  // category -> (prograde, all)
+  std::map<std::string, std::size_t> modes;                             // rotation_mode -> planetesimals
   for (const auto* r : c.runs) {
     const auto bins = true_binaries(*r, o);
     per_suite[r->suite_label].first += count_planetesimals(*r, o);
     per_suite[r->suite_label].second += count_binary_systems(bins);
     ++runs_per_suite[r->suite_label];
-    for (const auto* b : bins) n_le_tight += b->a_over_rhill <= o.tight_inclination_a_over_rhill;
+    for (const auto* b : bins) {
+      n_le_tight += b->a_over_rhill <= o.tight_inclination_a_over_rhill;
+      auto& p = prograde[b->category];
+      p.first += b->i_deg < 90.0;  // prograde: i < 90 deg against the cloud's spin axis
+      ++p.second;
+    }
     n_true_binaries += bins.size();
-    for (const auto& s : spinning_planetesimals(*r, o))
+    for (const auto& s : spinning_planetesimals(*r, o)) {
       (s.binary_member ? periods_members : periods_singles).push_back(*s.aggregate->period_h);
+      periods_per_suite[r->suite_label].push_back(*s.aggregate->period_h);
+    }
+    for (const auto& a : r->aggregates)
+      if (is_planetesimal(a, o) && !a.rotation_mode.empty()) ++modes[a.rotation_mode];
   }
+  auto paper = [&](const std::string& q) { return headline_value(c.paper, q).value_or(""); };
+  auto note = [&](const std::string& q) { return headline_note(c.paper, q); };
   for (const auto& [s, n] : per_suite) {
+    const std::string runs = std::to_string(runs_per_suite[s]);
     rows.push_back({"planetesimals, suite " + s, std::to_string(n.first),
-                    published_total(c.paper, "planetesimals_total_suite" + s, s), std::to_string(runs_per_suite[s])});
+                    published_total(c.paper, "planetesimals_total_suite" + s, s), runs,
+                    note("planetesimals_total_suite" + s)});
     rows.push_back({"binaries, suite " + s, std::to_string(n.second),
-                    published_total(c.paper, "binaries_total_suite" + s, s), std::to_string(runs_per_suite[s])});
+                    published_total(c.paper, "binaries_total_suite" + s, s), runs, note("binaries_total_suite" + s)});
+    rows.push_back({"binaries per cloud, suite " + s,
+                    fixed(static_cast<double>(n.second) / static_cast<double>(runs_per_suite[s]), 2), "", runs, ""});
+    const auto& periods = periods_per_suite[s];
+    const auto mean = mean_and_standard_error(periods).mean;
+    const std::string pub_mean = paper("mean_period_h_suite" + s), pub_sd = paper("sigma_period_h_suite" + s);
+    rows.push_back({"mean rotation period (σ), suite " + s + " (h)", fixed(mean, 1) + " (σ " + fixed(population_sd(periods), 1) + ")",
+                    pub_mean.empty() ? "" : pub_mean + (pub_sd.empty() ? "" : " (σ " + pub_sd + ")"), runs,
+                    note("mean_period_h_suite" + s)});
   }
   const std::string n_runs = std::to_string(c.runs.size());
-  auto paper = [&](const std::string& q) { return headline_value(c.paper, q).value_or(""); };
-  rows.push_back({"mean period of binary members (h)", fixed(mean_and_standard_error(periods_members).mean, 1),
-                  paper("mean_period_h_binary_members"), n_runs});
+  rows.push_back({"mean period of multiple-system members (h)", fixed(mean_and_standard_error(periods_members).mean, 1),
+                  paper("mean_period_h_binary_members"), n_runs, note("mean_period_h_binary_members")});
   rows.push_back({"mean period of singles (h)", fixed(mean_and_standard_error(periods_singles).mean, 1),
-                  paper("mean_period_h_singles"), n_runs});
+                  paper("mean_period_h_singles"), n_runs, note("mean_period_h_singles")});
+  const std::string tight = "fraction_binaries_a_over_RHill_le_" + num(o.tight_inclination_a_over_rhill);
   rows.push_back({"fraction of binaries with a/R_Hill ≤ " + num(o.tight_inclination_a_over_rhill),
                   n_true_binaries ? fixed(static_cast<double>(n_le_tight) / static_cast<double>(n_true_binaries), 2) : "–",
-                  paper("fraction_binaries_a_over_RHill_le_" + num(o.tight_inclination_a_over_rhill)), n_runs});
-  c.md += markdown_table({"quantity", "this suite", "paper", "runs"}, rows);
+                  paper(tight), n_runs, note(tight)});
+  for (const std::string cat : {"observable", "satellite", "atomistic"}) {
+    const auto it = prograde.find(cat);
+    const std::string value = it == prograde.end() || it->second.second == 0
+                                  ? "–"
+                                  : fixed(static_cast<double>(it->second.first) / static_cast<double>(it->second.second), 2) +
+                                        " (" + std::to_string(it->second.first) + " of " + std::to_string(it->second.second) + ")";
+    rows.push_back({"prograde fraction, " + cat + " binaries", value, paper("prograde_fraction_" + cat), n_runs,
+                    note("prograde_fraction_" + cat)});
+  }
+  std::string census;
+  for (const auto& [mode, n] : modes) census += (census.empty() ? "" : ", ") + mode + " " + std::to_string(n);
+  rows.push_back({"rotation modes of planetesimals", census.empty() ? "–" : census,
+                  "most SAM, few LAM (no count)", n_runs, ""});
+  c.md += markdown_table({"quantity", "this suite", "paper", "runs", "note on the published value"}, rows);
+  c.md += "\nσ is the population standard deviation of the planetesimals' periods. Prograde: i < 90° against the "
+          "cloud's initial spin axis; categories as in analysis/ANALYSIS.md H5. Multiple-system members: every "
+          "planetesimal of a system with ≥ 2 planetesimal members (a triple's third member included; a bouncing "
+          "group is one member).\n";
+
+  // phi_min per shape class (paper Sec. 3.7: typically <~ 10 deg, rare ~20 deg).
+  std::map<std::string, std::vector<double>> phi;
+  std::map<std::string, std::size_t> n_class;
+  for (const auto* r : c.runs)
+    for (const auto& a : r->aggregates) {
+      if (a.n_particles < o.shape_min_particles || a.shape_class.empty()) continue;
+      ++n_class[a.shape_class];
+      if (a.phi_min_deg) phi[a.shape_class].push_back(*a.phi_min_deg);
+    }
+  std::vector<Row> phi_rows, phi_csv;
+  for (const auto& [cls, n] : n_class) {
+    std::vector<double> v = phi[cls];
+    std::sort(v.begin(), v.end());
+    const std::optional<double> median =
+        v.empty() ? std::nullopt
+                  : std::optional<double>(v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+    const std::optional<double> max = v.empty() ? std::nullopt : std::optional<double>(v.back());
+    const std::size_t le10 = static_cast<std::size_t>(std::count_if(v.begin(), v.end(), [](double x) { return x <= 10.0; }));
+    const auto mean = mean_and_standard_error(v).mean;
+    phi_rows.push_back({cls, std::to_string(n), std::to_string(v.size()), fixed(mean, 1), fixed(median, 1), fixed(max, 1),
+                        v.empty() ? "–" : fixed(static_cast<double>(le10) / static_cast<double>(v.size()), 2)});
+    phi_csv.push_back({cls, std::to_string(n), std::to_string(v.size()), num(mean), num(median), num(max),
+                       std::to_string(le10)});
+  }
+  c.csv("tables/phi_min_by_shape.csv",
+        {"shape", "n_bodies", "n_with_phi", "phi_min_mean_deg", "phi_min_median_deg", "phi_min_max_deg", "n_le_10_deg"},
+        phi_csv);
+  c.md += "\n### Minimum friction angle per shape class\n\nφ_min of the bodies of ≥ " +
+          std::to_string(o.shape_min_particles) +
+          " particles (empty where no cohesionless state holds). The paper: typically φ ≲ 10°, many ≈ 0°, the largest "
+          "≈ 20° rare. `tables/phi_min_by_shape.csv`.\n\n";
+  c.md += markdown_table({"shape", "bodies", "with φ_min", "mean (°)", "median (°)", "max (°)", "fraction ≤ 10°"}, phi_rows);
 }
 
 }  // namespace cairn::stats::report_detail

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -77,6 +78,7 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
   const auto c_omega = find_column(t, "Omega");
   const auto c_phi = find_column(t, "phi_min_deg");
   const auto c_shape = find_column(t, "shape_class");
+  const auto c_mode = find_column(t, "rotation_mode");
   std::vector<AggregateRow> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     AggregateRow a;
@@ -90,6 +92,7 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
     a.Omega = optional_column_value(t, r, c_omega);
     a.phi_min_deg = optional_column_value(t, r, c_phi);
     if (c_shape) a.shape_class = t.rows[r][*c_shape];
+    if (c_mode) a.rotation_mode = t.rows[r][*c_mode];
     out.push_back(a);
   }
   return out;
@@ -100,12 +103,27 @@ std::vector<SystemRow> read_systems(const std::string& path) {
   const auto c_id = require_column(t, "system_id");
   const auto c_members = require_column(t, "member_ids");
   const auto c_frac = require_column(t, "primary_mass_fraction");
+  const auto c_groups = find_column(t, "bouncing_groups");  // ';' between groups, ' ' within
   std::vector<SystemRow> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     SystemRow s;
     s.id = cell_integer(t, r, c_id);
     s.member_ids = parse_member_ids(t, r, c_members);
     s.primary_mass_fraction = cell_double(t, r, c_frac);
+    if (c_groups && !t.rows[r][*c_groups].empty()) {
+      std::stringstream groups(t.rows[r][*c_groups]);
+      std::string group;
+      while (std::getline(groups, group, ';')) {
+        std::stringstream in(group);
+        std::vector<long long> ids;
+        long long id = 0;
+        while (in >> id) ids.push_back(id);
+        if (!in.eof() || ids.empty())
+          throw FileError(t.path, "row " + std::to_string(r + 2) + ", column 'bouncing_groups'",
+                          "'" + group + "' is not a space-separated list of aggregate ids");
+        s.bouncing_groups.push_back(std::move(ids));
+      }
+    }
     out.push_back(s);
   }
   return out;
@@ -168,6 +186,17 @@ RunParameters read_run_parameters(const std::string& scene_path) {
     throw FileError(scene_path, "", std::string("not valid TOML: ") + e.what());
   }
   RunParameters p;
+  std::function<void(const toml::value&, const std::string&)> flatten = [&](const toml::value& v,
+                                                                          const std::string& prefix) {
+    if (v.is_table()) {
+      for (const auto& [k, x] : v.as_table()) flatten(x, prefix.empty() ? k : prefix + "." + k);
+    } else {
+      std::ostringstream text;
+      text << v;
+      p.scene_values[prefix] = text.str();
+    }
+  };
+  flatten(root, "");
   if (auto v = number_at(root, "cloud", "f_rotation", scene_path)) p.f_rotation = *v;
   if (auto v = number_at(root, "contacts", "eps_n", scene_path)) p.eps_n = *v;
   if (auto v = number_at(root, "contacts", "eps_t", scene_path)) p.eps_t = *v;

@@ -4,6 +4,7 @@
 // Columns are found by header name; a missing required column is an error that
 // names the file and the column.
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct RunParameters {                 // read from RUN/scene.toml; defaults as 
   std::optional<double> max_overlap;         // [contacts] max_overlap
   std::optional<double> t_end_s;
   std::optional<long long> seed;
+  // Every leaf key of the scene as "section.key" -> its TOML text (nested tables joined by
+  // '.'), so the report can group runs by every key that differs between them.
+  std::map<std::string, std::string> scene_values;
 };
 RunParameters read_run_parameters(const std::string& scene_path);
 
@@ -33,12 +37,14 @@ struct AggregateRow {
   std::optional<double> period_h;
   std::optional<double> beta, gamma, Omega, phi_min_deg;
   std::string shape_class;
+  std::string rotation_mode;           // SAM / LAM / ...; empty when the column is absent
 };
 
 struct SystemRow {
   long long id = 0;
   std::vector<long long> member_ids;
   double primary_mass_fraction = 0.0;
+  std::vector<std::vector<long long>> bouncing_groups;  // aggregates that count as one member (optional column)
 };
 
 struct BinaryRow {

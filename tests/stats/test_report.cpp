@@ -164,15 +164,16 @@ TEST_F(ReportOnHandMadeSuite, TablesHoldTheCountsTheCataloguesImply) {
   EXPECT_EQ(summary.n_analysed, 3u);
   const fs::path t = dir / "report" / "tables";
 
-  // Table 2: planetesimals (>= 10 particles): run 1 -> 4, run 2 -> 3: mean 3.5,
-  // s = sqrt(0.5), SE = 0.5, 3 SE = 1.5. Suite 2: one run -> SE undefined (empty).
+  // Table 2: planetesimals (>= 10 particles): run 1 -> 4, run 2 -> 3: mean 3.5; the paper's
+  // ddof = 0: sd = 0.5, SE = 0.5/sqrt(2), 3 SE = 1.0607 (ddof = 1 below gives 1.5).
+  // Suite 2: one run -> SE undefined (empty).
   const Table t2 = read(t / "table2_planetesimals_per_cloud.csv");
   ASSERT_EQ(t2.rows.size(), 2u);
   const auto s1 = t2.where("suite", "1");
   ASSERT_EQ(s1.size(), 1u);
   EXPECT_DOUBLE_EQ(d(s1[0][t2.col("f")]), 0.4);
   EXPECT_DOUBLE_EQ(d(s1[0][t2.col("N_p_mean")]), 3.5);
-  EXPECT_NEAR(d(s1[0][t2.col("N_p_3sigma_se")]), 1.5, 1e-12);
+  EXPECT_NEAR(d(s1[0][t2.col("N_p_3sigma_se")]), 1.5 / std::sqrt(2.0), 1e-12);
   EXPECT_EQ(s1[0][t2.col("n_runs")], "2");
   const auto s2 = t2.where("suite", "2");
   ASSERT_EQ(s2.size(), 1u);
@@ -290,12 +291,13 @@ TEST_F(ReportOnHandMadeSuite, FiguresHoldTheCountsTheCataloguesImply) {
   EXPECT_EQ(read(f / "fig_spin_vs_diameter.csv").rows.size(), 8u);
   const Table ma = read(f / "fig_spin_moving_average.csv");
   EXPECT_EQ(ma.rows.size(), 7u);  // distinct diameters 20, 25, 30, 40, 55, 80, 100
-  // Period distribution (2-h bins below 30 h): members 10, 20, 9, 11 h; singles 8, 12, 5 h (30 h is out).
+  // Period distribution (2-h bins below 30 h): members of multiple systems 10, 20, 8 (the
+  // triple's third member) and 9, 11 h; singles 12, 5 h (30 h is out).
   const Table pd = read(f / "fig_period_distribution.csv");
   std::size_t members = 0, singles = 0;
   for (const auto& r : pd.rows) (r[pd.col("population")] == "binary_member" ? members : singles) += std::stoul(r[pd.col("n")]);
-  EXPECT_EQ(members, 4u);
-  EXPECT_EQ(singles, 3u);
+  EXPECT_EQ(members, 5u);
+  EXPECT_EQ(singles, 2u);
   const Table largest = read(f / "fig_period_vs_accretion_largest.csv");
   EXPECT_EQ(largest.rows.size(), 3u);
   EXPECT_DOUBLE_EQ(d(largest.where("run", "s1-f0.4-r02")[0][largest.col("m1_over_Mcloud")]), 0.3);
@@ -359,4 +361,85 @@ TEST(Report, NoAnalysedRunIsAnError) {
   fs::create_directories(dir / "runs" / "a");
   EXPECT_THROW(write_report(dir.string(), ReportOptions{}), cairn::Error);
   fs::remove_all(dir);
+}
+
+TEST_F(ReportOnHandMadeSuite, SampleDdofIsAnOptionAndThePaperConventionIsPrinted) {
+  ReportOptions o = options();
+  o.standard_error_ddof = 1;
+  write_report(dir.string(), o);
+  const Table t2 = read(dir / "report" / "tables" / "table2_planetesimals_per_cloud.csv");
+  EXPECT_NEAR(d(t2.where("suite", "1")[0][t2.col("N_p_3sigma_se")]), 1.5, 1e-12);  // s = sqrt(0.5), SE = 0.5
+  std::ifstream in(dir / "report" / "report.md");
+  std::stringstream md;
+  md << in.rdbuf();
+  EXPECT_NE(md.str().find("ddof = 1"), std::string::npos);
+  write_report(dir.string(), options());
+  std::ifstream in0(dir / "report" / "report.md");
+  std::stringstream md0;
+  md0 << in0.rdbuf();
+  EXPECT_NE(md0.str().find("ddof = 0, the paper's convention"), std::string::npos);
+  // The missing numbers and the errata notes are in report.md beside the paper's.
+  for (const char* s : {"prograde fraction, observable binaries", "0.50 (1 of 2)", "0.96", "rotation modes of planetesimals",
+                        "LAM 1", "mean rotation period (σ), suite 1", "12.9 (σ 8.8)", "sum of the six per-f means",
+                        "4.07 per cloud", "Minimum friction angle per shape class", "not 1-sigma as captioned"})
+    EXPECT_NE(md0.str().find(s), std::string::npos) << s;
+}
+
+// Runs that differ in a key the paper does not vary (gravity.theta) are never pooled:
+// separate rows in tables 2-3 with the key as a column, and the key in runs.csv. Fig. 5's
+// pool is suite 1 at f = 0.8 and 1.0 only (a suite-2 run at f = 0.8 stays out).
+TEST(ReportPooling, ThetaCrossedSuiteGivesSeparateRowsAndFig5PoolsSuiteOne) {
+  const fs::path dir = fs::temp_directory_path() / ("cairn_report_theta_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto scene = [](int seed, double theta) {
+    return "[run]\nt_end_s = 1000.0\nseed = " + std::to_string(seed) +
+           "\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.8\n[contacts]\nk_n = 1.0e11\neps_n = 0.5\n"
+           "[gravity]\ntheta = " + std::to_string(theta) + "\n";
+  };
+  const std::string bins = bin_header;
+  const struct { const char* name; int seed; double theta; int n_planetesimals; } runs[] = {
+      {"s1-eps0.5-theta0.3-r01", 1, 0.3, 2}, {"s1-eps0.5-theta0.7-r01", 2, 0.7, 4}, {"s1-eps0.5-theta0.7-r02", 3, 0.7, 6}};
+  for (const auto& r : runs) {
+    const fs::path rd = dir / "runs" / r.name;
+    put(rd / "scene.toml", scene(r.seed, r.theta));
+    std::string aggs = agg_header, systems = sys_header;
+    for (int k = 1; k <= r.n_planetesimals; ++k) {
+      aggs += std::to_string(k) + ",20,2e16,20,10,SAM,1,1,1,,,,,\n";
+      systems += std::to_string(k) + ",1," + std::to_string(k) + "," + std::to_string(k) + ",0.02\n";
+    }
+    put(rd / "catalogue" / "aggregates.csv", aggs);
+    put(rd / "catalogue" / "systems.csv", systems);
+    put(rd / "catalogue" / "binaries.csv", bins);
+  }
+  // A suite-2 run at f = 0.8: not in Fig. 5's pool.
+  const fs::path r2 = dir / "runs" / "s2-f0.8-r01";
+  put(r2 / "scene.toml", "[run]\nt_end_s = 1000.0\nseed = 9\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.8\n"
+                         "[contacts]\nk_n = 1.0e11\neps_n = 0.9\n[gravity]\ntheta = 0.7\n");
+  put(r2 / "catalogue" / "aggregates.csv", agg_header + "1,20,2e16,20,10,SAM,1,1,1,,,,,\n");
+  put(r2 / "catalogue" / "systems.csv", sys_header + "1,1,1,1,0.02\n");
+  put(r2 / "catalogue" / "binaries.csv", bins);
+  ReportOptions o;
+  write_report(dir.string(), o);
+  const Table t2 = read(dir / "report" / "tables" / "table2_planetesimals_per_cloud.csv");
+  const auto s1 = t2.where("suite", "1");
+  ASSERT_EQ(s1.size(), 2u);  // theta 0.3 and 0.7 apart, not one row of n_runs = 3
+  std::map<std::string, std::vector<std::string>> by_theta;
+  for (const auto& r : s1) by_theta[r[t2.col("gravity.theta")]] = r;
+  ASSERT_EQ(by_theta.size(), 2u);
+  const auto& lo = by_theta.begin()->second;
+  const auto& hi = by_theta.rbegin()->second;
+  EXPECT_NEAR(d(lo[t2.col("gravity.theta")]), 0.3, 1e-12);
+  EXPECT_EQ(lo[t2.col("n_runs")], "1");
+  EXPECT_DOUBLE_EQ(d(lo[t2.col("N_p_mean")]), 2.0);
+  EXPECT_EQ(hi[t2.col("n_runs")], "2");
+  EXPECT_DOUBLE_EQ(d(hi[t2.col("N_p_mean")]), 5.0);
+  const Table t3 = read(dir / "report" / "tables" / "table3_binaries_per_cloud.csv");
+  EXPECT_EQ(t3.where("suite", "1").size(), 2u);
+  const Table rc = read(dir / "report" / "tables" / "runs.csv");
+  EXPECT_NEAR(d(rc.where("run", "s1-eps0.5-theta0.3-r01")[0][rc.col("gravity.theta")]), 0.3, 1e-12);
+  const Table cut = read(dir / "report" / "figures" / "fig_mf_hmf_per_mass_cut.csv");
+  ASSERT_FALSE(cut.rows.empty());
+  EXPECT_EQ(cut.rows[0][cut.col("pool")], "suite 1 at f = 0.8 and 1.0");
+  EXPECT_EQ(cut.rows[0][cut.col("n_runs")], "3");
+  if (!std::getenv("KEEP")) fs::remove_all(dir);
 }
