@@ -51,7 +51,23 @@ def no_data(ax, what="no data"):
 
 
 def group_label(r, keys):
-    return ", ".join("%s=%s" % (k, r[k]) for k in keys)
+    # Scene keys the report added because they differ between runs ("section.key") are
+    # part of the group: a curve never mixes two values of a key.
+    extra = [k for k in r if "." in k and k not in keys]
+    return ", ".join("%s=%s" % (k, r[k]) for k in list(keys) + extra)
+
+
+def published(quantity):
+    """A value of data/paper/headline_numbers.csv (beside this script's folder), or None."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "paper", "headline_numbers.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    for r in rows:
+        if r.get("quantity") == quantity:
+            return num(r.get("value"))
+    return None
 
 
 CONTACT_KEYS = ["suite", "f", "eps_n", "mu_s"]
@@ -88,7 +104,8 @@ def fig_size(d):
         groups[group_label(r, CONTACT_KEYS)].append((num(r["diameter_km"]), num(r["n_at_least"])))
     for label, pts in sorted(groups.items()):
         pts.sort()
-        ax.step([p[0] for p in pts], [p[1] for p in pts], where="post", label=label)
+        # N(>= D_k) holds on (D_{k-1}, D_k]: the value belongs to the left of its point.
+        ax.step([p[0] for p in pts], [p[1] for p in pts], where="pre", label=label)
     if groups:
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -101,10 +118,16 @@ def fig_size(d):
 
 
 def plot_mf(ax, pts, label, color):
+    """pts: (threshold, MF, HMF[, MF_low, MF_high, HMF_low, HMF_high]). MF(>= x_k) holds on
+    (x_{k-1}, x_k] (cumulative from the right), so the steps are drawn "pre"; the Wilson
+    bands from the CSV bounds are shaded the same way."""
     pts.sort()
     x = [p[0] for p in pts]
-    ax.step(x, [p[1] for p in pts], where="post", color=color, label=label + " MF")
-    ax.step(x, [p[2] for p in pts], where="post", color=color, ls="--", label=label + " HMF")
+    ax.step(x, [p[1] for p in pts], where="pre", color=color, label=label + " MF")
+    ax.step(x, [p[2] for p in pts], where="pre", color=color, ls="--", label=label + " HMF")
+    if pts and len(pts[0]) >= 7:
+        ax.fill_between(x, [p[3] for p in pts], [p[4] for p in pts], step="pre", color=color, alpha=0.15, lw=0)
+        ax.fill_between(x, [p[5] for p in pts], [p[6] for p in pts], step="pre", color=color, alpha=0.08, lw=0)
 
 
 def fig_mf_per_f(d):
@@ -113,7 +136,8 @@ def fig_mf_per_f(d):
     groups = defaultdict(list)
     for r in rows:
         groups[group_label(r, CONTACT_KEYS)].append(
-            (num(r["primary_mass_fraction_min"]), num(r["MF"]), num(r["HMF"])))
+            (num(r["primary_mass_fraction_min"]), num(r["MF"]), num(r["HMF"]), num(r["MF_low"]), num(r["MF_high"]),
+             num(r["HMF_low"]), num(r["HMF_high"])))
     colors = plt.get_cmap("tab10")
     for i, (label, pts) in enumerate(sorted(groups.items())):
         plot_mf(ax, pts, label, colors(i % 10))
@@ -133,13 +157,11 @@ def fig_mf_per_cut(d):
     cuts = sorted({int(r["mass_cut_particles"]) for r in rows}) or [10]
     fig, axes = plt.subplots(1, len(cuts), figsize=(3.2 * len(cuts), 3.2), squeeze=False, sharey=True)
     for ax, cut in zip(axes[0], cuts):
-        pts = [(num(r["primary_mass_fraction_min"]), num(r["MF"]), num(r["HMF"]),
-                num(r["MF_low"]), num(r["MF_high"])) for r in rows if int(r["mass_cut_particles"]) == cut]
+        pts = [(num(r["primary_mass_fraction_min"]), num(r["MF"]), num(r["HMF"]), num(r["MF_low"]),
+                num(r["MF_high"]), num(r["HMF_low"]), num(r["HMF_high"]))
+               for r in rows if int(r["mass_cut_particles"]) == cut]
         if pts:
-            pts.sort()
-            x = [p[0] for p in pts]
-            ax.fill_between(x, [p[3] for p in pts], [p[4] for p in pts], step="post", alpha=0.2)
-            plot_mf(ax, [p[:3] for p in pts], "", "C0")
+            plot_mf(ax, pts, "", "C0")
             ax.set_xscale("log")
         else:
             no_data(ax)
@@ -217,6 +239,9 @@ def fig_inclination(d):
     for label, pts in sorted(groups.items()):
         pts.sort()
         ax.step([0.0] + [p[0] for p in pts], [1.0] + [p[1] for p in pts], where="post", label=label)
+    retro = published("retrograde_fraction_all_binaries")
+    if retro is not None and not math.isnan(retro):  # the paper: ~25 % of all binaries retrograde (Sec. 3.5)
+        ax.plot([90.0], [retro], "k*", ms=9, label="paper: retrograde fraction of all binaries")
     if groups:
         ax.legend(fontsize=7)
     else:

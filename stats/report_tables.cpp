@@ -2,6 +2,7 @@
 // the per-run accuracy table (stats/REPORT.md).
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "stats/report_sections.hpp"
 
@@ -48,6 +49,27 @@ void write_resolution(ReportContext& c) {
     rows.push_back({std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k), std::get<4>(k), std::to_string(n)});
   c.md += markdown_table({"N particles", "particle radius (km)", "dt (s)", "k_n (kg/s²)", "t_end (s)", "runs"}, rows);
   c.md += "\n" + paper_resolution_sentence(c.paper) + "Every table row below says how many runs it averages (`n_runs`).\n\n";
+  // The planetesimal threshold in mass against the paper's (10 particles of its mass).
+  const auto paper_m = headline_value(c.paper, "particle_mass_kg");
+  std::set<double> masses;
+  for (const auto* r : c.runs)
+    if (r->parameters.n_particles && r->parameters.cloud_mass_kg && *r->parameters.n_particles > 0)
+      masses.insert(*r->parameters.cloud_mass_kg / static_cast<double>(*r->parameters.n_particles));
+  for (double m : masses) {
+    const double threshold = static_cast<double>(c.o.planetesimal_min_particles) * m;
+    c.md += "Planetesimal threshold used: ≥ " + std::to_string(c.o.planetesimal_min_particles) + " particles = " +
+            sci(threshold) + " kg at a particle mass of " + sci(m) + " kg";
+    if (paper_m) {
+      const double ratio = threshold / (static_cast<double>(c.o.planetesimal_min_particles) * std::stod(*paper_m));
+      c.md += " (" + fixed(ratio, ratio < 10 ? 2 : 0) + "× the paper's " + std::to_string(c.o.planetesimal_min_particles) +
+              "-particle mass)";
+      if (ratio > 2.0 || ratio < 0.5)
+        c.md += ". **The counts of planetesimals and binaries (tables 2-3, MF/HMF, the size distribution) are not "
+                "comparable with the paper's at this resolution**: a planetesimal here is a body of a different mass "
+                "(analyse with `planetesimal_criterion = mass` to compare at equal mass, where the resolution allows)";
+    }
+    c.md += ".\n\n";
+  }
 }
 
 namespace {

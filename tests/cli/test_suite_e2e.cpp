@@ -173,8 +173,8 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
     EXPECT_EQ(r[t2.col("n_runs")], s1 ? "2" : "1");
     if (s1) {
       const double diff = planetesimals["s1-r01"] - planetesimals["s1-r02"];
-      // two values: s = |diff|/sqrt(2), SE = s/sqrt(2) = |diff|/2, times 3
-      EXPECT_NEAR(std::stod(r[t2.col("N_p_3sigma_se")]), 1.5 * std::abs(diff), 1e-9);
+      // two values, the paper's ddof = 0: sd = |diff|/2, SE = sd/sqrt(2), times 3
+      EXPECT_NEAR(std::stod(r[t2.col("N_p_3sigma_se")]), 1.5 * std::abs(diff) / std::sqrt(2.0), 1e-9);
     } else {
       EXPECT_EQ(r[t2.col("N_p_3sigma_se")], "");
     }
