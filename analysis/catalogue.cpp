@@ -87,40 +87,11 @@ constexpr double kRadToDeg = 180.0 / units::pi;
 
 }  // namespace
 
-Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
-                           const AnalysisParams& params,
-                           std::optional<std::span<const IndexPair>> contacts) {
-  return analyze_snapshot(snapshot, cloud, params, contacts, {});
-}
+namespace {
 
-BindingRecord binding_record(const Catalogue& c) {
-  return make_binding_record(c.time_s, c.particle_id, c.particle_aggregate, c.single_snapshot_system_of_aggregate);
-}
-
-Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
-                           const AnalysisParams& params,
-                           std::optional<std::span<const IndexPair>> contacts,
-                           std::span<const BindingRecord> previous) {
-  validate_inputs(cloud, params);
-  Catalogue cat;
-  cat.time_s = snapshot.time_s;
-  cat.step = snapshot.step;
-  cat.cloud = cloud;
-  cat.params = params;
-  cat.frame = snapshot.frame ? "hill" : "inertial";
-  cat.contacts_source = contacts ? "sidecar" : "geometric";
-  const Particles P = inertial_particles(snapshot);
-  cat.n_particles = P.size();
-  cat.particle_id = P.id;
-
-  const Aggregates agg = contacts ? group_aggregates(P, *contacts) : find_aggregates(P, params.aggregates);
-  cat.particle_aggregate = agg.aggregate_of;
-  cat.aggregate_mass_kg = agg.mass_kg;
-  cat.aggregate_n_particles.reserve(agg.size());
-  for (const auto& m : agg.members) cat.aggregate_n_particles.push_back(static_cast<std::uint32_t>(m.size()));
-
-  // Planetesimal properties (aggregates are independent: fill in parallel, each
-  // one's result depends only on its own members, so the thread count does not matter).
+// Spin and shape of every planetesimal (aggregates are independent: filled in parallel,
+// each one's result depends only on its own members, so the thread count does not matter).
+void fill_planetesimals(const Particles& P, const Aggregates& agg, const AnalysisParams& params, Catalogue& cat) {
   std::vector<std::uint32_t> planetesimal_ids;
   for (std::uint32_t k = 0; k < agg.size(); ++k)
     if (is_planetesimal(agg.members[k].size(), agg.mass_kg[k], params)) planetesimal_ids.push_back(k);
@@ -152,13 +123,13 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     }
   }
 
-  // Bound hierarchy among planetesimals.
-  std::vector<Body> bodies(cat.planetesimals.size());
-  for (std::size_t j = 0; j < bodies.size(); ++j) {
-    const AggregateRecord& rec = cat.planetesimals[j];
-    bodies[j] = Body{rec.aggregate_id, rec.spin.mass_kg, rec.spin.com_m, rec.spin.velocity_m_s,
-                     rec.spin.bounding_radius_m};
-  }
+}
+
+// The hierarchy of this snapshot: the single-snapshot one (recorded for later snapshots)
+// and, when earlier snapshots are given, the one that keeps only persistent pairs.
+void build_catalogue_hierarchy(const Snapshot& snapshot, const CloudReference& cloud, const AnalysisParams& params,
+                               const Particles& P, const Aggregates& agg, const std::vector<Body>& bodies,
+                               std::span<const BindingRecord> previous, Catalogue& cat) {
   HierarchyParams hp;
   hp.G = snapshot.G;
   hp.a_sun_m = cloud.a_sun_m;
@@ -188,32 +159,41 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
     hp.history_check = make_history_check(previous, std::move(body_particles), params.persistence);
     cat.hierarchy = build_hierarchy(bodies, hp);
   }
-  const Hierarchy& H = cat.hierarchy;
+}
 
+// Nested pairs of aggregate ids, space-separated, "((0 1) 2)"; a bouncing group flat in
+// brackets, "[3 7]".
+std::string structure_of(const Hierarchy& H, const std::vector<Body>& bodies, int node) {
+  const HierarchyNode& N = H.nodes[node];
+  if (N.is_leaf()) return std::to_string(N.key);
+  std::string out(1, N.bouncing ? '[' : '(');
+  if (N.bouncing) {
+    for (std::size_t k = 0; k < N.bodies.size(); ++k) {
+      if (k) out.push_back(' ');
+      out.append(std::to_string(bodies[N.bodies[k]].id));
+    }
+    return out + "]";
+  }
+  out.append(structure_of(H, bodies, N.primary));
+  out.push_back(' ');
+  out.append(structure_of(H, bodies, N.secondary));
+  out.push_back(')');
+  return out;
+}
+
+int root_of(const Hierarchy& H, int node) {
+  while (H.nodes[node].parent >= 0) node = H.nodes[node].parent;
+  return node;
+}
+
+// Systems (one per root, decreasing mass), their mutual orbits top down, the binary of each
+// multiple system (the orbit between its two largest members), then the bouncing pairs.
+// Returns the system of every root node.
+std::vector<int> list_systems(const Hierarchy& H, const std::vector<Body>& bodies, const CloudReference& cloud,
+                              const AnalysisParams& params, Catalogue& cat) {
   // Members: leaves and bouncing groups (the top-most bouncing node of a group).
   auto is_member = [&](int node) { return H.nodes[node].is_leaf() || H.nodes[node].bouncing; };
-  std::function<std::string(int)> structure = [&](int node) -> std::string {
-    const HierarchyNode& N = H.nodes[node];
-    if (N.is_leaf()) return std::to_string(N.key);
-    std::string out(1, N.bouncing ? '[' : '(');
-    if (N.bouncing) {  // a bouncing group: its aggregates by id, flat
-      for (std::size_t k = 0; k < N.bodies.size(); ++k)
-      {
-        if (k) out.push_back(' ');
-        out.append(std::to_string(bodies[N.bodies[k]].id));
-      }
-      return out + "]";
-    }
-    out.append(structure(N.primary));
-    out.push_back(' ');
-    out.append(structure(N.secondary));
-    out.push_back(')');
-    return out;
-  };
-  auto root_of = [&](int node) {
-    while (H.nodes[node].parent >= 0) node = H.nodes[node].parent;
-    return node;
-  };
+  auto structure = [&](int node) { return structure_of(H, bodies, node); };
   auto bouncing_row = [&](int node, int system_id) {
     const HierarchyNode& N = H.nodes[node];
     const HierarchyNode& A = H.nodes[N.primary];
@@ -320,14 +300,69 @@ Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud
   }
   // Bouncing pairs: listed (bouncing = 1) after the binaries.
   cat.binaries.insert(cat.binaries.end(), bouncing_rows.begin(), bouncing_rows.end());
+  return system_of_root;
+}
+
+// Every rejected pair, under each system that holds one of its two sides.
+void list_rejections(const Hierarchy& H, const std::vector<Body>& bodies, const std::vector<int>& system_of_root,
+                     Catalogue& cat) {
   // Rejections, under every system that holds one of the two sides.
   for (const RejectedPair& r : H.rejected) {
-    std::string line = structure(r.primary) + "/" + structure(r.secondary) + " " + pair_verdict_name(r.verdict) +
+    std::string line = structure_of(H, bodies, r.primary) + "/" + structure_of(H, bodies, r.secondary) + " " +
+                       pair_verdict_name(r.verdict) +
                        " " + pair_criterion_name(r.verdict) + ": " + r.detail;
-    const int sa = system_of_root[root_of(r.primary)], sb = system_of_root[root_of(r.secondary)];
+    const int sa = system_of_root[root_of(H, r.primary)], sb = system_of_root[root_of(H, r.secondary)];
     cat.systems[static_cast<std::size_t>(sa)].rejections.push_back(line);
     if (sb != sa) cat.systems[static_cast<std::size_t>(sb)].rejections.push_back(line);
   }
+}
+
+}  // namespace
+
+Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
+                           const AnalysisParams& params,
+                           std::optional<std::span<const IndexPair>> contacts) {
+  return analyze_snapshot(snapshot, cloud, params, contacts, {});
+}
+
+BindingRecord binding_record(const Catalogue& c) {
+  return make_binding_record(c.time_s, c.particle_id, c.particle_aggregate, c.single_snapshot_system_of_aggregate);
+}
+
+Catalogue analyze_snapshot(const Snapshot& snapshot, const CloudReference& cloud,
+                           const AnalysisParams& params,
+                           std::optional<std::span<const IndexPair>> contacts,
+                           std::span<const BindingRecord> previous) {
+  validate_inputs(cloud, params);
+  Catalogue cat;
+  cat.time_s = snapshot.time_s;
+  cat.step = snapshot.step;
+  cat.cloud = cloud;
+  cat.params = params;
+  cat.frame = snapshot.frame ? "hill" : "inertial";
+  cat.contacts_source = contacts ? "sidecar" : "geometric";
+  const Particles P = inertial_particles(snapshot);
+  cat.n_particles = P.size();
+  cat.particle_id = P.id;
+
+  const Aggregates agg = contacts ? group_aggregates(P, *contacts) : find_aggregates(P, params.aggregates);
+  cat.particle_aggregate = agg.aggregate_of;
+  cat.aggregate_mass_kg = agg.mass_kg;
+  cat.aggregate_n_particles.reserve(agg.size());
+  for (const auto& m : agg.members) cat.aggregate_n_particles.push_back(static_cast<std::uint32_t>(m.size()));
+
+  fill_planetesimals(P, agg, params, cat);
+
+  // Bound hierarchy among planetesimals.
+  std::vector<Body> bodies(cat.planetesimals.size());
+  for (std::size_t j = 0; j < bodies.size(); ++j) {
+    const AggregateRecord& rec = cat.planetesimals[j];
+    bodies[j] = Body{rec.aggregate_id, rec.spin.mass_kg, rec.spin.com_m, rec.spin.velocity_m_s,
+                     rec.spin.bounding_radius_m};
+  }
+  build_catalogue_hierarchy(snapshot, cloud, params, P, agg, bodies, previous, cat);
+  const std::vector<int> system_of_root = list_systems(cat.hierarchy, bodies, cloud, params, cat);
+  list_rejections(cat.hierarchy, bodies, system_of_root, cat);
   return cat;
 }
 

@@ -6,6 +6,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
 #include <map>
 #include <vector>
 
@@ -13,6 +17,7 @@
 
 #include "analysis/catalogue.hpp"
 #include "analysis/persistence.hpp"
+#include "analysis/run_folder.hpp"
 #include "analysis/testing_clumps.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -89,6 +94,51 @@ TEST(Persistence, FlybyBoundAtOneSnapshotOnlyIsNotABinaryWithKThree) {
   AnalysisParams k1;
   k1.persistence.required_snapshots = 1;
   EXPECT_EQ(n_multiple(analyse_sequence(flyby, k1)[2]), 1);
+}
+
+TEST(Persistence, RunFolderChecksEachSnapshotAgainstTheOnesBefore) {
+  // The flyby sequence as a run folder: the final catalogue (also with --final-only) has
+  // no binary, and summary.csv names the persistence basis.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("cairn_persistence_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::vector<Snapshot> flyby = {pair_snapshot(0.0, elements(20e3, 1.4, -1.5)),
+                                       pair_snapshot(1e4, elements(20e3, 1.4, -0.8)),
+                                       pair_snapshot(2e4, elements(20e3, 0.5, 0.3))};
+  for (std::size_t k = 0; k < flyby.size(); ++k) {
+    Snapshot s = flyby[k];
+    s.step = k * 100;
+    char name[32];
+    std::snprintf(name, sizeof name, "snap_%06zu.h5", k * 100);
+    write_snapshot((dir / name).string(), s);
+  }
+  SnapshotAnalysisOptions o;
+  o.cloud_mass_kg = cloud().mass_kg;
+  o.a_sun_m = cloud().a_sun_m;
+  auto final_summary = [&](const fs::path& out) {
+    std::ifstream in(out / "summary.csv");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  auto n_binary_rows = [&](const fs::path& out) {
+    std::ifstream in(out / "binaries.csv");
+    std::string line;
+    int n = -1;  // header
+    while (std::getline(in, line)) ++n;
+    return n;
+  };
+  for (bool final_only : {false, true}) {
+    SCOPED_TRACE(final_only ? "final only" : "every snapshot");
+    const fs::path out = dir / (final_only ? "final" : "all");
+    analyze_run_folder(dir.string(), out.string(), o, final_only, {}, {});
+    EXPECT_NE(final_summary(out).find(",3 snapshots\n"), std::string::npos) << final_summary(out);
+    EXPECT_EQ(n_binary_rows(out), 0);
+  }
+  // The first snapshot alone says it was analysed alone.
+  EXPECT_NE(final_summary(dir / "all" / "snap_000000").find(",single-snapshot\n"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 TEST(Persistence, BinaryBoundInEverySnapshotIsKept) {
