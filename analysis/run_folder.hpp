@@ -7,6 +7,7 @@
 // these folders back (stats/suite_data.hpp).
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,9 +32,10 @@ using AnalysisMessage = std::function<void(const std::string& line)>;
 CloudReference cloud_reference(const SnapshotAnalysisOptions& o, const Snapshot& s, const std::string& file);
 
 // Loads and catalogues one file. `notes`: also report format notes and missing spins
-// (the warning about missing velocities is always reported).
+// (the warning about missing velocities is always reported). `previous`: binding records
+// of earlier snapshots of the same run, oldest first (persistence, analysis/persistence.hpp).
 Catalogue analyze_snapshot_file(const std::string& file, const SnapshotAnalysisOptions& o, bool notes,
-                                const AnalysisMessage& message);
+                                const AnalysisMessage& message, std::span<const BindingRecord> previous = {});
 
 // Folder name for a snapshot: its stem, or its whole name when the "extension" is a
 // step number (PKDGRAV's ss.000100000).
@@ -44,8 +46,10 @@ using RunFolderProgress =
     std::function<void(std::size_t k, std::size_t n, const std::string& file, const Catalogue& c)>;
 
 // Analyses every snapshot of `run_directory` (list_snapshot_series), or only the last
-// when final_only, into out_directory as described above. Throws FileError when the
-// folder holds no snapshot.
+// when final_only, into out_directory as described above. Each snapshot is checked
+// against the ones before it: a pair counts as bound when bound in the last K =
+// o.params.persistence.required_snapshots analysed snapshots (final_only analyses the
+// last K and writes only the final one). Throws FileError when the folder holds no snapshot.
 void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
                         const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
                         const RunFolderProgress& progress);
