@@ -253,6 +253,8 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved);
   c.slip_rule = r.choice("slip_rule", "pkdgrav", {"pkdgrav", "coulomb"}) == "coulomb" ? SlipRule::coulomb
                                                                                       : SlipRule::pkdgrav;
+  c.scheme = r.choice("scheme", "trapezoid", {"trapezoid", "pkdgrav"}) == "pkdgrav" ? ContactScheme::pkdgrav
+                                                                                   : ContactScheme::trapezoid;
   c.overlap_warn_fraction = r.number("overlap_warn_fraction", c.overlap_warn_fraction, 0.0, 1.0, true);
   c.overlap_stop_fraction = r.number("overlap_stop_fraction", c.overlap_stop_fraction, 0.0, 1.0, true);
   r.finish();

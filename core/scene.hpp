@@ -33,6 +33,10 @@ struct GravityParams {
 };
 
 enum class SlipRule { pkdgrav, coulomb };
+// How the contact springs and dashpots are integrated (integrator/SSDEM.md sec. 5):
+// trapezoid = half-step velocities, per-contact trapezoidal damping (default);
+// pkdgrav = predicted velocities, as PKDGRAV (reproduces the paper bit for bit).
+enum class ContactScheme { trapezoid, pkdgrav };
 
 struct ContactParams {
   std::optional<double> k_n;             // kg/s^2; or derived from max_overlap
@@ -49,6 +53,7 @@ struct ContactParams {
   double min_steps_per_collision = 10.0; // floor on tau/dt
   bool accept_unresolved = false;        // allow tau/dt below the floor
   SlipRule slip_rule = SlipRule::pkdgrav;
+  ContactScheme scheme = ContactScheme::trapezoid;
   double overlap_warn_fraction = 0.15;
   double overlap_stop_fraction = 0.5;
 };

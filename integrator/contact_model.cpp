@@ -71,6 +71,23 @@ double restitution_from_damping(double k, double mu, double c) {
   return std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
 }
 
+// SSDEM.md sec. 5.3: the fastest spring of a pair of reduced mass mu, omega_max^2 =
+// max(k_n/mu, 3.5 k_t/mu [mu_s > 0], 2.5 beta^2 k_n/mu [mu_r > 0], 5 beta^2 k_t/mu
+// [mu_t mu_s > 0]) (upper bounds over radii: l^2/I <= 2.5/m, (beta R*)^2/I <= 2.5 beta^2/m).
+double fastest_contact_frequency_rad_s(const ContactModel& m, double mu_kg) {
+  double w2 = m.k_n / mu_kg;
+  if (m.mu_s > 0.0) w2 = std::max(w2, 3.5 * m.k_t / mu_kg);
+  if (m.mu_r > 0.0) w2 = std::max(w2, 2.5 * m.beta * m.beta * m.k_n / mu_kg);
+  if (m.mu_t > 0.0 && m.mu_s > 0.0) w2 = std::max(w2, 5.0 * m.beta * m.beta * m.k_t / mu_kg);
+  return std::sqrt(w2);
+}
+
+// SSDEM.md sec. 5.3: the trapezoid scheme is stable for every mode of a network of
+// factor nu iff (omega h)^2 nu <= 4, for any damping: h_max = 2 / (omega_max sqrt(nu)).
+double stable_step_s(const ContactModel& m, double mu_kg, double network_factor) {
+  return 2.0 / (fastest_contact_frequency_rad_s(m, mu_kg) * std::sqrt(network_factor));
+}
+
 ContactModel make_contact_model(const ContactParams& params, const Particles& particles) {
   require(params.eps_n >= 0.0 && params.eps_n <= 1.0, "eps_n", params.eps_n, "[0, 1]");
   require(params.eps_t >= 0.0 && params.eps_t <= 1.0, "eps_t", params.eps_t, "[0, 1]");
@@ -97,6 +114,7 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
   m.mu_t = params.mu_t;
   m.beta = params.beta;
   m.slip_rule = params.slip_rule;
+  m.scheme = params.scheme;
   m.overlap_warn_fraction = params.overlap_warn_fraction;
   m.overlap_stop_fraction = params.overlap_stop_fraction;
 
@@ -109,8 +127,10 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
     require(*params.k_n > 0.0 && std::isfinite(*params.k_n), "k_n", *params.k_n, "> 0");
     m.k_n = *params.k_n;
   } else if (params.max_overlap) {
-    require(*params.max_overlap > 0.0 && *params.max_overlap < 1.0, "max_overlap",
-            *params.max_overlap, "(0, 1), a fraction of the smaller radius");
+    // The allowed range is the scene parser's (core/scene.cpp); here only what the
+    // formula needs (a positive fraction).
+    require(*params.max_overlap > 0.0 && std::isfinite(*params.max_overlap), "max_overlap",
+            *params.max_overlap, "> 0, a fraction of the smaller radius");
     if (!params.reference_speed_m_s)
       throw SceneError("[contacts] max_overlap = " + format_value(*params.max_overlap) +
                        ": needs reference_speed_m_s (the head-on approach speed it applies to)");
@@ -164,6 +184,8 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
   // measuring how fast the contact moves (SSDEM.md sec. 6).
   const double eps_resolved = std::max(m.eps_n, std::exp(-kPi));
   m.collision_time_s = collision_time_s(m.k_n, m.lightest_pair_reduced_mass_kg, eps_resolved);
+  if (m.scheme == ContactScheme::trapezoid)
+    m.stable_step_s = stable_step_s(m, m.lightest_pair_reduced_mass_kg, kAssumedNetworkFactor);
   return m;
 }
 
@@ -190,6 +212,20 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
                      format_value(params.min_steps_per_collision) +
                      "; the largest stable dt is " + format_value(largest) +
                      " s (or set [contacts] accept_unresolved = true)");
+  }
+  if (model.scheme == ContactScheme::trapezoid && dt > model.stable_step_s &&
+      !params.accept_unresolved) {
+    const std::string what =
+        dt_s ? "[run] dt_s = " + format_value(dt)
+             : "[contacts] steps_per_collision = " + format_value(params.steps_per_collision);
+    throw SceneError(what + ": above the stability bound of the contact springs, dt <= 2 / (omega_max "
+                     "sqrt(" + format_value(kAssumedNetworkFactor) + ")) = " +
+                     format_value(model.stable_step_s) + " s (omega_max = " +
+                     format_value(fastest_contact_frequency_rad_s(model, model.lightest_pair_reduced_mass_kg)) +
+                     " rad/s, the fastest of the normal, tangential (k_t_over_k_n), rolling and "
+                     "twisting springs of the lightest pair, in a network of factor " +
+                     format_value(kAssumedNetworkFactor) + "; integrator/SSDEM.md sec. 5.3); use dt_s <= " +
+                     format_value(model.stable_step_s) + " s (or set [contacts] accept_unresolved = true)");
   }
   return dt;
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <unordered_map>
 
 #include <Eigen/Geometry>
@@ -63,140 +64,389 @@ inline void small_angle_cos_sin(double a, double& c, double& s) {
 struct PairInput {
   Vec3 xp, xn, vp, vn, wp, wn, whp, whn;
   double sp, sn, mp, mn;
+  // Network factor of this contact (trapezoid scheme; SSDEM.md sec. 5.3): the row sum
+  // bound kappa >= 1 of the contact-space stiffness; 1 for an isolated pair.
+  double kappa = 1.0;
 };
 
-// The per-contact law (SSDEM.md sec. 1-4). `old` is null on the first contact step.
-// Returns the overlap fraction x / min(r); fills `out`, `state` (with friction), `sliding`.
-inline double pair_law(const ContactModel& m, const PairInput& in, double h, const PairState* old,
-                       PairState& state, PairResult& out, bool& sliding) {
+// Geometry and relative velocity of one pair (SSDEM.md sec. 1).
+struct PairGeometry {
+  Vec3 nhat, u, u_t;
+  double d = 0, x = 0, lp = 0, ln = 0, mu = 0, sqrt_mu = 0, u_n = 0;
+};
+
+inline PairGeometry pair_geometry(const PairInput& in) {
+  PairGeometry g;
   const Vec3 rho = in.xn - in.xp;
   const double d2 = rho.squaredNorm();
-  const double d = std::sqrt(d2);
-  const double inv_d = 1.0 / d;
-  const Vec3 nhat = rho * inv_d;
-  const double x = in.sp + in.sn - d;
-  const double overlap_fraction = x / std::min(in.sp, in.sn);
+  g.d = std::sqrt(d2);
+  const double inv_d = 1.0 / g.d;
+  g.nhat = rho * inv_d;
+  g.x = in.sp + in.sn - g.d;
   // Lever arms to the centre of the intersection circle (SSDEM.md eq. 1.2).
-  const double lp = (in.sp * in.sp - in.sn * in.sn + d2) * (0.5 * inv_d);
-  const double ln = d - lp;
-  const double mu = in.mp * in.mn / (in.mp + in.mn);
-  const double sqrt_mu = std::sqrt(mu);
+  g.lp = (in.sp * in.sp - in.sn * in.sn + d2) * (0.5 * inv_d);
+  g.ln = g.d - g.lp;
+  g.mu = in.mp * in.mn / (in.mp + in.mn);
+  g.sqrt_mu = std::sqrt(g.mu);
   // Relative velocity of n's material with respect to p's at the contact point (eq. 1.3).
-  const Vec3 u = (in.vn - in.vp) + ln * nhat.cross(in.wn) + lp * nhat.cross(in.wp);
-  const double u_n = u.dot(nhat);
-  // Normal force on p, Schwartz et al. 2012 eq. 16: F_N = (-k_n x + C_n u.n) n. No clipping:
-  // near separation the dashpot may make it attractive, as in PKDGRAV (SSDEM.md sec. 2).
-  const double c_n = m.damping_n_per_sqrt_kg * sqrt_mu;
-  const double f_n = -m.k_n * x + c_n * u_n;
-  out.force = f_n * nhat;
+  g.u = (in.vn - in.vp) + g.ln * g.nhat.cross(in.wn) + g.lp * g.nhat.cross(in.wp);
+  g.u_n = g.u.dot(g.nhat);
+  g.u_t = g.u - g.u_n * g.nhat;
+  return g;
+}
+
+// ---- PKDGRAV scheme (SSDEM.md sec. 5.1): dashpots and spring increments from the
+// predicted velocities v_pred = v_n + h a_n, kept term for term (bit for bit).
+
+// Normal force on p along nhat (S12 eq. 16: -k_n x + C_n u.n); the total is not clipped
+// (near separation the dashpot may make it attractive, as in PKDGRAV; SSDEM.md sec. 2).
+inline double normal_force_pkdgrav(const ContactModel& m, const PairGeometry& g) {
+  const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
+  return -m.k_n * g.x + c_n * g.u_n;
+}
+
+// Carries the stored springs with the contact frame (SSDEM.md sec. 3): twist about the
+// mid-step normal by the mean half-step spin, then the rotation n_old -> n.
+inline void transport_springs(const PairState& old, const PairInput& in, const Vec3& nhat,
+                              double h, Vec3& shear, Vec3& roll) {
+  const Vec3& n_old = old.normal_prev;
+  Vec3 axis = n_old + nhat;
+  const double axis_norm = axis.norm();
+  if (axis_norm > 0.0) {
+    axis /= axis_norm;
+    const double angle = h * 0.5 * (in.whp + in.whn).dot(axis);
+    if (angle != 0.0) {
+      double c, s;
+      small_angle_cos_sin(angle, c, s);
+      shear = rotate(shear, axis, c, s);
+      roll = rotate(roll, axis, c, s);
+    }
+  }
+  Vec3 tilt = n_old.cross(nhat);
+  const double sin_tilt = tilt.norm();
+  if (sin_tilt > 0.0) {
+    tilt /= sin_tilt;
+    const double cos_tilt = n_old.dot(nhat);
+    shear = rotate(shear, tilt, cos_tilt, sin_tilt);
+    roll = rotate(roll, tilt, cos_tilt, sin_tilt);
+  }
+}
+
+// Tangential spring-dashpot-slider (S12 eq. 17: F_T = k_t S + C_t u_t on p; SSDEM.md
+// sec. 3); `shear` is the transported S, updated in place. Returns F_T on p.
+inline Vec3 tangential_force_pkdgrav(const ContactModel& m, const PairGeometry& g, double h,
+                                     double normal_load, Vec3& shear, bool& sliding) {
+  const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
+  shear += h * g.u_t;
+  Vec3 f_t = m.k_t * shear + c_t * g.u_t;
+  const double cap = m.mu_s * normal_load;
+  const double f_t_norm = f_t.norm();
+  if (f_t_norm > cap) {  // slider (SSDEM.md sec. 3)
+    sliding = true;
+    if (m.slip_rule == SlipRule::pkdgrav) {
+      // PKDGRAV: spring reset, the dashpot force capped at mu_s N.
+      shear.setZero();
+      const double speed = g.u_t.norm();
+      if (speed > 0.0)
+        f_t = (std::min(cap, c_t * speed) / speed) * g.u_t;
+      else
+        f_t.setZero();
+    } else {
+      // Strict Coulomb: |F_T| = mu_s N along the trial force; spring made consistent.
+      f_t *= cap / f_t_norm;
+      shear = (f_t - c_t * g.u_t) / m.k_t;
+    }
+  }
+  return f_t;
+}
+
+// Rolling spring-dashpot-slider: k_r = k_n L^2, C_r = C_n L^2, cap mu_r L N (SSDEM.md
+// sec. 4). Returns the moment on p (n gets the opposite); `roll` updated in place.
+inline Vec3 rolling_rate(const PairGeometry& g, const Vec3& w_rel, double w_twist) {
+  // PKDGRAV's correction for unequal lever arms (zero for equal spheres or u = 0).
+  return w_rel - w_twist * g.nhat + ((g.ln - g.lp) / (2.0 * g.lp * g.ln)) * g.nhat.cross(g.u);
+}
+inline Vec3 rolling_moment_pkdgrav(const ContactModel& m, const PairGeometry& g, const Vec3& w_rel,
+                                   double w_twist, double lever, double h, double normal_load,
+                                   Vec3& roll) {
+  const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
+  const Vec3 w_roll = rolling_rate(g, w_rel, w_twist);
+  const Vec3 increment = h * w_roll;
+  roll += increment;
+  const double l2 = lever * lever;
+  Vec3 moment = (m.k_n * l2) * roll;
+  const double cap = m.mu_r * lever * normal_load;
+  const double moment_norm = moment.norm();
+  if (moment_norm > cap) {
+    moment *= cap / moment_norm;
+    roll -= increment;  // PKDGRAV's slider: this step's increment undone, no damping
+  } else {
+    moment += (c_n * l2) * w_roll;
+  }
+  return moment;
+}
+
+// Twisting: k_q = 2 k_t L^2, C_q = 2 C_t L^2, cap mu_t L mu_s N (SSDEM.md sec. 4).
+// Returns the moment on p along nhat (n gets the opposite); `twist` updated in place.
+inline double twisting_moment_pkdgrav(const ContactModel& m, const PairGeometry& g,
+                                      double w_twist, double lever, double h, double normal_load,
+                                      double& twist) {
+  const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
+  const double increment = h * w_twist;
+  twist += increment;
+  const double l2 = lever * lever;
+  double moment = 2.0 * m.k_t * l2 * twist;
+  const double cap = m.mu_t * lever * m.mu_s * normal_load;
+  if (std::abs(moment) > cap) {
+    moment = std::copysign(cap, moment);
+    twist -= increment;
+  } else {
+    moment += 2.0 * c_t * l2 * w_twist;
+  }
+  return moment;
+}
+
+// The PKDGRAV per-contact law (SSDEM.md sec. 1-4). `old` is null on the first contact
+// step. Returns the overlap fraction x / min(r); fills `out`, `state` (with friction),
+// `sliding`.
+inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, double h,
+                               const PairState* old, PairState& state, PairResult& out,
+                               bool& sliding) {
+  const PairGeometry g = pair_geometry(in);
+  const double overlap_fraction = g.x / std::min(in.sp, in.sn);
+  const double f_n = normal_force_pkdgrav(m, g);
+  out.force = f_n * g.nhat;
   out.torque_p.setZero();
   out.torque_n.setZero();
   sliding = false;
   if (m.frictionless()) return overlap_fraction;
 
-  const double normal_force = std::abs(f_n);  // N = |F_N| including damping (PKDGRAV)
-  const Vec3 u_t = u - u_n * nhat;
+  const double normal_load = std::abs(f_n);  // N = |F_N| including damping (PKDGRAV)
   Vec3 shear = Vec3::Zero(), roll = Vec3::Zero();
   double twist = 0.0;
   if (old) {
     shear = old->shear;
     roll = old->roll;
     twist = old->twist;
-    // Carry the springs with the contact frame (SSDEM.md sec. 3): twist about the
-    // mid-step normal by the mean half-step spin, then the rotation n_old -> n.
-    const Vec3& n_old = old->normal_prev;
-    Vec3 axis = n_old + nhat;
-    const double axis_norm = axis.norm();
-    if (axis_norm > 0.0) {
-      axis /= axis_norm;
-      const double angle = h * 0.5 * (in.whp + in.whn).dot(axis);
-      if (angle != 0.0) {
-        double c, s;
-        small_angle_cos_sin(angle, c, s);
-        shear = rotate(shear, axis, c, s);
-        roll = rotate(roll, axis, c, s);
-      }
-    }
-    Vec3 tilt = n_old.cross(nhat);
-    const double sin_tilt = tilt.norm();
-    if (sin_tilt > 0.0) {
-      tilt /= sin_tilt;
-      const double cos_tilt = n_old.dot(nhat);
-      shear = rotate(shear, tilt, cos_tilt, sin_tilt);
-      roll = rotate(roll, tilt, cos_tilt, sin_tilt);
-    }
+    transport_springs(*old, in, g.nhat, h, shear, roll);
   }
-  state.normal_prev = nhat;
-
-  const double c_t = m.damping_t_per_sqrt_kg * sqrt_mu;
+  state.normal_prev = g.nhat;
   if (m.mu_s > 0.0) {
-    // Tangential spring-dashpot, Schwartz et al. 2012 eq. 17: F_T = k_t S + C_t u_t on p.
-    shear += h * u_t;
-    Vec3 f_t = m.k_t * shear + c_t * u_t;
-    const double cap = m.mu_s * normal_force;
-    const double f_t_norm = f_t.norm();
-    if (f_t_norm > cap) {  // slider (SSDEM.md sec. 3)
-      sliding = true;
-      if (m.slip_rule == SlipRule::pkdgrav) {
-        // PKDGRAV: spring reset, the dashpot force capped at mu_s N.
-        shear.setZero();
-        const double speed = u_t.norm();
-        if (speed > 0.0)
-          f_t = (std::min(cap, c_t * speed) / speed) * u_t;
-        else
-          f_t.setZero();
-      } else {
-        // Strict Coulomb: |F_T| = mu_s N along the trial force; spring made consistent.
-        f_t *= cap / f_t_norm;
-        shear = (f_t - c_t * u_t) / m.k_t;
-      }
-    }
+    const Vec3 f_t = tangential_force_pkdgrav(m, g, h, normal_load, shear, sliding);
     out.force += f_t;
-    out.torque_p = lp * nhat.cross(f_t);
-    out.torque_n = ln * nhat.cross(f_t);
+    out.torque_p = g.lp * g.nhat.cross(f_t);
+    out.torque_n = g.ln * g.nhat.cross(f_t);
   }
   const double r_star = in.sp * in.sn / (in.sp + in.sn);
   const double lever = m.beta * r_star;  // beta R* (Zhang et al. 2017; Jiang et al. 2015)
   const Vec3 w_rel = in.wn - in.wp;
-  const double w_twist = w_rel.dot(nhat);
+  const double w_twist = w_rel.dot(g.nhat);
   if (m.mu_r > 0.0) {
-    // Rolling spring-dashpot-slider: k_r = k_n L^2, C_r = C_n L^2, cap mu_r L N (SSDEM.md sec. 4).
-    const Vec3 w_roll = w_rel - w_twist * nhat + ((ln - lp) / (2.0 * lp * ln)) * nhat.cross(u);
-    const Vec3 increment = h * w_roll;
-    roll += increment;
-    const double l2 = lever * lever;
-    Vec3 moment = (m.k_n * l2) * roll;
-    const double cap = m.mu_r * lever * normal_force;
-    const double moment_norm = moment.norm();
-    if (moment_norm > cap) {
-      moment *= cap / moment_norm;
-      roll -= increment;  // the slider: this step's increment undone, no damping
-    } else {
-      moment += (c_n * l2) * w_roll;
+    const Vec3 moment = rolling_moment_pkdgrav(m, g, w_rel, w_twist, lever, h, normal_load, roll);
+    out.torque_p += moment;
+    out.torque_n -= moment;
+  }
+  if (m.mu_t > 0.0 && m.mu_s > 0.0) {
+    const double moment = twisting_moment_pkdgrav(m, g, w_twist, lever, h, normal_load, twist);
+    out.torque_p += moment * g.nhat;
+    out.torque_n -= moment * g.nhat;
+  }
+  state.shear = shear;
+  state.roll = roll;
+  state.twist = twist;
+  return overlap_fraction;
+}
+
+// ---- Trapezoid scheme (SSDEM.md sec. 5.2-5.4), two passes over the pairs.
+
+// v minus its component along the unit n, rescaled to |v| (SSDEM.md sec. 3: keeps the
+// spring in the tangent plane without draining its energy).
+inline Vec3 onto_tangent_plane(const Vec3& v, const Vec3& n) {
+  const double len2 = v.squaredNorm();
+  if (len2 == 0.0) return v;
+  const Vec3 t = v - n.dot(v) * n;
+  const double t2 = t.squaredNorm();
+  return t2 > 0.0 ? Vec3(t * std::sqrt(len2 / t2)) : Vec3(Vec3::Zero());
+}
+
+// Trapezoidal dashpot (SSDEM.md sec. 5.2): c times the mean of the rate over the kick
+// interval, with the rate at the force time predicted from every non-dashpot force
+// (rate_pred) and the dashpot's own contribution implicit:
+// F = c rate_pred / (1 + kappa h c w / 2), w the inverse effective mass (d rate/dt = -w F).
+// An isolated pair (kappa = 1) then follows the central-difference recurrence.
+inline double dashpot_gain(double c, double w, double h, double kappa) {
+  return c / (1.0 + 0.5 * kappa * h * c * w);
+}
+
+// Mean lever-arm inertia terms of a pair (SSDEM.md sec. 7): 1/I_p + 1/I_n.
+inline double inverse_inertia_sum(const PairInput& in) {
+  return 1.0 / sphere_inertia_kg_m2(in.mp, in.sp) + 1.0 / sphere_inertia_kg_m2(in.mn, in.sn);
+}
+
+// Pass 1: springs only, with the increments from the half-step velocities in `in` (the
+// midpoint rule: the stored springs integrate the same velocities as the positions).
+// Fills `out` with the spring force and torques and `state` with the springs.
+inline double trapezoid_springs(const ContactModel& m, const PairInput& in, double h,
+                                const PairState* old, PairState& state, PairResult& out) {
+  const PairGeometry g = pair_geometry(in);
+  const double overlap_fraction = g.x / std::min(in.sp, in.sn);
+  out.force = (-m.k_n * g.x) * g.nhat;
+  out.torque_p.setZero();
+  out.torque_n.setZero();
+  if (m.frictionless()) return overlap_fraction;
+  Vec3 shear = Vec3::Zero(), roll = Vec3::Zero();
+  double twist = 0.0;
+  // Increments over h, but on the first step of an approaching contact only over the
+  // time since it began, x / |u_n| (SSDEM.md sec. 5.4).
+  double h_increment = h;
+  if (old) {
+    shear = old->shear;
+    roll = old->roll;
+    twist = old->twist;
+    transport_springs(*old, in, g.nhat, h, shear, roll);
+    // S.n = 0 and Theta_r.n = 0 to round-off (the rotations keep it only to second order).
+    shear = onto_tangent_plane(shear, g.nhat);
+    roll = onto_tangent_plane(roll, g.nhat);
+  } else if (g.u_n < 0.0) {
+    h_increment = std::min(h, g.x / -g.u_n);
+  }
+  state.normal_prev = g.nhat;
+  const Vec3 w_rel = in.wn - in.wp;
+  const double w_twist = w_rel.dot(g.nhat);
+  const double r_star = in.sp * in.sn / (in.sp + in.sn);
+  const double lever = m.beta * r_star, l2 = lever * lever;
+  if (m.mu_s > 0.0) {
+    shear += h_increment * g.u_t;
+    const Vec3 f_t = m.k_t * shear;
+    out.force += f_t;
+    out.torque_p = g.lp * g.nhat.cross(f_t);
+    out.torque_n = g.ln * g.nhat.cross(f_t);
+  }
+  if (m.mu_r > 0.0) {
+    roll += h_increment * rolling_rate(g, w_rel, w_twist);
+    const Vec3 moment = (m.k_n * l2) * roll;
+    out.torque_p += moment;
+    out.torque_n -= moment;
+  }
+  if (m.mu_t > 0.0 && m.mu_s > 0.0) {
+    twist += h_increment * w_twist;
+    const double moment = 2.0 * m.k_t * l2 * twist;
+    out.torque_p += moment * g.nhat;
+    out.torque_n -= moment * g.nhat;
+  }
+  state.shear = shear;
+  state.roll = roll;
+  state.twist = twist;
+  return overlap_fraction;
+}
+
+// The fraction phi of this force's kick interval [t - h/2, t + h/2] the contact lasts
+// (SSDEM.md sec. 5.4). The dashpot (and the friction, whose spring does not vanish at
+// separation) is discontinuous at x = 0. The overlap one step back is x + h u^- (u^- =
+// u_n at the half step: the chord of the last drift); when it is <= 0 the first half of
+// the interval is replaced by the time since the contact began, x / (h |u^-|). One step
+// ahead the overlap is x - h u^+, where the pair's own kick gives u^+ = U0 - a D
+// (U0 = u^- - h (f_spring + b f_damp)/mu, D = h f_damp/mu, a the weight of the second
+// half); when the contact ends before the next force time the second half is replaced by
+// the time until it ends, a = x / (h u^+), the root of D a^2 - U0 a + x/h = 0 (else 1/2).
+inline double contact_fraction(const PairGeometry& g, double f_spring, double f_damp, double h) {
+  const double before = (g.x + h * g.u_n <= 0.0) ? g.x / (-g.u_n * h) : 0.5;
+  const double u0 = g.u_n - h * (f_spring + before * f_damp) / g.mu;
+  const double d = h * f_damp / g.mu, x_h = g.x / h;
+  if (!(x_h <= u0 - 0.5 * d)) return before + 0.5;  // still overlapping at the next step
+  const double disc = u0 * u0 - 4.0 * d * x_h;
+  if (disc >= 0.0 && u0 + std::sqrt(disc) > 0.0) {
+    const double a = 2.0 * x_h / (u0 + std::sqrt(disc));  // the root continuous at d = 0
+    if (a > 0.0 && a <= 1.0) return before + a;
+  }
+  // No weight a <= 1 ends the contact within the step while the nominal one does (an
+  // attractive dashpot holding the pair): end it at the next force time.
+  return before + (d > 0.0 ? std::clamp((u0 - x_h) / d, 0.5, 1.0) : 0.5);
+}
+
+// Pass 2: the dashpots from the rates at the force time predicted with every
+// non-dashpot force (`pred`: v_half + h/2 a_springs, w_half + h/2 alpha_springs), the
+// sliders (a binding cap sets the stored spring to the cap along the force: it never
+// holds more than it can give back), and the entry/exit weight. `half` carries the
+// half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
+inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, const PairInput& pred,
+                               double h, PairState& state, PairResult& out, bool& sliding) {
+  const PairGeometry g = pair_geometry(half), gp = pair_geometry(pred);
+  const double kappa = half.kappa;
+  const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
+  const double f_spring = -m.k_n * g.x;
+  const double f_damp = dashpot_gain(c_n, 1.0 / g.mu, h, kappa) * gp.u_n;
+  const double phi = contact_fraction(g, f_spring, f_damp, h);
+  // S12 eq. 16, not clipped (SSDEM.md sec. 2); the dashpot weighted by phi.
+  const double f_n = f_spring + phi * f_damp;
+  out.force = f_n * g.nhat;
+  out.torque_p.setZero();
+  out.torque_n.setZero();
+  sliding = false;
+  if (m.frictionless()) return;
+  // N = |F_N| including damping (PKDGRAV), as applied. The friction terms are weighted by
+  // phi while they stick (their springs do not vanish at x = 0); a binding cap is
+  // mu N itself, already continuous.
+  const double normal_load = std::abs(f_n);
+  const double inv_i = inverse_inertia_sum(half);
+  const double r_star = half.sp * half.sn / (half.sp + half.sn);
+  const double lever = m.beta * r_star, l2 = lever * lever;
+  if (m.mu_s > 0.0) {
+    // F_T = k_t S + C_t u_t (S12 eq. 17); contact-point inverse mass 1/mu + l_p^2/I_p + l_n^2/I_n.
+    const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
+    const double w = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(half.mp, half.sp) +
+                     g.ln * g.ln / sphere_inertia_kg_m2(half.mn, half.sn);
+    Vec3 f_t = phi * (m.k_t * state.shear + dashpot_gain(c_t, w, h, kappa) * gp.u_t);
+    const double cap = m.mu_s * normal_load;
+    const double f_t_norm = f_t.norm();
+    if (f_t_norm > cap) {
+      sliding = true;
+      if (m.slip_rule == SlipRule::pkdgrav) {
+        // PKDGRAV's rule: spring reset, the dashpot force capped at mu_s N.
+        state.shear.setZero();
+        const double speed = gp.u_t.norm();
+        f_t = speed > 0.0 ? Vec3((std::min(cap, phi * c_t * speed) / speed) * gp.u_t)
+                          : Vec3(Vec3::Zero());
+      } else {
+        // Coulomb: |F_T| = mu_s N along the trial force, the spring holding exactly it.
+        f_t *= cap / f_t_norm;
+        state.shear = f_t / m.k_t;
+      }
+    }
+    out.force += f_t;
+    out.torque_p = g.lp * g.nhat.cross(f_t);
+    out.torque_n = g.ln * g.nhat.cross(f_t);
+  }
+  const Vec3 w_rel = pred.wn - pred.wp;
+  const double w_twist = w_rel.dot(g.nhat);
+  if (m.mu_r > 0.0) {
+    // Rolling: k_r = k_n L^2, C_r = C_n L^2, cap mu_r L N (SSDEM.md sec. 4).
+    const double k_r = m.k_n * l2;
+    Vec3 moment = phi * (k_r * state.roll + dashpot_gain(c_n * l2, inv_i, h, kappa) *
+                                                rolling_rate(gp, w_rel, w_twist));
+    const double cap = m.mu_r * lever * normal_load;
+    const double norm = moment.norm();
+    if (norm > cap) {
+      moment *= cap / norm;
+      state.roll = moment / k_r;  // the stored spring holds exactly the cap
     }
     out.torque_p += moment;
     out.torque_n -= moment;
   }
   if (m.mu_t > 0.0 && m.mu_s > 0.0) {
     // Twisting: k_q = 2 k_t L^2, C_q = 2 C_t L^2, cap mu_t L mu_s N (SSDEM.md sec. 4).
-    const double increment = h * w_twist;
-    twist += increment;
-    const double l2 = lever * lever;
-    double moment = 2.0 * m.k_t * l2 * twist;
-    const double cap = m.mu_t * lever * m.mu_s * normal_force;
+    const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
+    const double k_q = 2.0 * m.k_t * l2;
+    double moment =
+        phi * (k_q * state.twist + dashpot_gain(2.0 * c_t * l2, inv_i, h, kappa) * w_twist);
+    const double cap = m.mu_t * lever * m.mu_s * normal_load;
     if (std::abs(moment) > cap) {
       moment = std::copysign(cap, moment);
-      twist -= increment;
-    } else {
-      moment += 2.0 * c_t * l2 * w_twist;
+      state.twist = moment / k_q;
     }
-    out.torque_p += moment * nhat;
-    out.torque_n -= moment * nhat;
+    out.torque_p += moment * g.nhat;
+    out.torque_n -= moment * g.nhat;
   }
-  state.shear = shear;
-  state.roll = roll;
-  state.twist = twist;
-  return overlap_fraction;
 }
 
 // (i, j) as one integer with the same order as the pair.
@@ -223,13 +473,77 @@ struct ContactSolver::Impl {
   std::optional<ContactHistory> pending;  // from set_history, bound on the next step
   std::vector<Vec3> force, torque_p, torque_n;  // per pair (torques only with friction)
   std::vector<double> overlap_fraction;
+  std::vector<double> sqrt_mu_sum;  // per particle: sum of sqrt(mu) over its contacts (kappa)
   std::vector<std::uint8_t> flags;  // bit 0 sliding, bit 1 p is the pair's second index
   // Per particle: its pairs as first index (contiguous in the sorted list) and as second.
   std::vector<std::uint32_t> first_start, second_start, second_fill, second_pairs;
 
+  std::vector<double> kappa;                    // per pair (trapezoid)
+  std::vector<Vec3> acc_springs, ang_acc_springs;  // per particle (trapezoid pass 1)
+
   ContactHistory id_history() const;
   void bind_history(const ContactHistory& h, const Particles& p);
+  void build_index(std::size_t n);
+  void accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
+                  std::span<Vec3> ang_acc) const;
 };
+
+// Per particle: its pairs as first index (contiguous in the sorted list), by j, then as
+// second index, by i.
+void ContactSolver::Impl::build_index(std::size_t n) {
+  const std::size_t n_pairs = pairs.size();
+  first_start.assign(n + 1, 0);
+  second_start.assign(n + 1, 0);
+  for (const auto& [i, j] : pairs) {
+    ++first_start[i + 1];
+    ++second_start[j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    first_start[i + 1] += first_start[i];
+    second_start[i + 1] += second_start[i];
+  }
+  second_fill.assign(second_start.begin(), second_start.end() - 1);
+  second_pairs.resize(n_pairs);
+  for (std::size_t k = 0; k < n_pairs; ++k)
+    second_pairs[second_fill[pairs[k].second]++] = static_cast<std::uint32_t>(k);
+
+}
+
+// Each particle sums its pair terms in the fixed order of build_index (independent of
+// the thread count) and adds force/m and torque/I to acc and ang_acc.
+void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
+                                     std::span<Vec3> ang_acc) const {
+  const std::size_t n = p.size();
+  const std::int64_t n_i = static_cast<std::int64_t>(n);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
+#endif
+  for (std::int64_t ii = 0; ii < n_i; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    // Particle p of a pair gets +force and torque_p; n gets -force and torque_n.
+    for (std::uint32_t k = first_start[i]; k < first_start[i + 1]; ++k) {
+      const bool i_is_p = !(flags[k] & 2);
+      if (i_is_p) f += force[k]; else f -= force[k];
+      if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
+    }
+    for (std::uint32_t q = second_start[i]; q < second_start[i + 1]; ++q) {
+      const std::uint32_t k = second_pairs[q];
+      const bool i_is_p = (flags[k] & 2) != 0;
+      if (i_is_p) f += force[k]; else f -= force[k];
+      if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
+    }
+    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1])
+      continue;
+    acc[i] += f / p.mass_kg[i];
+    if (friction) {
+      const double inertia = sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
+      ang_acc[i] += t / inertia;
+    }
+  }
+
+}
+
 
 ContactHistory ContactSolver::Impl::id_history() const {
   if (pending) return *pending;
@@ -280,17 +594,12 @@ void ContactSolver::Impl::bind_history(const ContactHistory& h, const Particles&
   have_prev = true;
 }
 
-ContactSolver::ContactSolver(const ContactModel& model) : impl_(new Impl) { impl_->model = model; }
-ContactSolver::~ContactSolver() { delete impl_; }
-ContactSolver::ContactSolver(ContactSolver&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
-ContactSolver& ContactSolver::operator=(ContactSolver&& o) noexcept {
-  if (this != &o) {
-    delete impl_;
-    impl_ = o.impl_;
-    o.impl_ = nullptr;
-  }
-  return *this;
+ContactSolver::ContactSolver(const ContactModel& model) : impl_(std::make_unique<Impl>()) {
+  impl_->model = model;
 }
+ContactSolver::~ContactSolver() = default;
+ContactSolver::ContactSolver(ContactSolver&&) noexcept = default;
+ContactSolver& ContactSolver::operator=(ContactSolver&&) noexcept = default;
 
 const ContactModel& ContactSolver::model() const { return impl_->model; }
 
@@ -389,36 +698,113 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   s.overlap_fraction.resize(n_pairs);
   s.flags.resize(n_pairs);
 
+  s.build_index(n);
+  const auto pair_input = [&](std::size_t k, bool& flip) {
+    const auto [i, j] = s.pairs[k];
+    flip = p.id[i] > p.id[j];
+    const std::uint32_t a = flip ? j : i, b = flip ? i : j;
+    return PairInput{p.position_m[a], p.position_m[b], v_pred[a], v_pred[b], w_pred[a],
+                     w_pred[b],       w_half[a],       w_half[b], p.radius_m[a], p.radius_m[b],
+                     p.mass_kg[a],    p.mass_kg[b]};
+  };
+  const auto old_state = [&](std::size_t k) -> const PairState* {
+    if (friction && s.match[k] >= 0) return &s.prev_state[static_cast<std::size_t>(s.match[k])];
+    return nullptr;
+  };
   const std::int64_t n_pairs_i = static_cast<std::int64_t>(n_pairs);
+  double max_kappa = 0.0;
+  if (m.scheme == ContactScheme::pkdgrav) {
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
 #endif
-  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk);
-    const auto [i, j] = s.pairs[k];
-    const bool flip = p.id[i] > p.id[j];
-    const std::uint32_t a = flip ? j : i, b = flip ? i : j;
-    const PairInput in{p.position_m[a], p.position_m[b], v_pred[a], v_pred[b], w_pred[a],
-                       w_pred[b],       w_half[a],       w_half[b], p.radius_m[a], p.radius_m[b],
-                       p.mass_kg[a],    p.mass_kg[b]};
-    const PairState* old = nullptr;
-    if (friction && s.match[k] >= 0) old = &s.prev_state[static_cast<std::size_t>(s.match[k])];
-    PairState dummy;
-    PairResult result;
-    bool sliding = false;
-    s.overlap_fraction[k] =
-        pair_law(m, in, dt, old, friction ? s.state[k] : dummy, result, sliding);
-    s.force[k] = result.force;
-    if (friction) {
-      s.torque_p[k] = result.torque_p;
-      s.torque_n[k] = result.torque_n;
+    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      bool flip = false;
+      const PairInput in = pair_input(k, flip);
+      PairState dummy;
+      PairResult result;
+      bool sliding = false;
+      s.overlap_fraction[k] =
+          pair_law_pkdgrav(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result, sliding);
+      s.force[k] = result.force;
+      if (friction) {
+        s.torque_p[k] = result.torque_p;
+        s.torque_n[k] = result.torque_n;
+      }
+      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0));
     }
-    s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0));
+  } else {
+    // Trapezoid scheme (SSDEM.md sec. 5.2-5.3). Each contact's network factor
+    // kappa = sqrt(mu) (q_i/m_i + q_j/m_j), q_i = sum of sqrt(mu) over i's contacts: the
+    // row-sum (Gershgorin) bound of the contact-space stiffness, 1 for an isolated pair.
+    s.sqrt_mu_sum.assign(n, 0.0);
+    for (const auto& [i, j] : s.pairs) {
+      const double r = std::sqrt(p.mass_kg[i] * p.mass_kg[j] / (p.mass_kg[i] + p.mass_kg[j]));
+      s.sqrt_mu_sum[i] += r;
+      s.sqrt_mu_sum[j] += r;
+    }
+    s.kappa.resize(n_pairs);
+    // Pass 1: the springs (increments from the half-step velocities).
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems) reduction(max : max_kappa)
+#endif
+    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      bool flip = false;
+      const PairInput in = pair_input(k, flip);
+      const double r = std::sqrt(in.mp * in.mn / (in.mp + in.mn));
+      const auto [i, j] = s.pairs[k];
+      s.kappa[k] = std::max(1.0, r * (s.sqrt_mu_sum[i] / p.mass_kg[i] + s.sqrt_mu_sum[j] / p.mass_kg[j]));
+      max_kappa = std::max(max_kappa, s.kappa[k]);
+      PairState dummy;
+      PairResult result;
+      s.overlap_fraction[k] =
+          trapezoid_springs(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result);
+      s.force[k] = result.force;
+      if (friction) {
+        s.torque_p[k] = result.torque_p;
+        s.torque_n[k] = result.torque_n;
+      }
+      s.flags[k] = static_cast<std::uint8_t>(flip ? 2 : 0);
+    }
+    // Accelerations from every non-dashpot force (the incoming acc holds gravity and tides).
+    s.acc_springs.assign(acc.begin(), acc.end());
+    s.ang_acc_springs.assign(ang_acc.begin(), ang_acc.end());
+    s.accumulate(p, friction, s.acc_springs, s.ang_acc_springs);
+    // Pass 2: dashpots at the predicted rates, sliders, entry/exit weights.
+    const double half_h = 0.5 * dt;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
+#endif
+    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk);
+      bool flip = false;
+      PairInput half = pair_input(k, flip);
+      half.kappa = s.kappa[k];
+      const auto [i, j] = s.pairs[k];
+      const std::uint32_t a = flip ? j : i, b = flip ? i : j;
+      PairInput pred = half;
+      pred.vp += half_h * s.acc_springs[a];
+      pred.vn += half_h * s.acc_springs[b];
+      pred.wp += half_h * s.ang_acc_springs[a];
+      pred.wn += half_h * s.ang_acc_springs[b];
+      PairState dummy;
+      PairResult result;
+      bool sliding = false;
+      trapezoid_dashpots(m, half, pred, dt, friction ? s.state[k] : dummy, result, sliding);
+      s.force[k] = result.force;
+      if (friction) {
+        s.torque_p[k] = result.torque_p;
+        s.torque_n[k] = result.torque_n;
+      }
+      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0));
+    }
   }
 
   // Diagnostics, in pair order (deterministic).
   stats = ContactStepStats{};
   stats.n_contacts = n_pairs;
+  stats.max_network_factor = max_kappa;
   stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
   std::int64_t worst = -1, stop = -1;
   for (std::size_t k = 0; k < n_pairs; ++k) {
@@ -449,50 +835,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
                 "and dt with it)");
   }
 
-  // Each particle sums its pair terms in a fixed order (pairs where it is the first
-  // index, by j; then where it is the second, by i): independent of the thread count.
-  s.first_start.assign(n + 1, 0);
-  s.second_start.assign(n + 1, 0);
-  for (const auto& [i, j] : s.pairs) {
-    ++s.first_start[i + 1];
-    ++s.second_start[j + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    s.first_start[i + 1] += s.first_start[i];
-    s.second_start[i + 1] += s.second_start[i];
-  }
-  s.second_fill.assign(s.second_start.begin(), s.second_start.end() - 1);
-  s.second_pairs.resize(n_pairs);
-  for (std::size_t k = 0; k < n_pairs; ++k)
-    s.second_pairs[s.second_fill[s.pairs[k].second]++] = static_cast<std::uint32_t>(k);
-
-  const std::int64_t n_i = static_cast<std::int64_t>(n);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
-#endif
-  for (std::int64_t ii = 0; ii < n_i; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    // Particle p of a pair gets +force and torque_p; n gets -force and torque_n.
-    for (std::uint32_t k = s.first_start[i]; k < s.first_start[i + 1]; ++k) {
-      const bool i_is_p = !(s.flags[k] & 2);
-      if (i_is_p) f += s.force[k]; else f -= s.force[k];
-      if (friction) t += i_is_p ? s.torque_p[k] : s.torque_n[k];
-    }
-    for (std::uint32_t q = s.second_start[i]; q < s.second_start[i + 1]; ++q) {
-      const std::uint32_t k = s.second_pairs[q];
-      const bool i_is_p = (s.flags[k] & 2) != 0;
-      if (i_is_p) f += s.force[k]; else f -= s.force[k];
-      if (friction) t += i_is_p ? s.torque_p[k] : s.torque_n[k];
-    }
-    if (s.first_start[i] == s.first_start[i + 1] && s.second_start[i] == s.second_start[i + 1])
-      continue;
-    acc[i] += f / p.mass_kg[i];
-    if (friction) {
-      const double inertia = sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
-      ang_acc[i] += t / inertia;
-    }
-  }
+  s.accumulate(p, friction, acc, ang_acc);
 
   if (friction) {
     std::swap(s.prev_pairs, s.pairs);

@@ -4,6 +4,8 @@
 // torques with per-contact history, stiffness and timestep from observables.
 // Equations, derivations and conventions: integrator/SSDEM.md.
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -21,6 +23,7 @@ struct ContactModel {
   double eps_n = 0.5, eps_t = 1.0;
   double mu_s = 0.0, mu_r = 0.0, mu_t = 0.0, beta = 0.5;
   SlipRule slip_rule = SlipRule::pkdgrav;
+  ContactScheme scheme = ContactScheme::trapezoid;
   // tau = sqrt(mu/k_n) sqrt(pi^2 + ln^2 eps_n) for the lightest pair; for
   // eps_n < exp(-pi) (nearly critical damping, where tau diverges) ln eps_n is
   // clamped at -pi, i.e. tau = sqrt(2) pi sqrt(mu/k_n): the resolution time.
@@ -29,8 +32,19 @@ struct ContactModel {
   // Derived: C = damping_n_per_sqrt_kg * sqrt(mu) (kg/s), same for t (SSDEM.md sec. 2).
   double damping_n_per_sqrt_kg = 0.0, damping_t_per_sqrt_kg = 0.0;
   double lightest_pair_reduced_mass_kg = 0.0;
-  bool frictionless() const { return mu_s == 0.0 && mu_r == 0.0 && mu_t == 0.0; }
+  // Largest step the scheme's stability bound allows for the lightest pair in a network
+  // of factor kAssumedNetworkFactor (SSDEM.md sec. 6; trapezoid scheme only, else inf).
+  double stable_step_s = std::numeric_limits<double>::infinity();
+  // No history needed: no tangential (mu_s) and no rolling (mu_r) resistance; twisting
+  // needs mu_s too (its cap is mu_t L mu_s N), so mu_t alone stores nothing.
+  bool frictionless() const { return mu_s == 0.0 && mu_r == 0.0; }
 };
+
+// Network factor the dt check assumes for the trapezoid scheme (SSDEM.md sec. 5.3): the
+// largest row-sum bound kappa = sqrt(mu) sum_i q_i/m_i of a contact, (z_i + z_j)/2 for
+// equal spheres of coordinations z_i, z_j; 12 = the kissing number (an equal sphere
+// touches at most 12 others at small overlaps). The solver reports the largest kappa met.
+inline constexpr double kAssumedNetworkFactor = 12.0;
 
 // Number of 0.01-wide overlap-fraction bins before the overflow bin.
 inline constexpr std::size_t kOverlapHistogramBins = 50;
@@ -42,6 +56,12 @@ double collision_time_s(double k_kg_s2, double mu_kg, double eps); // pi / omega
 double max_overlap_m(double k_kg_s2, double mu_kg, double eps, double speed_m_s);
 // Inverse of damping_per_sqrt_kg: the restitution a dashpot C gives the pair.
 double restitution_from_damping(double k_kg_s2, double mu_kg, double c_kg_s);
+
+// SSDEM.md sec. 5.3: the fastest spring frequency of a pair of reduced mass mu (normal,
+// and tangential, rolling, twisting when on), and the trapezoid scheme's stability
+// bound 2 / (omega_max sqrt(network_factor)).
+double fastest_contact_frequency_rad_s(const ContactModel& m, double mu_kg);
+double stable_step_s(const ContactModel& m, double mu_kg, double network_factor);
 
 // Derives k_n (directly or from max_overlap at reference_speed_m_s), k_t and the
 // collision time of the lightest pair. Throws SceneError on impossible input.
@@ -65,6 +85,7 @@ struct ContactStepStats {
   std::vector<std::uint64_t> overlap_histogram;  // bins of overlap fraction, 0.01 wide, last = overflow
   std::uint64_t n_past_warn = 0;          // contacts past overlap_warn_fraction
   std::uint64_t n_sliding = 0;            // contacts whose tangential slider is active
+  double max_network_factor = 0.0;        // largest kappa this step (trapezoid scheme; else 0)
   double search_s = 0.0, forces_s = 0.0;  // wall time
 };
 
@@ -91,7 +112,7 @@ class ContactSolver {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace cairn

@@ -98,7 +98,12 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   }
   times_.kick_drift_s += seconds_since(t0);
 
-  compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
+  // The trapezoid contact scheme's dashpots and spring increments take the half-step
+  // velocities and spins (integrator/SSDEM.md sec. 5); pkdgrav's the predicted ones.
+  if (options_.contacts && options_.contacts->scheme == ContactScheme::trapezoid)
+    compute_forces(p, p.velocity_m_s, w_half_, w_half_, step, want_potential);
+  else
+    compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
 
   t0 = std::chrono::steady_clock::now();
   // Closing kick (B1 step 4).

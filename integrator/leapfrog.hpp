@@ -4,8 +4,9 @@
 //   opening kick  v_pred = v_n + h a_n, w_pred = w_n + h dw_n   (force-time guesses)
 //                 v += h/2 a_n, w += h/2 dw_n                    (v_{n+1/2}, w_half)
 //   drift         r += h v_{n+1/2}
-//   forces at r_{n+1}: gravity (if on), Hill tides (if on), contacts (if on; they see
-//                 v_pred, w_pred and w_half)
+//   forces at r_{n+1}: gravity (if on), Hill tides (if on), contacts (if on; with
+//                 [contacts] scheme = "pkdgrav" they see v_pred, w_pred and w_half, with
+//                 the default "trapezoid" the half-step v_{n+1/2} and w_half only)
 //   closing kick  v += h/2 a_{n+1}, w += h/2 dw_{n+1}  (Coriolis implicit, tides.hpp)
 // Spins are state and are kicked like velocities. The accelerations at the current
 // time are kept, so a restart from them continues bit for bit.

@@ -67,7 +67,11 @@ struct KdkLoop {
     const std::vector<Vec3> w_half = p.spin_rad_s;
     for (std::size_t i = 0; i < n; ++i) p.position_m[i] += h * p.velocity_m_s[i];
     ++step;
-    compute(v_pred, w_pred, w_half);
+    // The trapezoid scheme takes the half-step velocities and spins (SSDEM.md sec. 5).
+    if (solver.model().scheme == ContactScheme::trapezoid)
+      compute(p.velocity_m_s, w_half, w_half);
+    else
+      compute(v_pred, w_pred, w_half);
     for (std::size_t i = 0; i < n; ++i) {
       p.velocity_m_s[i] += 0.5 * h * acc[i];
       p.spin_rad_s[i] += 0.5 * h * ang_acc[i];
@@ -107,8 +111,10 @@ inline Particles head_on_pair(double m1, double m2, double r1, double r2, double
 }
 
 inline ContactModel simple_model(double k_n, double eps_n, double mu_s = 0.0, double eps_t = 1.0,
-                                 double mu_r = 0.0, double mu_t = 0.0, double beta = 0.5) {
+                                 double mu_r = 0.0, double mu_t = 0.0, double beta = 0.5,
+                                 ContactScheme scheme = ContactScheme::trapezoid) {
   ContactModel m;
+  m.scheme = scheme;
   m.k_n = k_n;
   m.k_t = 2.0 / 7.0 * k_n;
   m.eps_n = eps_n;

@@ -71,6 +71,7 @@ double no_slip_error(double eps_n, double eps_t, SlipRule rule, double steps) {
   const double m = 1.0, r = 1.0, k = 1.0e6, v_n = 0.01, v_t = 0.002;
   const double mu = 0.5 * m;
   ContactModel model = simple_model(k, eps_n, 1.0e6, eps_t);
+  model.scheme = ContactScheme::pkdgrav;  // its first-order increment (SSDEM.md sec. 5.1)
   model.slip_rule = rule;
   const double h = contact_time(k, mu, eps_n) / steps;
   KdkLoop loop(head_on_pair(m, m, r, r, v_n, Vec3(0, v_t, 0)), model, h);
@@ -112,6 +113,7 @@ TEST(ContactTangential, GrossSlidingMatchesTheCoulombImpulse) {
   constexpr double kTol = 1e-3;
   auto run = [&](SlipRule rule, double eps_t) {
     ContactModel model = simple_model(k, 1.0, mu_s, eps_t);
+    model.scheme = ContactScheme::pkdgrav;  // the slip rules as PKDGRAV integrates them
     model.slip_rule = rule;
     KdkLoop loop(head_on_pair(m, m, r, r, v_n, Vec3(0, v_t, 0)), model,
                  contact_time(k, mu, 1.0) / 50.0);

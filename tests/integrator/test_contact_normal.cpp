@@ -25,13 +25,16 @@ struct HeadOn {
   bool separated = false;
 };
 
-// Runs a head-on collision at `steps` steps per (analytic) collision time.
+// Runs a head-on collision at `steps` steps per (analytic) collision time. The tests in
+// this file document the "pkdgrav" scheme's numerics (SSDEM.md sec. 5.1); the default
+// scheme's are in test_contact_stiff.cpp.
 HeadOn run_head_on(double m1, double m2, double r1, double r2, double k, double eps, double v0,
-                   double steps) {
+                   double steps, ContactScheme scheme = ContactScheme::pkdgrav) {
   const double mu = m1 * m2 / (m1 + m2);
   const double tau = contact_time(k, mu, eps);
   const double h = tau / steps;
-  KdkLoop loop(head_on_pair(m1, m2, r1, r2, v0), simple_model(k, eps), h);
+  KdkLoop loop(head_on_pair(m1, m2, r1, r2, v0),
+               simple_model(k, eps, 0.0, 1.0, 0.0, 0.0, 0.5, scheme), h);
   const double ke0 = kinetic_energy(loop.p);
   loop.initial_forces();
   HeadOn out;
@@ -159,7 +162,7 @@ double worst_phase_error(double eps, double steps) {
   for (int q = 0; q < 8; ++q) {
     Particles p = head_on_pair(m, m, r, r, v0);
     p.position_m[1].x() += q / 8.0 * v0 * h;
-    KdkLoop loop(p, simple_model(k, eps), h);
+    KdkLoop loop(p, simple_model(k, eps, 0.0, 1.0, 0.0, 0.0, 0.5, ContactScheme::pkdgrav), h);
     loop.initial_forces();
     bool touched = false;
     for (int s = 0; s < 10 * steps; ++s) {
