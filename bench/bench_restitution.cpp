@@ -1,8 +1,12 @@
-// Accuracy against cost of the contact integration: head-on restitution,
-// contact time and peak overlap, and no-slip tangential restitution, against
-// steps per collision (5, 10, 20, 50, and the paper's dt = 4.7 s with
-// k_n = 1e11 kg/s^2, m = 4.19e13 kg, r = 2.15 km). Targets: damped-oscillator
-// closed forms (integrator/SSDEM.md). Usage: bench_restitution
+// Accuracy against cost of the two contact integration schemes ([contacts] scheme =
+// "trapezoid", the default, and "pkdgrav"): head-on restitution (at entry phase 0.5 and
+// the worst over 16 entry phases), contact time and peak overlap (parabolic peak of the
+// sampled overlaps), no-slip tangential restitution, and the kinetic energy left in a
+// self-gravitating frictional 27-sphere pile after 40 collision times, against steps per
+// collision (5, 10, 20, 50, and the paper's dt = 4.7 s with k_n = 1e11 kg/s^2,
+// m = 4.19e13 kg, r = 2.15 km); then the cost per step of each scheme on a 1000-sphere
+// frictional clump. Targets: damped-oscillator closed forms (integrator/SSDEM.md).
+// Usage: bench_restitution
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,9 +33,9 @@ Vec3 contact_velocity(const Particles& p) {
 
 // One oblique collision (v_t = 0.2 v_n, no slip) of two paper particles; the contact
 // starts `phase` of a step after the first drift.
-Result collide(double m, double r, double k, double eps_n, double eps_t, double v_n, double h,
-               double phase = 0.5) {
-  ContactModel model = simple_model(k, eps_n, 1.0e6, eps_t);
+Result collide(ContactScheme scheme, double m, double r, double k, double eps_n, double eps_t,
+               double v_n, double h, double phase = 0.5) {
+  ContactModel model = simple_model(k, eps_n, 1.0e6, eps_t, 0.0, 0.0, 0.5, scheme);
   Particles p = head_on_pair(m, m, r, r, v_n, Vec3(0, 0.2 * v_n, 0));
   p.position_m[1].x() += phase * v_n * h;
   KdkLoop loop(p, model, h);
@@ -39,13 +43,20 @@ Result collide(double m, double r, double k, double eps_n, double eps_t, double 
   loop.initial_forces();
   auto gap = [&] { return (loop.p.position_m[1] - loop.p.position_m[0]).norm() - 2.0 * r; };
   double t = 0, g_prev = gap(), t_in = -1, t_out = -1;
+  double x_prev2 = 0, x_prev = 0;  // the last two sampled overlaps
   Result out;
   for (int s = 0; s < 100000; ++s) {
     loop.advance();
     ++out.steps_taken;
     t += h;
-    const double g = gap();
-    out.max_overlap = std::max(out.max_overlap, -g);
+    const double g = gap(), x = -g;
+    // Peak of the parabola through three samples around the largest one.
+    if (x_prev > x && x_prev >= x_prev2 && x_prev > 0 && out.max_overlap == 0) {
+      const double curv = x_prev2 - 2 * x_prev + x;
+      out.max_overlap = curv < 0 ? x_prev - 0.125 * (x - x_prev2) * (x - x_prev2) / curv : x_prev;
+    }
+    x_prev2 = x_prev;
+    x_prev = x;
     if (g_prev >= 0 && g < 0 && t_in < 0) t_in = t - h * g / (g - g_prev);
     if (g_prev < 0 && g >= 0 && t_in >= 0) {
       t_out = t - h * g / (g - g_prev);
@@ -68,39 +79,94 @@ double tangential_target(double k_n, double mu, double eps_n, double eps_t) {
   return std::exp(-g * t) * (std::cos(w1 * t) - g / w1 * std::sin(w1 * t));
 }
 
+// Kinetic energy (fraction of its peak) of a self-gravitating 3x3x3 frictional pile of
+// paper particles (mu_s = 0.5, eps_t = eps_n) after 40 collision times from rest.
+double pile_ke(ContactScheme scheme, double m, double r, double k, double eps, double steps) {
+  const double G = 6.67430e-11;
+  Particles p;
+  for (int i = 0; i < 27; ++i)
+    p.push_back(i + 1, m, r, 2.05 * r * Vec3(i % 3, (i / 3) % 3, i / 9) + 0.02 * r * Vec3(i % 2, i % 5 * 0.2, 0),
+                Vec3::Zero());
+  ContactModel model = simple_model(k, eps, 0.5, eps, 0.1, 0.1, 0.5, scheme);
+  const double tau = contact_time(k, 0.5 * m, std::max(eps, std::exp(-kPi)));
+  auto gravity = [&](const Particles& q, std::span<Vec3> acc) {
+    for (std::size_t i = 0; i < q.size(); ++i)
+      for (std::size_t j = i + 1; j < q.size(); ++j) {
+        const Vec3 d = q.position_m[j] - q.position_m[i];
+        const Vec3 f = G * d / std::pow(d.norm(), 3);
+        acc[i] += q.mass_kg[j] * f;
+        acc[j] -= q.mass_kg[i] * f;
+      }
+  };
+  KdkLoop loop(p, model, tau / steps, gravity);
+  loop.initial_forces();
+  double peak = 0, ke = 0;
+  // The pile needs ~30 collision times to collapse from its gaps; then 40 more.
+  const int n_steps = static_cast<int>(std::ceil(70 * steps));
+  for (int s = 0; s < n_steps; ++s) {
+    loop.advance();
+    ke = kinetic_energy(loop.p);
+    peak = std::max(peak, ke);
+  }
+  return ke / peak;
+}
+
+// Wall time per add_forces call on a 1000-sphere frictional clump (touching lattice).
+double cost_per_step_us(ContactScheme scheme) {
+  Particles p = lattice_clump(10, 1.0, 0.02, 0.01, 0.01, 3);
+  ContactModel model = simple_model(1.0e5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.5, scheme);
+  KdkLoop loop(p, model, 1e-3);
+  loop.initial_forces();
+  for (int s = 0; s < 20; ++s) loop.advance();  // warm up
+  const int n = 400;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < n; ++s) loop.advance();
+  return 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
+}
+
 }  // namespace
 
 int main() {
   const double m = 4.19e13, r = 2150.0, k = 1.0e11, paper_dt = 4.7, v_n = 1.0;
   const double mu = 0.5 * m;
   std::printf("paper particle: m = %.3g kg, r = %.4g m, k_n = %.3g kg/s^2, mu = m/2\n", m, r, k);
-  std::printf("%6s %6s %9s %9s | %10s %10s %10s %10s %10s | %9s %9s\n", "eps_n", "eps_t",
-              "steps/col", "dt_s", "err_eps_n", "worst|err|", "err_tau", "err_x_max", "err_eps_t",
-              "steps", "cpu_us");
-  for (double eps : {0.2, 0.5, 0.8, 1.0}) {
-    const double eps_t = eps < 1.0 ? 0.5 : 1.0;
-    const double tau = contact_time(k, mu, eps);
-    const double paper_steps = tau / paper_dt;
-    for (double steps : {5.0, 10.0, 20.0, 50.0, paper_steps}) {
-      const double h = tau / steps;
-      const std::clock_t c0 = std::clock();
-      const Result res = collide(m, r, k, eps, eps_t, v_n, h);
-      const double cpu_us = 1e6 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-      double worst = 0.0;  // over 8 entry phases: the exit-step error (SSDEM.md sec. 5)
-      for (int q = 0; q < 8; ++q) {
-        const Result rq = collide(m, r, k, eps, eps_t, v_n, h, q / 8.0);
-        worst = std::max(worst, std::abs(rq.restitution / eps - 1.0));
+  for (ContactScheme scheme : {ContactScheme::trapezoid, ContactScheme::pkdgrav}) {
+    std::printf("\nscheme = %s\n", scheme == ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid");
+    std::printf("%6s %6s %9s %9s | %10s %10s %10s %10s %10s | %10s | %9s\n", "eps_n", "eps_t",
+                "steps/col", "dt_s", "err_eps_n", "worst|err|", "err_tau", "err_x_max",
+                "err_eps_t", "pile_KE", "cpu_us");
+    for (double eps : {0.2, 0.5, 0.8, 1.0}) {
+      const double eps_t = eps < 1.0 ? 0.5 : 1.0;
+      const double tau = contact_time(k, mu, eps);
+      const double paper_steps = tau / paper_dt;
+      for (double steps : {5.0, 10.0, 20.0, 50.0, paper_steps}) {
+        const double h = tau / steps;
+        const std::clock_t c0 = std::clock();
+        const Result res = collide(scheme, m, r, k, eps, eps_t, v_n, h);
+        const double cpu_us = 1e6 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        double worst = 0.0;  // over 16 entry phases
+        for (int q = 0; q < 16; ++q) {
+          const Result rq = collide(scheme, m, r, k, eps, eps_t, v_n, h, q / 16.0);
+          worst = std::max(worst, std::abs(rq.restitution / eps - 1.0));
+        }
+        const double ke = eps < 1.0 ? pile_ke(scheme, m, r, k, eps, steps) : NAN;
+        std::printf("%6.2f %6.2f %9.2f %9.3f | %+10.4f %10.4f %+10.4f %+10.4f %+10.4f | %10.2e | %9.1f%s\n",
+                    eps, eps_t, steps, h, res.restitution / eps - 1.0, worst,
+                    res.contact_time / tau - 1.0,
+                    res.max_overlap / peak_overlap(k, mu, eps, v_n) - 1.0,
+                    res.tangential - tangential_target(k, mu, eps, eps_t), ke, cpu_us,
+                    steps == paper_steps ? "  <- paper dt = 4.7 s" : "");
       }
-      std::printf("%6.2f %6.2f %9.2f %9.3f | %+10.4f %10.4f %+10.4f %+10.4f %+10.4f | %9d %9.1f%s\n",
-                  eps, eps_t, steps, h, res.restitution / eps - 1.0, worst,
-                  res.contact_time / tau - 1.0,
-                  res.max_overlap / peak_overlap(k, mu, eps, v_n) - 1.0,
-                  res.tangential - tangential_target(k, mu, eps, eps_t), res.steps_taken, cpu_us,
-                  steps == paper_steps ? "  <- paper dt = 4.7 s" : "");
     }
   }
-  std::printf("errors: relative for eps_n, tau, x_max; absolute for the tangential restitution "
-              "(target from Schwartz et al. 2012 eq. 35). Row: entry phase 0.5 of a step; "
-              "worst|err|: largest |eps_n error| over 8 entry phases. cpu_us: one collision.\n");
+  std::printf("\nerrors: relative for eps_n, tau, x_max (parabolic peak of the samples); absolute "
+              "for the tangential restitution (target Schwartz et al. 2012 eq. 35). Row: entry "
+              "phase 0.5; worst|err|: largest |eps_n error| over 16 entry phases. pile_KE: kinetic "
+              "energy / peak of a self-gravitating 27-sphere pile (mu_s = 0.5, eps_t = eps_n) after "
+              "70 collision times. cpu_us: one collision.\n");
+  const double c_trap = cost_per_step_us(ContactScheme::trapezoid);
+  const double c_pkd = cost_per_step_us(ContactScheme::pkdgrav);
+  std::printf("cost per step, 1000-sphere frictional clump (search + forces + KDK): trapezoid %.1f us, "
+              "pkdgrav %.1f us, ratio %.3f\n", c_trap, c_pkd, c_trap / c_pkd);
   return 0;
 }
