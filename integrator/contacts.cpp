@@ -287,8 +287,9 @@ inline double inverse_inertia_sum(const PairInput& in) {
 // midpoint rule: the stored springs integrate the same velocities as the positions).
 // Fills `out` with the spring force and torques and `state` with the springs.
 inline double trapezoid_springs(const ContactModel& m, const PairInput& in, double h,
-                                const PairState* old, PairState& state, PairResult& out) {
-  const PairGeometry g = pair_geometry(in);
+                                const PairState* old, PairState& state, PairResult& out,
+                                PairGeometry& g) {
+  g = pair_geometry(in);
   const double overlap_fraction = g.x / std::min(in.sp, in.sn);
   out.force = (-m.k_n * g.x) * g.nhat;
   out.torque_p.setZero();
@@ -370,8 +371,13 @@ inline double contact_fraction(const PairGeometry& g, double f_spring, double f_
 // holds more than it can give back), and the entry/exit weight. `half` carries the
 // half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
 inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, const PairInput& pred,
-                               double h, PairState& state, PairResult& out, bool& sliding) {
-  const PairGeometry g = pair_geometry(half), gp = pair_geometry(pred);
+                               const PairGeometry& g, double h, PairState& state, PairResult& out,
+                               bool& sliding) {
+  // The pass-1 geometry with the relative velocity at the predicted rates (eq. 1.3).
+  PairGeometry gp = g;
+  gp.u = (pred.vn - pred.vp) + g.ln * g.nhat.cross(pred.wn) + g.lp * g.nhat.cross(pred.wp);
+  gp.u_n = gp.u.dot(g.nhat);
+  gp.u_t = gp.u - gp.u_n * g.nhat;
   const double kappa = half.kappa;
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
   const double f_spring = -m.k_n * g.x;
@@ -479,6 +485,7 @@ struct ContactSolver::Impl {
   std::vector<std::uint32_t> first_start, second_start, second_fill, second_pairs;
 
   std::vector<double> kappa;                    // per pair (trapezoid)
+  std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2)
   std::vector<Vec3> acc_springs, ang_acc_springs;  // per particle (trapezoid pass 1)
 
   ContactHistory id_history() const;
@@ -744,6 +751,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       s.sqrt_mu_sum[j] += r;
     }
     s.kappa.resize(n_pairs);
+    s.geometry.resize(n_pairs);
     // Pass 1: the springs (increments from the half-step velocities).
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems) reduction(max : max_kappa)
@@ -759,7 +767,8 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       PairState dummy;
       PairResult result;
       s.overlap_fraction[k] =
-          trapezoid_springs(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result);
+          trapezoid_springs(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result,
+                            s.geometry[k]);
       s.force[k] = result.force;
       if (friction) {
         s.torque_p[k] = result.torque_p;
@@ -791,7 +800,8 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       PairState dummy;
       PairResult result;
       bool sliding = false;
-      trapezoid_dashpots(m, half, pred, dt, friction ? s.state[k] : dummy, result, sliding);
+      trapezoid_dashpots(m, half, pred, s.geometry[k], dt, friction ? s.state[k] : dummy, result,
+                         sliding);
       s.force[k] = result.force;
       if (friction) {
         s.torque_p[k] = result.torque_p;

@@ -316,3 +316,131 @@ TEST(ContactStiffExtreme, ZeroRestitutionAtTenStepsDoesNotRebound) {
     EXPECT_LT(std::abs(v_rel), 1e-3 * v0) << q;
   }
 }
+
+namespace {
+
+// Drives the solver with prescribed kinematics (positions, velocities, spins) and
+// accumulates the work the contact does on the two bodies, sum of h (F.v + T.w).
+struct Driven {
+  ContactSolver solver;
+  Particles p;
+  double h;
+  std::uint64_t step = 0;
+  std::vector<Vec3> acc, ang_acc;
+  ContactStepStats stats;
+  Driven(const ContactModel& m, Particles q, double dt) : solver(m), p(std::move(q)), h(dt) {}
+  double step_work() {
+    acc.assign(p.size(), Vec3::Zero());
+    ang_acc.assign(p.size(), Vec3::Zero());
+    solver.add_forces(p, p.velocity_m_s, p.spin_rad_s, p.spin_rad_s, h, ++step, acc, ang_acc, stats);
+    double w = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      w += h * (p.mass_kg[i] * acc[i].dot(p.velocity_m_s[i]) +
+                sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]) * ang_acc[i].dot(p.spin_rad_s[i]));
+    return w;
+  }
+};
+
+enum class Slider { tangential, rolling, twisting };
+
+// Load the slider to its cap at overlap x1, drop the load to x1/10, then reverse the
+// motion. Returns the work done by the contact during the reversal over the energy its
+// spring can give back at the start of it, |M|^2 / (2 k) for the moment (force) it
+// exerts then.
+double reversal_work_over_stored(Slider which, ContactScheme scheme) {
+  const double m = 1.0, r = 1.0, k = 1.0e4, x1 = 1e-2, rate = 0.05, beta = 0.5;
+  ContactModel model = simple_model(k, 1.0, which == Slider::rolling ? 0.0 : 0.3, 1.0,
+                                    which == Slider::rolling ? 0.2 : 0.0,
+                                    which == Slider::twisting ? 0.2 : 0.0, beta, scheme);
+  // Twisting: a spin about n has no tangential slip, so mu_s = 0.3 only enters the cap.
+  model.slip_rule = SlipRule::coulomb;
+  const double lever = beta * 0.5 * r;
+  const double k_spring = which == Slider::tangential ? model.k_t
+                          : which == Slider::rolling  ? k * lever * lever
+                                                      : 2.0 * model.k_t * lever * lever;
+  Particles p;
+  p.push_back(1, m, r, Vec3::Zero(), Vec3::Zero());
+  p.push_back(2, m, r, Vec3(2 * r - x1, 0, 0), Vec3::Zero());
+  Driven d(model, p, 1e-3);
+  auto set_motion = [&](double sign) {
+    d.p.velocity_m_s[1].setZero();
+    d.p.spin_rad_s[1].setZero();
+    if (which == Slider::tangential) d.p.velocity_m_s[1] = Vec3(0, sign * rate, 0);
+    if (which == Slider::rolling) d.p.spin_rad_s[1] = Vec3(0, 0, sign * rate / r);
+    if (which == Slider::twisting) d.p.spin_rad_s[1] = Vec3(sign * rate / r, 0, 0);
+  };
+  set_motion(1.0);
+  for (int s = 0; s < 2000; ++s) d.step_work();  // loaded past the cap, sliding
+  d.p.position_m[1].x() = 2 * r - 0.1 * x1;        // the load drops tenfold
+  set_motion(0.0);
+  d.step_work();
+  const double f = which == Slider::tangential ? (d.acc[1] * m).norm()
+                   : (d.ang_acc[1] * sphere_inertia_kg_m2(m, r)).norm();
+  const double stored = 0.5 * f * f / k_spring;
+  set_motion(-1.0);
+  double work = 0.0;
+  for (int s = 0; s < 4000; ++s) work += d.step_work();
+  return work / stored;
+}
+
+}  // namespace
+
+// Sliders never do positive work: after a load drop and a reversal the contact gives back
+// at most what its spring held (the trapezoid scheme sets the stored spring to the cap).
+// PKDGRAV's rolling and twisting sliders keep the over-stretched spring and push the
+// reversed rotation along (the issue: +12.5 J against 0.5 J stored).
+TEST(ContactStiffSliders, LoadDropAndReversalDoNoMoreWorkThanStored) {
+  for (Slider which : {Slider::tangential, Slider::rolling, Slider::twisting}) {
+    const double ratio = reversal_work_over_stored(which, ContactScheme::trapezoid);
+    EXPECT_LE(ratio, 1.0 + 1e-6) << static_cast<int>(which);
+  }
+  for (Slider which : {Slider::rolling, Slider::twisting}) {
+    const double ratio = reversal_work_over_stored(which, ContactScheme::pkdgrav);
+    std::printf("pkdgrav slider %d (1 rolling, 2 twisting): work / stored = %.3g\n",
+                static_cast<int>(which), ratio);
+    EXPECT_GT(ratio, 2.0) << static_cast<int>(which);
+  }
+}
+
+// The tangential spring stays in the tangent plane (S.n = 0 to round-off) over 500 turns of
+// a rigidly rotating contact whose normal precesses on a cone (twist and tilt each step).
+TEST(ContactStiffHistory, ShearStaysTangentOverFiveHundredTurns) {
+  const double m = 1.0, r = 1.0, k = 1.0e4, x = 1e-3, omega = 0.2;
+  for (ContactScheme scheme : {ContactScheme::trapezoid, ContactScheme::pkdgrav}) {
+    ContactModel model = simple_model(k, 0.5, 1.0e6, 1.0, 0.0, 0.0, 0.5, scheme);
+    const Vec3 n0 = Vec3(1.0, 0.0, 0.5).normalized();
+    const double d = 2 * r - x;
+    Particles p;
+    p.push_back(1, m, r, -0.5 * d * n0, Vec3::Zero());
+    p.push_back(2, m, r, 0.5 * d * n0, Vec3::Zero());
+    Driven drv(model, p, 2.0 * kPi / omega / 100.0);  // 100 steps per turn
+    ContactHistory h;
+    h.id_a = {1};
+    h.id_b = {2};
+    h.shear_m = {Vec3(0, 1, 0) * 1e-4};  // tangent to n0
+    h.normal_prev = {n0};
+    h.roll_rad = {Vec3::Zero()};
+    h.twist_rad = {0.0};
+    drv.solver.set_history(h);
+    const Vec3 axis(0, 0, 1);
+    double worst = 0.0;
+    for (int s = 1; s <= 500 * 100; ++s) {
+      const Eigen::AngleAxisd rot(omega * drv.h * s, axis);
+      for (int i = 0; i < 2; ++i) {
+        drv.p.position_m[i] = rot * p.position_m[i];
+        drv.p.velocity_m_s[i] = omega * axis.cross(drv.p.position_m[i]);
+        drv.p.spin_rad_s[i] = omega * axis;  // rigid rotation: no relative motion
+      }
+      drv.step_work();
+      if (s % 1000 == 0) {
+        const ContactHistory now = drv.solver.history();
+        const Vec3 n = (drv.p.position_m[1] - drv.p.position_m[0]).normalized();
+        worst = std::max(worst, std::abs(now.shear_m[0].dot(n)) / now.shear_m[0].norm());
+      }
+    }
+    std::printf("%s: max |S.n|/|S| over 500 turns = %.3g\n",
+                scheme == ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid", worst);
+    if (scheme == ContactScheme::trapezoid) EXPECT_LE(worst, 1e-12);
+    if (scheme == ContactScheme::pkdgrav) EXPECT_GT(worst, 1e-3);  // the fault it fixes
+  }
+}
