@@ -1,7 +1,9 @@
-// Tree gravity: time per force evaluation and force error against the direct
-// sum, for uniform spheres of N = 1e3, 1e4, 1e5 and theta = 0.3 ... 1.0.
+// Tree and fmm gravity: time per force evaluation and force error against the
+// direct sum, for uniform spheres of N = 1e3, 1e4, 1e5 and theta = 0.3 ... 1.0,
+// and the total momentum |sum m a| / sum m |a| of each evaluation.
 // Usage: bench_gravity [--n N]... [--theta T]... [--repeats R] [--leaf L]
 //                      [--group G] [--scalar] [--samples S]
+//                      [--method tree|fmm]... [--fmm-theta T]... [--fmm-leaf L] [--clumpy]
 // Results are recorded in bench/results/gravity.md.
 #include <algorithm>
 #include <chrono>
@@ -48,6 +50,26 @@ Cloud uniform_sphere(std::size_t n, std::uint64_t seed) {
   return c;
 }
 
+// The same mass in `clumps` dense balls (radius 0.05 R_cloud, random centres in the
+// cloud) holding 90 % of the particles, the rest uniform: a collapsed-like state.
+Cloud clumpy_sphere(std::size_t n, std::uint64_t seed, int clumps) {
+  Cloud c = uniform_sphere(n, seed);
+  std::mt19937_64 rng(seed + 1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> centre;
+  while (static_cast<int>(centre.size()) < clumps) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    if (p.squaredNorm() <= 0.5) centre.push_back(8.0e6 * p);
+  }
+  for (std::size_t i = 0; i < n * 9 / 10; ++i) {
+    Vec3 p;
+    do p = Vec3(u(rng), u(rng), u(rng));
+    while (p.squaredNorm() > 1.0);
+    c.position_m[i] = centre[i % centre.size()] + 0.05 * 8.0e6 * p;
+  }
+  return c;
+}
+
 double cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -73,7 +95,10 @@ int main(int argc, char** argv) {
   std::vector<double> thetas;
   int repeats = 5, leaf = -1, group = -1;
   std::size_t samples = 1000;
-  bool scalar = false;
+  bool scalar = false, clumpy = false;
+  std::vector<std::string> methods;
+  std::vector<double> fmm_thetas;
+  int fmm_leaf = -1;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     auto next = [&]() -> const char* {
@@ -90,6 +115,10 @@ int main(int argc, char** argv) {
     else if (arg == "--group") group = std::atoi(next());
     else if (arg == "--samples") samples = static_cast<std::size_t>(std::atof(next()));
     else if (arg == "--scalar") scalar = true;
+    else if (arg == "--clumpy") clumpy = true;
+    else if (arg == "--method") methods.push_back(next());
+    else if (arg == "--fmm-theta") fmm_thetas.push_back(std::atof(next()));
+    else if (arg == "--fmm-leaf") fmm_leaf = std::atoi(next());
     else {
       std::fprintf(stderr, "bench_gravity: unknown argument %s\n", arg.c_str());
       return 2;
@@ -97,6 +126,13 @@ int main(int argc, char** argv) {
   }
   if (sizes.empty()) sizes = {1000, 10000, 100000};
   if (thetas.empty()) thetas = {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  if (methods.empty()) methods = {"tree", "fmm"};
+  if (fmm_thetas.empty()) fmm_thetas = thetas;
+  for (const std::string& m : methods)
+    if (m != "tree" && m != "fmm") {
+      std::fprintf(stderr, "bench_gravity: unknown method %s (tree or fmm)\n", m.c_str());
+      return 2;
+    }
 
   int n_threads = 1;
 #ifdef _OPENMP
@@ -105,20 +141,25 @@ int main(int argc, char** argv) {
   cairn::GravityOptions base;
   if (leaf > 0) base.leaf_size = leaf;
   if (group > 0) base.group_size = group;
+  if (fmm_leaf > 0) base.fmm_leaf_size = fmm_leaf;
   base.simd = !scalar;
   {
     cairn::Gravity probe(base);
-    std::printf("# bench_gravity: threads=%d leaf_size=%d group_size=%d kernels=%s repeats=%d\n",
-                n_threads, base.leaf_size, base.group_size,
-                probe.uses_avx512() ? "avx512" : "scalar", repeats);
+    std::printf("# bench_gravity: threads=%d leaf_size=%d group_size=%d fmm_leaf_size=%d kernels=%s "
+                "repeats=%d cloud=%s\n",
+                n_threads, base.leaf_size, base.group_size, base.fmm_leaf_size,
+                probe.uses_avx512() ? "avx512" : "scalar", repeats, clumpy ? "clumpy" : "uniform");
   }
   std::printf("# times: median of the repeats, one force evaluation (build + walk), no potential\n");
   std::printf("# err = |a_tree - a_direct| / |a_direct| over the reference targets\n");
-  std::printf("%8s %6s %10s %10s %9s %9s %8s %8s %8s %7s %10s %10s %9s %8s\n", "N", "theta", "t_s", "t_min_s", "build_s",
-              "walk_s", "pp/part", "pc/part", "tests/g", "targ/g", "err_med", "err_p99", "direct/t", "B/part");
+  std::printf("# fmm: pc/part counts mutual cell-cell interactions per particle, tests/g and targ/g are per leaf\n");
+  std::printf("# mom = |sum m a| / sum m |a| of the evaluation\n");
+  std::printf("%6s %8s %6s %10s %10s %9s %9s %8s %8s %8s %7s %10s %10s %9s %8s %9s\n", "method", "N", "theta", "t_s",
+              "t_min_s", "build_s", "walk_s", "pp/part", "pc/part", "tests/g", "targ/g", "err_med", "err_p99",
+              "direct/t", "B/part", "mom");
 
   for (std::size_t n : sizes) {
-    const Cloud c = uniform_sphere(n, 12345 + n);
+    const Cloud c = clumpy ? clumpy_sphere(n, 12345 + n, 8) : uniform_sphere(n, 12345 + n);
     // Reference: direct sum, all targets for N <= 1e4, else a sample of `samples` targets.
     std::vector<std::size_t> targets;
     if (n <= 10000 || samples >= n) {
@@ -137,9 +178,11 @@ int main(int argc, char** argv) {
     std::printf("# N=%zu direct sum: %.4g s per evaluation%s\n", n, t_direct,
                 targets.size() < n ? " (extrapolated from the sampled targets)" : "");
 
-    for (double theta : thetas) {
+    for (const std::string& method : methods)
+    for (double theta : method == "fmm" ? fmm_thetas : thetas) {
       cairn::GravityOptions opt = base;
       opt.theta = theta;
+      opt.fmm = method == "fmm";
       cairn::Gravity grav(opt);
       std::vector<Vec3> acc(n);
       grav.compute(c.position_m, c.mass_kg, c.radius_m, acc);  // warm-up, sizes the buffers
@@ -162,7 +205,13 @@ int main(int argc, char** argv) {
       const double state_bytes = 8 + 8 + 8 + 3 * 24 + 24;
       const double bytes = state_bytes + static_cast<double>(grav.memory_bytes()) / static_cast<double>(n);
       const double t_med = quantile(times, 0.5);
-      std::printf("%8zu %6.2f %10.4g %10.4g %9.3g %9.3g %8.0f %8.0f %8.0f %7.1f %10.3e %10.3e %9.1f %8.0f\n", n, theta,
+      Vec3 momentum = Vec3::Zero();
+      double momentum_scale = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        momentum += c.mass_kg[i] * acc[i];
+        momentum_scale += c.mass_kg[i] * acc[i].norm();
+      }
+      std::printf("%6s %8zu %6.2f %10.4g %10.4g %9.3g %9.3g %8.0f %8.0f %8.0f %7.1f %10.3e %10.3e %9.1f %8.0f %9.2e\n", method.c_str(), n, theta,
                   t_med, quantile(times, 0.0), quantile(builds, 0.5), quantile(walks, 0.5),
                   static_cast<double>(cnt.particle_interactions) / evals,
                   static_cast<double>(cnt.cell_interactions) / evals,
@@ -170,8 +219,8 @@ int main(int argc, char** argv) {
                   static_cast<double>(cnt.evaluations) * static_cast<double>(n) /
                       static_cast<double>(cnt.groups),
                   quantile(err, 0.5),
-                  quantile(err, 0.99), t_direct / t_med, bytes);
-      std::printf("%8s %6s cpu_s per evaluation (all threads, median): %.4g\n", "", "",
+                  quantile(err, 0.99), t_direct / t_med, bytes, momentum.norm() / momentum_scale);
+      std::printf("%6s %8s %6s cpu_s per evaluation (all threads, median): %.4g\n", "", "", "",
                   quantile(cpus, 0.5));
       std::fflush(stdout);
     }

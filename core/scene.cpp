@@ -230,7 +230,9 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "gravity", origin);
   GravityParams g;
   g.theta = r.number("theta", g.theta, 0.0, 1.0);
-  g.use_direct = r.choice("method", "tree", {"tree", "direct"}) == "direct";
+  const std::string method = r.choice("method", "tree", {"tree", "direct", "fmm"});
+  g.use_direct = method == "direct";
+  g.use_fmm = method == "fmm";
   r.finish();
   return g;
 }

@@ -30,6 +30,7 @@ struct CloudParams {
 struct GravityParams {
   double theta = 0.5;                    // opening angle; 0 = exact
   bool use_direct = false;               // method = "direct" (O(N^2), tests and small N)
+  bool use_fmm = false;                  // method = "fmm" (dual tree, momentum exact)
 };
 
 enum class SlipRule { pkdgrav, coulomb };

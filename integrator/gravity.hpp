@@ -20,6 +20,8 @@ struct GravityOptions {
   int leaf_size = 16;        // a tree cell with more particles than this is split
   int group_size = 64;       // targets sharing one tree walk (runs of sibling cells, at most this many)
   bool simd = true;          // AVX-512 list kernels where the CPU has them (else portable scalar)
+  bool fmm = false;          // dual-tree mutual interactions (falcON-like, momentum exact; GRAVITY.md 7)
+  int fmm_leaf_size = 32;    // fmm: a cell with more particles than this is split
 };
 
 struct GravityCounters {

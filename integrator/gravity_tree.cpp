@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,7 @@
 
 #include "core/error.hpp"
 #include "integrator/gravity.hpp"
+#include "integrator/gravity_fmm.hpp"
 #include "integrator/gravity_lists.hpp"
 
 namespace cairn {
@@ -102,6 +104,7 @@ struct Gravity::Impl {
     std::vector<std::uint32_t> stack;
   };
   std::vector<ThreadLists> lists;
+  std::unique_ptr<FmmGravity> fmm;  // options.fmm: the dual-tree method (gravity_fmm.cpp)
 
   void build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
              std::span<const double> radius_m);
@@ -491,6 +494,7 @@ std::size_t Gravity::Impl::bytes() const {
                       nodes.capacity() * sizeof(Node) + walk_nodes.capacity() * sizeof(WalkNode) + groups.capacity() * sizeof(Group);
   for (const ThreadLists& tl : lists)
     total += tl.particles.bytes() + tl.cells.bytes() + tl.stack.capacity() * sizeof(std::uint32_t);
+  if (fmm) total += fmm->memory_bytes();
   return total;
 }
 
@@ -499,6 +503,7 @@ Gravity::Gravity(const GravityOptions& options) : impl_(nullptr) {
   impl_ = new Impl{};
   impl_->options = options;
   impl_->avx512 = options.simd && gravity_lists::cpu_has_avx512();
+  if (options.fmm && !options.direct) impl_->fmm = std::make_unique<FmmGravity>(options);
 }
 Gravity::~Gravity() { delete impl_; }
 Gravity::Gravity(Gravity&& other) noexcept : impl_(other.impl_) { other.impl_ = nullptr; }
@@ -530,6 +535,11 @@ void Gravity::compute(std::span<const Vec3> position_m, std::span<const double> 
                 ", acceleration " + std::to_string(acc_out.size()) + ", potential " +
                 std::to_string(potential_out.size()) + ")");
   if (n >= (std::size_t{1} << 31)) throw Error("gravity: too many particles for the tree");
+  if (im.fmm) {
+    im.fmm->compute(position_m, mass_kg, radius_m, acc_out, potential_out, im.counters);
+    im.counters.evaluations += 1;
+    return;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   im.build(position_m, mass_kg, radius_m);
   im.counters.build_s += elapsed_s(t0);

@@ -115,7 +115,7 @@ void check_forces(const Particles& p, const GravityOptions& gravity_options, std
   };
   result.check_forces_median = quantile(0.5);
   result.check_forces_p99 = quantile(0.99);
-  log << "check-forces: " << (gravity_options.direct ? "direct" : "tree") << " (theta = "
+  log << "check-forces: " << (gravity_options.direct ? "direct" : gravity_options.fmm ? "fmm" : "tree") << " (theta = "
       << gravity_options.theta << ") vs direct sum at " << m << " of " << n
       << " particles: median |da|/|a| = " << *result.check_forces_median
       << ", 99th percentile = " << *result.check_forces_p99 << "\n";
@@ -170,6 +170,7 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
     g.G = units::G_SI;
     g.theta = scene.gravity->theta;
     g.direct = scene.gravity->use_direct;
+    g.fmm = scene.gravity->use_fmm;
     stepper_options.gravity = g;
   }
   stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);

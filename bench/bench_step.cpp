@@ -1,0 +1,225 @@
+// A whole step of the paper's scene (data/scenes/paper.toml, N = 1e5) from two states,
+// per phase, wall and CPU time, for the tree and the fmm gravity at 1 and 2 threads:
+//   sparse     the paper's starting cloud (make_cloud, as `cairn run` builds it)
+//   collapsed  90 % of the particles packed into 20 simple-cubic balls at spacing
+//              1.98 r (1 % overlaps: ~6 contacts each inside, ~5.4 on average), at the
+//              sparse particles' places, the other 10 % left as they were
+// The pieces are the integrator's public ones (Stepper.advance: kicks, drift, gravity,
+// contacts; Stepper times and GravityCounters per phase). Output is timed as one
+// snapshot write and one diagnostics row, spread over the scene's output and
+// diagnostics intervals (steps).
+// Usage: bench_step [--scene FILE] [--n N] [--steps S] [--state sparse|collapsed]...
+//                   [--method tree|fmm]... [--theta T] [--fmm-theta T] [--threads T]...
+// Results: bench/RESULTS.md ("Whole step").
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/scene.hpp"
+#include "core/snapshot.hpp"
+#include "core/units.hpp"
+#include "integrator/contacts.hpp"
+#include "integrator/diagnostics.hpp"
+#include "integrator/initial_conditions.hpp"
+#include "integrator/leapfrog.hpp"
+#include "integrator/simulation.hpp"
+
+namespace {
+
+using cairn::Vec3;
+
+double cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// 90 % of the particles into 20 dense balls (simple cubic, spacing 1.98 r), centred on
+// 20 of the sparse cloud's particles spread over the cloud; velocities and spins zero.
+void collapse(cairn::Particles& p, double r) {
+  const std::size_t n = p.size(), n_clumps = 20, in_clumps = n * 9 / 10, per = in_clumps / n_clumps;
+  const double a = 1.98 * r;
+  // Lattice sites of a ball, nearest to the centre first.
+  std::vector<Vec3> sites;
+  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(per)) * 0.7)) + 2;
+  for (int i = -side; i <= side; ++i)
+    for (int j = -side; j <= side; ++j)
+      for (int k = -side; k <= side; ++k) sites.push_back(a * Vec3(i, j, k));
+  std::sort(sites.begin(), sites.end(),
+            [](const Vec3& x, const Vec3& y) { return x.squaredNorm() < y.squaredNorm(); });
+  if (sites.size() < per) {
+    std::fprintf(stderr, "bench_step: lattice too small\n");
+    std::exit(1);
+  }
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+  for (std::size_t c = 0; c < n_clumps; ++c) {
+    const Vec3 centre = p.position_m[c * (n / n_clumps)];
+    for (std::size_t s = 0; s < per; ++s) {
+      const std::size_t i = c * per + s;
+      p.position_m[i] = centre + sites[s] + r * Vec3(jitter(rng), jitter(rng), jitter(rng));
+      p.velocity_m_s[i].setZero();
+      p.spin_rad_s[i].setZero();
+    }
+  }
+}
+
+struct Row {
+  double wall = 0, cpu = 0, gravity = 0, build = 0, search = 0, forces = 0, kick = 0, output = 0;
+  double contacts_per_particle = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene_path = "data/scenes/paper.toml";
+  long long n_override = -1;
+  int steps = 5;
+  double theta = -1.0, fmm_theta = -1.0;
+  std::vector<std::string> states, methods;
+  std::vector<int> threads;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto next = [&]() -> const char* {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "bench_step: %s needs a value\n", arg.c_str());
+        std::exit(2);
+      }
+      return argv[++a];
+    };
+    if (arg == "--scene") scene_path = next();
+    else if (arg == "--n") n_override = static_cast<long long>(std::atof(next()));
+    else if (arg == "--steps") steps = std::atoi(next());
+    else if (arg == "--state") states.push_back(next());
+    else if (arg == "--method") methods.push_back(next());
+    else if (arg == "--theta") theta = std::atof(next());
+    else if (arg == "--fmm-theta") fmm_theta = std::atof(next());
+    else if (arg == "--threads") threads.push_back(std::atoi(next()));
+    else {
+      std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
+      return 2;
+    }
+  }
+  if (states.empty()) states = {"sparse", "collapsed"};
+  if (methods.empty()) methods = {"tree", "fmm"};
+  if (threads.empty()) threads = {1, 2};
+
+  cairn::Scene scene;
+  try {
+    scene = cairn::parse_scene_file(scene_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_step: %s\n", e.what());
+    return 1;
+  }
+  if (!scene.cloud || !scene.contacts || !scene.gravity) {
+    std::fprintf(stderr, "bench_step: %s needs [cloud], [gravity] and [contacts]\n", scene_path.c_str());
+    return 1;
+  }
+  cairn::CloudParams cloud = *scene.cloud;
+  if (n_override > 0) cloud.n_particles = static_cast<std::uint64_t>(n_override);
+  const cairn::CloudSetup setup = cairn::make_cloud(cloud, scene.run.seed, cairn::units::G_SI);
+  const double r = setup.particle_radius_m;
+  const double tree_theta = theta >= 0 ? theta : scene.gravity->theta;
+  const double fmm_th = fmm_theta >= 0 ? fmm_theta : tree_theta;
+  const std::string tmp_dir = (std::filesystem::temp_directory_path() / "cairn_bench_step").string();
+  std::filesystem::create_directories(tmp_dir);
+
+  std::printf("# bench_step: scene=%s N=%zu steps=%d (after one warm-up step) tree theta=%.2f fmm theta=%.2f\n",
+              scene_path.c_str(), setup.particles.size(), steps, tree_theta, fmm_th);
+  std::printf("# seconds per step; output = one snapshot / output interval + one diagnostics row / "
+              "diagnostics interval; cpu = process CPU time (all threads)\n");
+  std::printf("%-9s %-5s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s\n", "state", "grav", "thr", "wall_s", "cpu_s",
+              "gravity", "tree", "search", "c_force", "kick", "output", "contacts", "rest");
+
+  for (const std::string& state : states) {
+    cairn::Particles start = setup.particles;
+    if (state == "collapsed") collapse(start, r);
+    else if (state != "sparse") {
+      std::fprintf(stderr, "bench_step: unknown state %s\n", state.c_str());
+      return 2;
+    }
+    const cairn::ContactModel model = cairn::make_contact_model(*scene.contacts, start);
+    const double dt = cairn::choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
+    const std::uint64_t output_every = cairn::output_every_steps_for(scene.run.output_every_s, dt);
+    for (const std::string& method : methods) {
+      for (int t : threads) {
+#ifdef _OPENMP
+        omp_set_num_threads(t);
+#endif
+        cairn::StepperOptions so;
+        so.dt_s = dt;
+        cairn::GravityOptions g;
+        g.theta = method == "fmm" ? fmm_th : tree_theta;
+        g.fmm = method == "fmm";
+        so.gravity = g;
+        so.contacts = model;
+        cairn::Stepper stepper(so);
+        cairn::Particles p = start;
+        stepper.compute_initial_accelerations(p, 0, false);
+        stepper.advance(p, 0, false);  // warm-up: buffers sized
+        const cairn::PhaseTimes t0 = stepper.times();
+        const cairn::GravityCounters g0 = stepper.gravity()->counters();
+        const double w0 = now_s(), c0 = cpu_s();
+        std::uint64_t contacts = 0;
+        for (int s = 1; s <= steps; ++s) {
+          stepper.advance(p, static_cast<std::uint64_t>(s), false);
+          contacts += stepper.last_contact_stats().n_contacts;
+        }
+        Row row;
+        row.wall = (now_s() - w0) / steps;
+        row.cpu = (cpu_s() - c0) / steps;
+        const cairn::PhaseTimes& t1 = stepper.times();
+        const cairn::GravityCounters& g1 = stepper.gravity()->counters();
+        row.gravity = (g1.walk_s - g0.walk_s) / steps;
+        row.build = (g1.build_s - g0.build_s) / steps;
+        row.search = (t1.contact_search_s - t0.contact_search_s) / steps;
+        row.forces = (t1.contact_forces_s - t0.contact_forces_s) / steps;
+        row.kick = (t1.kick_drift_s - t0.kick_drift_s) / steps;
+        row.contacts_per_particle = 2.0 * static_cast<double>(contacts) / steps / static_cast<double>(p.size());
+        // Output: one diagnostics row (with the potential, as the run loop asks for it on
+        // those steps) and one snapshot, spread over their intervals.
+        const double d0 = now_s();
+        stepper.advance(p, static_cast<std::uint64_t>(steps + 1), true);
+        const double with_potential = now_s() - d0;
+        const double d1 = now_s();
+        const cairn::Diagnostics diag = cairn::compute_diagnostics(p, stepper.potential_J_kg(), std::nullopt);
+        const double diag_s = now_s() - d1 + std::max(0.0, with_potential - row.wall);
+        (void)diag;
+        cairn::Snapshot snap;
+        snap.particles = p;
+        snap.integrator = stepper.integrator_state();
+        snap.contacts = stepper.contacts()->history();
+        const double s0 = now_s();
+        cairn::write_snapshot(tmp_dir + "/snap.h5", snap);
+        const double snap_s = now_s() - s0;
+        row.output = diag_s / static_cast<double>(std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps)) +
+                     snap_s / static_cast<double>(output_every);
+        const double rest = row.wall - row.gravity - row.build - row.search - row.forces - row.kick;
+        std::printf("%-9s %-5s %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f\n", state.c_str(),
+                    method.c_str(), t, row.wall + row.output, row.cpu, row.gravity, row.build, row.search,
+                    row.forces, row.kick, row.output, row.contacts_per_particle, rest);
+        std::printf("# %s %s %d threads: snapshot write %.3f s every %llu steps, diagnostics row %.4f s every %llu steps\n",
+                    state.c_str(), method.c_str(), t, snap_s, static_cast<unsigned long long>(output_every), diag_s,
+                    static_cast<unsigned long long>(scene.run.diagnostics_every_steps));
+        std::fflush(stdout);
+      }
+    }
+  }
+  std::filesystem::remove_all(tmp_dir);
+  return 0;
+}

@@ -1,0 +1,605 @@
+// Dual-tree (falcON-style) gravity: mutual cell-cell interactions with Taylor
+// expansions of the far field, exact softened sums between near leaves.
+//
+// 1. Build: Morton sort, octree of key ranges (leaves of at most fmm_leaf_size),
+//    per cell mass, centre of mass z, traceless quadrupole Q, r_b (bound on
+//    |x - z|), bounding box and largest radius, all in the tree's frame.
+// 2. Walk (serial, deterministic): interact(A, B) accepts the pair when
+//    r_b(A) + r_b(B) < theta |z_A - z_B| and the boxes are farther apart than
+//    r_max(A) + r_max(B) (no accepted pair can touch); then one set of derivatives
+//    of 1/r gives the Taylor coefficients of both fields (equal and opposite forces).
+//    Otherwise the larger cell is split; two leaves become a near pair.
+// 3. Down: coefficients are shifted from parent to child centres (exact polynomial
+//    re-centring) and evaluated at the particles of each leaf.
+// 4. Near field: each leaf sums the particles of its near leaves with the tree's list
+//    kernels (spline softening while overlapping); both leaves of a pair see the pair,
+//    and the pair kernel is symmetric, so the near forces cancel to round-off.
+// Derivation: integrator/GRAVITY.md section 7.
+#include "integrator/gravity_fmm.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/error.hpp"
+#include "integrator/gravity_lists.hpp"
+
+namespace cairn {
+namespace {
+
+constexpr int kBits = 21;  // bits per axis of the Morton key
+constexpr std::size_t kMinParticlesForThreads = 20000;
+// A pair of cells that fails the acceptance test and has at most this many particle
+// pairs is summed exactly instead of being split further (a split costs opening tests
+// and expansions worth about as much as ~100 vectorised pair terms).
+constexpr std::uint64_t kDirectPairs = 256;
+
+// Packed symmetric tensors: rank 2 as xx xy xz yy yz zz, rank 3 as
+// xxx xxy xxz xyy xyz xzz yyy yyz yzz zzz.
+constexpr int kIdx2[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+constexpr int kIdx3[3][3][3] = {{{0, 1, 2}, {1, 3, 4}, {2, 4, 5}},
+                                {{1, 3, 4}, {3, 6, 7}, {4, 7, 8}},
+                                {{2, 4, 5}, {4, 7, 8}, {5, 8, 9}}};
+constexpr int kTrip[10][3] = {{0, 0, 0}, {0, 0, 1}, {0, 0, 2}, {0, 1, 1}, {0, 1, 2},
+                              {0, 2, 2}, {1, 1, 1}, {1, 1, 2}, {1, 2, 2}, {2, 2, 2}};
+
+// Taylor coefficients of psi(u) = sum_b m_b / |z + u - x_b| about a cell centre z:
+// psi(u) = c0 + c1.u + u.c2.u / 2 + c3[u,u,u] / 6; acceleration G grad psi,
+// potential -G psi.
+struct Taylor {
+  double c0;
+  double c1[3];
+  double c2[6];
+  double c3[10];
+};
+
+struct Cell {
+  double com[3];
+  double mass;
+  double quad[6];       // traceless, about com, kg m^2
+  double lo[3], hi[3];  // box of particle centres
+  double rb;            // bound on |x - com|
+  double r_max;         // largest radius
+  std::uint32_t begin, end, first_child, n_children;
+  std::uint32_t parent;  // the root is its own parent
+};
+
+std::uint64_t spread3(std::uint64_t v) {
+  v &= 0x1fffffULL;
+  v = (v | (v << 32)) & 0x1f00000000ffffULL;
+  v = (v | (v << 16)) & 0x1f0000ff0000ffULL;
+  v = (v | (v << 8)) & 0x100f00f00f00f00fULL;
+  v = (v | (v << 4)) & 0x10c30c30c30c30c3ULL;
+  v = (v | (v << 2)) & 0x1249249249249249ULL;
+  return v;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct FmmGravity::Impl {
+  GravityOptions options;
+  bool avx512 = false;
+
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  std::vector<std::uint32_t> original;
+  std::vector<double> x, y, z, m, r;
+  std::vector<Cell> cells;
+  std::vector<Taylor> taylor;
+  std::vector<std::uint32_t> leaves;                                   // leaf cell indices
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> near_pairs;     // (cell A, cell B), A <= B
+  std::vector<std::uint32_t> near_start, near_list, cursor;            // CSR by cell
+  std::vector<double> far_ax, far_ay, far_az, far_phi;                 // sorted order
+  std::vector<gravity_lists::ParticleList> lists;                      // per thread
+  double theta2 = 0.0;
+  std::uint64_t n_cc = 0, n_tested = 0;
+
+  void build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
+             std::span<const double> radius_m);
+  void split(std::uint32_t index, int level);
+  void finish(std::uint32_t index);
+  void self(std::uint32_t a);
+  void interact(std::uint32_t a, std::uint32_t b);
+  void mutual(std::uint32_t a, std::uint32_t b);
+  void down_and_evaluate(bool want_potential);
+  void near_field(std::span<Vec3> acc_out, std::span<double> potential_out, std::uint64_t& n_pp);
+  std::size_t bytes() const;
+};
+
+void FmmGravity::Impl::build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
+                             std::span<const double> radius_m) {
+  const std::size_t n = position_m.size();
+  Vec3 lo = position_m[0], hi = position_m[0];
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!position_m[i].allFinite())
+      throw Error("gravity: particle " + std::to_string(i) + " has a non-finite position");
+    lo = lo.cwiseMin(position_m[i]);
+    hi = hi.cwiseMax(position_m[i]);
+  }
+  const Vec3 centre = 0.5 * (lo + hi);
+  double half = 0.5 * (hi - lo).maxCoeff();
+  half = half > 0.0 ? half * (1.0 + 1e-9) : 1.0;
+  const double scale = static_cast<double>(1u << kBits) / (2.0 * half);
+  const double top = static_cast<double>((1u << kBits) - 1u);
+  keyed.resize(n);
+  const std::size_t half_n = n / 2;
+  [[maybe_unused]] int threads = 1;
+#ifdef _OPENMP
+  if (n >= kMinParticlesForThreads) threads = std::min(2, omp_get_max_threads());
+#endif
+  // Two halves sorted on their own threads, then merged: (key, index) pairs are unique,
+  // so the order does not depend on the thread count.
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int part = 0; part < 2; ++part) {
+    const std::size_t b = part == 0 ? 0 : half_n, e = part == 0 ? half_n : n;
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint64_t key = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double c = std::clamp(std::floor((position_m[i][a] - centre[a] + half) * scale), 0.0, top);
+        key |= spread3(static_cast<std::uint64_t>(c)) << (2 - a);
+      }
+      keyed[i] = {key, static_cast<std::uint32_t>(i)};
+    }
+    std::sort(keyed.begin() + static_cast<std::ptrdiff_t>(b), keyed.begin() + static_cast<std::ptrdiff_t>(e));
+  }
+  std::inplace_merge(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(half_n), keyed.end());
+  original.resize(n);
+  x.resize(n);
+  y.resize(n);
+  z.resize(n);
+  m.resize(n);
+  r.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = keyed[k].second;
+    original[k] = i;
+    x[k] = position_m[i].x() - centre.x();
+    y[k] = position_m[i].y() - centre.y();
+    z[k] = position_m[i].z() - centre.z();
+    m[k] = mass_kg[i];
+    r[k] = radius_m[i];
+  }
+  cells.clear();
+  cells.reserve(n / 4 + 16);
+  cells.push_back(Cell{});
+  cells[0].begin = 0;
+  cells[0].end = static_cast<std::uint32_t>(n);
+  cells[0].parent = 0;
+  split(0, 0);
+  leaves.clear();
+  for (std::uint32_t c = 0; c < cells.size(); ++c)
+    if (cells[c].n_children == 0) leaves.push_back(c);
+}
+
+// Children of `index` are contiguous and created before their own children, so a
+// parent's index is always below its children's (the downward pass runs in order).
+void FmmGravity::Impl::split(std::uint32_t index, int level) {
+  const std::uint32_t b = cells[index].begin, e = cells[index].end;
+  cells[index].n_children = 0;
+  cells[index].first_child = 0;
+  if ((e - b) > static_cast<std::uint32_t>(options.fmm_leaf_size) && level < kBits) {
+    const int shift = 3 * (kBits - 1 - level);
+    std::array<std::uint32_t, 9> bound{};
+    bound[0] = b;
+    std::uint32_t k = b;
+    for (std::uint32_t oct = 0; oct < 8; ++oct) {
+      while (k < e && ((keyed[k].first >> shift) & 7u) == oct) ++k;
+      bound[oct + 1] = k;
+    }
+    const std::uint32_t first = static_cast<std::uint32_t>(cells.size());
+    std::uint32_t count = 0;
+    for (int oct = 0; oct < 8; ++oct) {
+      if (bound[oct + 1] == bound[oct]) continue;
+      Cell c{};
+      c.begin = bound[oct];
+      c.end = bound[oct + 1];
+      c.parent = index;
+      cells.push_back(c);
+      ++count;
+    }
+    cells[index].first_child = first;
+    cells[index].n_children = count;
+    for (std::uint32_t c = first; c < first + count; ++c) split(c, level + 1);
+  }
+  finish(index);
+}
+
+void FmmGravity::Impl::finish(std::uint32_t index) {
+  Cell& c = cells[index];
+  for (int a = 0; a < 3; ++a) {
+    c.lo[a] = INFINITY;
+    c.hi[a] = -INFINITY;
+  }
+  c.mass = 0.0;
+  c.r_max = 0.0;
+  double mx = 0.0, my = 0.0, mz = 0.0;
+  if (c.n_children == 0) {
+    for (std::uint32_t k = c.begin; k < c.end; ++k) {
+      c.mass += m[k];
+      mx += m[k] * x[k];
+      my += m[k] * y[k];
+      mz += m[k] * z[k];
+      const double p[3] = {x[k], y[k], z[k]};
+      for (int a = 0; a < 3; ++a) {
+        c.lo[a] = std::min(c.lo[a], p[a]);
+        c.hi[a] = std::max(c.hi[a], p[a]);
+      }
+      c.r_max = std::max(c.r_max, r[k]);
+    }
+  } else {
+    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) {
+      const Cell& ch = cells[q];
+      c.mass += ch.mass;
+      mx += ch.mass * ch.com[0];
+      my += ch.mass * ch.com[1];
+      mz += ch.mass * ch.com[2];
+      for (int a = 0; a < 3; ++a) {
+        c.lo[a] = std::min(c.lo[a], ch.lo[a]);
+        c.hi[a] = std::max(c.hi[a], ch.hi[a]);
+      }
+      c.r_max = std::max(c.r_max, ch.r_max);
+    }
+  }
+  // The expansion centre is the centre of mass (no dipole term); massless cells use the
+  // box centre. It is not clamped: the dipole about it must vanish for exact momentum.
+  if (c.mass > 0.0) {
+    c.com[0] = mx / c.mass;
+    c.com[1] = my / c.mass;
+    c.com[2] = mz / c.mass;
+  } else {
+    for (int a = 0; a < 3; ++a) c.com[a] = 0.5 * (c.lo[a] + c.hi[a]);
+  }
+  for (double& q : c.quad) q = 0.0;
+  // Q_ab = sum m (3 s_a s_b - s^2 delta_ab) about com; children by the parallel-axis theorem.
+  auto add_point = [&c](double mass, double sx, double sy, double sz) {
+    const double s2 = sx * sx + sy * sy + sz * sz;
+    c.quad[0] += mass * (3.0 * sx * sx - s2);
+    c.quad[1] += mass * (3.0 * sx * sy);
+    c.quad[2] += mass * (3.0 * sx * sz);
+    c.quad[3] += mass * (3.0 * sy * sy - s2);
+    c.quad[4] += mass * (3.0 * sy * sz);
+    c.quad[5] += mass * (3.0 * sz * sz - s2);
+  };
+  double rb = 0.0;
+  if (c.n_children == 0) {
+    for (std::uint32_t k = c.begin; k < c.end; ++k) {
+      const double sx = x[k] - c.com[0], sy = y[k] - c.com[1], sz = z[k] - c.com[2];
+      add_point(m[k], sx, sy, sz);
+      rb = std::max(rb, std::sqrt(sx * sx + sy * sy + sz * sz));
+    }
+  } else {
+    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) {
+      const Cell& ch = cells[q];
+      const double sx = ch.com[0] - c.com[0], sy = ch.com[1] - c.com[1], sz = ch.com[2] - c.com[2];
+      add_point(ch.mass, sx, sy, sz);
+      for (int k = 0; k < 6; ++k) c.quad[k] += ch.quad[k];
+      rb = std::max(rb, std::sqrt(sx * sx + sy * sy + sz * sz) + ch.rb);
+    }
+    double corner2 = 0.0;  // the farthest box corner is a second bound
+    for (int a = 0; a < 3; ++a) {
+      const double d = std::max(std::abs(c.com[a] - c.lo[a]), std::abs(c.hi[a] - c.com[a]));
+      corner2 += d * d;
+    }
+    rb = std::min(rb, std::sqrt(corner2));
+  }
+  double extent = 0.0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, c.hi[a] - c.lo[a]);
+  c.rb = rb * (1.0 + 1e-12) + 1e-12 * extent;  // guard against rounding in the sums
+}
+
+// Mutual far-field interaction of cells a and b (GRAVITY.md 7.2). With R = z_a - z_b and
+// D^n the n-th derivative tensor of 1/|R|, the field of b at z_a + u is, to total order 3,
+//   psi_a(u) = M_b D0 + D2:Q_b/6 + (M_b D1 + D3:Q_b/6).u + M_b D2[u,u]/2 + M_b D3[u,u,u]/6,
+// and that of a at z_b + u the same with R -> -R (D^n -> (-1)^n D^n) and a <-> b.
+void FmmGravity::Impl::mutual(std::uint32_t ia, std::uint32_t ib) {
+  const Cell& A = cells[ia];
+  const Cell& B = cells[ib];
+  const double R[3] = {A.com[0] - B.com[0], A.com[1] - B.com[1], A.com[2] - B.com[2]};
+  const double r2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
+  const double i1 = 1.0 / std::sqrt(r2);
+  const double i2 = i1 * i1;
+  const double i3 = i1 * i2;
+  const double i5 = i3 * i2;
+  const double i7 = i5 * i2;
+  // D1_a = -R_a / r^3
+  double d1[3];
+  for (int a = 0; a < 3; ++a) d1[a] = -R[a] * i3;
+  // D2_ab = 3 R_a R_b / r^5 - delta_ab / r^3
+  double d2[6];
+  for (int a = 0; a < 3; ++a)
+    for (int b = a; b < 3; ++b) d2[kIdx2[a][b]] = 3.0 * R[a] * R[b] * i5 - (a == b ? i3 : 0.0);
+  // D3_abc = -15 R_a R_b R_c / r^7 + 3 (R_a d_bc + R_b d_ac + R_c d_ab) / r^5
+  double d3[10];
+  for (int t = 0; t < 10; ++t) {
+    const int a = kTrip[t][0], b = kTrip[t][1], c = kTrip[t][2];
+    const double delta = (b == c ? R[a] : 0.0) + (a == c ? R[b] : 0.0) + (a == b ? R[c] : 0.0);
+    d3[t] = -15.0 * R[a] * R[b] * R[c] * i7 + 3.0 * delta * i5;
+  }
+  // Quadrupole terms: D2:Q/6 = (R.Q.R) / (2 r^5); D3:Q/6 = Q.R / r^5 - 5/2 (R.Q.R) R / r^7.
+  // The source quadrupole's gradient term (order 2 in u, total order 4) is kept as well:
+  // D4:Q/6 = [105 R_a R_b (R.Q.R)/r^9 - 15 (2 R_a (QR)_b + 2 R_b (QR)_a + d_ab R.Q.R)/r^7
+  // + 6 Q_ab/r^5] / 6. It acts on a cell's dipole about its centre of mass, which is zero,
+  // so it adds nothing to the cell's total force and momentum stays exact (GRAVITY.md 7.3).
+  const double i9 = i7 * i2;
+  auto quad_terms = [&](const double* q, double& p0, double* g, double* h) {
+    const double qr[3] = {q[0] * R[0] + q[1] * R[1] + q[2] * R[2],
+                          q[1] * R[0] + q[3] * R[1] + q[4] * R[2],
+                          q[2] * R[0] + q[4] * R[1] + q[5] * R[2]};
+    const double rqr = R[0] * qr[0] + R[1] * qr[1] + R[2] * qr[2];
+    p0 = 0.5 * rqr * i5;
+    for (int a = 0; a < 3; ++a) g[a] = qr[a] * i5 - 2.5 * rqr * i7 * R[a];
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b) {
+        const int k = kIdx2[a][b];
+        h[k] = (105.0 * R[a] * R[b] * rqr * i9 -
+                15.0 * (2.0 * R[a] * qr[b] + 2.0 * R[b] * qr[a] + (a == b ? rqr : 0.0)) * i7 +
+                6.0 * q[k] * i5) / 6.0;
+      }
+  };
+  double pb0, gb[3], hb[6], pa0, ga[3], ha[6];
+  quad_terms(B.quad, pb0, gb, hb);
+  quad_terms(A.quad, pa0, ga, ha);
+  Taylor& ta = taylor[ia];
+  Taylor& tb = taylor[ib];
+  const double ma = A.mass, mb = B.mass;
+  ta.c0 += mb * i1 + pb0;
+  tb.c0 += ma * i1 + pa0;
+  for (int a = 0; a < 3; ++a) {
+    ta.c1[a] += mb * d1[a] + gb[a];
+    tb.c1[a] -= ma * d1[a] + ga[a];
+  }
+  for (int k = 0; k < 6; ++k) {
+    ta.c2[k] += mb * d2[k] + hb[k];
+    tb.c2[k] += ma * d2[k] + ha[k];
+  }
+  for (int k = 0; k < 10; ++k) {
+    ta.c3[k] += mb * d3[k];
+    tb.c3[k] -= ma * d3[k];
+  }
+  ++n_cc;
+}
+
+void FmmGravity::Impl::self(std::uint32_t a) {
+  const Cell& c = cells[a];
+  const std::uint64_t n_a = c.end - c.begin;
+  if (c.n_children == 0 || n_a * n_a <= kDirectPairs) {
+    near_pairs.emplace_back(a, a);
+    return;
+  }
+  const std::uint32_t f = c.first_child, e = c.first_child + c.n_children;
+  for (std::uint32_t i = f; i < e; ++i) self(i);
+  for (std::uint32_t i = f; i < e; ++i)
+    for (std::uint32_t j = i + 1; j < e; ++j) interact(i, j);
+}
+
+void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib) {
+  ++n_tested;
+  const Cell& A = cells[ia];
+  const Cell& B = cells[ib];
+  double r2 = 0.0, gap2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = A.com[a] - B.com[a];
+    r2 += d * d;
+    const double g = std::max({0.0, A.lo[a] - B.hi[a], B.lo[a] - A.hi[a]});
+    gap2 += g * g;
+  }
+  const double rsum = A.rb + B.rb;
+  const double contact = A.r_max + B.r_max;
+  // Accept: (r_b(A) + r_b(B)) < theta |z_A - z_B|, and no particle pair of A x B can touch.
+  if (rsum * rsum < theta2 * r2 && gap2 > contact * contact) {
+    mutual(ia, ib);
+    return;
+  }
+  const bool leaf_a = A.n_children == 0, leaf_b = B.n_children == 0;
+  const std::uint64_t n_pairs = static_cast<std::uint64_t>(A.end - A.begin) * (B.end - B.begin);
+  if ((leaf_a && leaf_b) || n_pairs <= kDirectPairs) {
+    near_pairs.emplace_back(std::min(ia, ib), std::max(ia, ib));
+    return;
+  }
+  // Split the larger cell (a leaf is never split).
+  if (!leaf_a && (leaf_b || A.rb >= B.rb)) {
+    for (std::uint32_t c = A.first_child; c < A.first_child + A.n_children; ++c) interact(c, ib);
+  } else {
+    for (std::uint32_t c = B.first_child; c < B.first_child + B.n_children; ++c) interact(ia, c);
+  }
+}
+
+// Shifts every cell's expansion to its children's centres, parents first, and evaluates
+// the leaves' expansions at their particles: psi(s + u) re-expanded about the child
+// centre (s = z_child - z_parent) is a polynomial identity, exact to round-off.
+void FmmGravity::Impl::down_and_evaluate(bool want_potential) {
+  for (std::uint32_t p = 0; p < cells.size(); ++p) {
+    const Cell& c = cells[p];
+    if (c.n_children == 0) continue;
+    const Taylor& tp = taylor[p];
+    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) {
+      const double s[3] = {cells[q].com[0] - c.com[0], cells[q].com[1] - c.com[1],
+                           cells[q].com[2] - c.com[2]};
+      Taylor& t = taylor[q];
+      // c2'_ab = c2_ab + c3_abc s_c
+      double c2s[3][3], c3ss[3] = {0.0, 0.0, 0.0}, c2ss = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          double v = 0.0;
+          for (int k = 0; k < 3; ++k) v += tp.c3[kIdx3[a][b][k]] * s[k];
+          c2s[a][b] = v;  // c3_abk s_k
+        }
+      for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b) t.c2[kIdx2[a][b]] += tp.c2[kIdx2[a][b]] + c2s[a][b];
+      // c1'_a = c1_a + c2_ab s_b + c3_abc s_b s_c / 2
+      for (int a = 0; a < 3; ++a) {
+        double v = tp.c1[a];
+        for (int b = 0; b < 3; ++b) v += tp.c2[kIdx2[a][b]] * s[b] + 0.5 * c2s[a][b] * s[b];
+        t.c1[a] += v;
+        c3ss[a] = 0.0;
+        for (int b = 0; b < 3; ++b) c3ss[a] += c2s[a][b] * s[b];  // c3_abc s_b s_c
+      }
+      // c0' = c0 + c1.s + s.c2.s / 2 + c3[s,s,s] / 6
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) c2ss += tp.c2[kIdx2[a][b]] * s[a] * s[b];
+      t.c0 += tp.c0 + tp.c1[0] * s[0] + tp.c1[1] * s[1] + tp.c1[2] * s[2] + 0.5 * c2ss +
+              (c3ss[0] * s[0] + c3ss[1] * s[1] + c3ss[2] * s[2]) / 6.0;
+      for (int k = 0; k < 10; ++k) t.c3[k] += tp.c3[k];
+    }
+  }
+  const long long n_leaves = static_cast<long long>(leaves.size());
+#pragma omp parallel for schedule(static) if (x.size() >= kMinParticlesForThreads)
+  for (long long l = 0; l < n_leaves; ++l) {
+    const std::uint32_t ci = leaves[static_cast<std::size_t>(l)];
+    const Cell& c = cells[ci];
+    const Taylor& t = taylor[ci];
+    for (std::uint32_t k = c.begin; k < c.end; ++k) {
+      const double u[3] = {x[k] - c.com[0], y[k] - c.com[1], z[k] - c.com[2]};
+      // grad psi(u)_a = c1_a + c2_ab u_b + c3_abc u_b u_c / 2
+      double g[3];
+      double psi2 = 0.0, psi3 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        double v2 = 0.0, v3 = 0.0;
+        for (int b = 0; b < 3; ++b) {
+          v2 += t.c2[kIdx2[a][b]] * u[b];
+          double w = 0.0;
+          for (int cc = 0; cc < 3; ++cc) w += t.c3[kIdx3[a][b][cc]] * u[cc];
+          v3 += w * u[b];
+        }
+        g[a] = t.c1[a] + v2 + 0.5 * v3;
+        psi2 += v2 * u[a];
+        psi3 += v3 * u[a];
+      }
+      far_ax[k] = g[0];
+      far_ay[k] = g[1];
+      far_az[k] = g[2];
+      // psi(u) = c0 + c1.u + u.c2.u / 2 + c3[u,u,u] / 6
+      if (want_potential)
+        far_phi[k] = t.c0 + t.c1[0] * u[0] + t.c1[1] * u[1] + t.c1[2] * u[2] + 0.5 * psi2 + psi3 / 6.0;
+    }
+  }
+}
+
+void FmmGravity::Impl::near_field(std::span<Vec3> acc_out, std::span<double> potential_out,
+                                  std::uint64_t& n_pp) {
+  int n_threads = 1;
+#ifdef _OPENMP
+  n_threads = omp_get_max_threads();
+#endif
+  if (x.size() < kMinParticlesForThreads) n_threads = 1;
+  if (static_cast<int>(lists.size()) < n_threads) lists.resize(static_cast<std::size_t>(n_threads));
+  const bool want_potential = !potential_out.empty();
+  const double G = options.G;
+  const long long n_leaves = static_cast<long long>(leaves.size());
+  std::uint64_t pp = 0;
+#pragma omp parallel num_threads(n_threads) reduction(+ : pp)
+  {
+    int thread = 0;
+#ifdef _OPENMP
+    thread = omp_get_thread_num();
+#endif
+    gravity_lists::ParticleList& list = lists[static_cast<std::size_t>(thread)];
+#pragma omp for schedule(dynamic, 4)
+    for (long long l = 0; l < n_leaves; ++l) {
+      const std::uint32_t ci = leaves[static_cast<std::size_t>(l)];
+      const Cell& c = cells[ci];
+      list.clear();
+      // Near pairs of the leaf and of all its ancestors (each particle pair is in one).
+      for (std::uint32_t anc = ci;; anc = cells[anc].parent) {
+        for (std::uint32_t e = near_start[anc]; e < near_start[anc + 1]; ++e) {
+          const Cell& s = cells[near_list[e]];
+          for (std::uint32_t k = s.begin; k < s.end; ++k) list.push(x[k], y[k], z[k], m[k], r[k], k);
+        }
+        if (anc == 0) break;
+      }
+      for (std::uint32_t k = c.begin; k < c.end; ++k) {
+        const gravity_lists::Target target{x[k], y[k], z[k], r[k], static_cast<std::int64_t>(k)};
+        const gravity_lists::Sums s = avx512 ? gravity_lists::sum_particles_avx512(list, target, want_potential)
+                                             : gravity_lists::sum_particles_scalar(list, target, want_potential);
+        const std::uint32_t i = original[k];
+        acc_out[i] = Vec3(G * (s.ax + far_ax[k]), G * (s.ay + far_ay[k]), G * (s.az + far_az[k]));
+        if (want_potential) potential_out[i] = -G * (s.phi + far_phi[k]);
+      }
+      pp += static_cast<std::uint64_t>(c.end - c.begin) * (list.size() - 1);
+    }
+  }
+  n_pp += pp;
+}
+
+std::size_t FmmGravity::Impl::bytes() const {
+  std::size_t total = keyed.capacity() * sizeof(keyed[0]) + original.capacity() * sizeof(std::uint32_t) +
+                      (x.capacity() + y.capacity() + z.capacity() + m.capacity() + r.capacity()) * sizeof(double) +
+                      cells.capacity() * sizeof(Cell) + taylor.capacity() * sizeof(Taylor) +
+                      leaves.capacity() * sizeof(std::uint32_t) + near_pairs.capacity() * sizeof(near_pairs[0]) +
+                      (near_start.capacity() + near_list.capacity() + cursor.capacity()) * sizeof(std::uint32_t) +
+                      (far_ax.capacity() + far_ay.capacity() + far_az.capacity() + far_phi.capacity()) *
+                          sizeof(double);
+  for (const auto& l : lists) total += l.bytes();
+  return total;
+}
+
+FmmGravity::FmmGravity(const GravityOptions& options) : impl_(std::make_unique<Impl>()) {
+  if (options.fmm_leaf_size < 1 || options.fmm_leaf_size > 1024)
+    throw Error("gravity: fmm_leaf_size = " + std::to_string(options.fmm_leaf_size) +
+                " is outside [1, 1024]");
+  impl_->options = options;
+  impl_->avx512 = options.simd && gravity_lists::cpu_has_avx512();
+}
+FmmGravity::~FmmGravity() = default;
+FmmGravity::FmmGravity(FmmGravity&&) noexcept = default;
+FmmGravity& FmmGravity::operator=(FmmGravity&&) noexcept = default;
+
+void FmmGravity::compute(std::span<const Vec3> position_m, std::span<const double> mass_kg,
+                         std::span<const double> radius_m, std::span<Vec3> acc_out,
+                         std::span<double> potential_out, GravityCounters& counters) {
+  Impl& im = *impl_;
+  const auto t0 = std::chrono::steady_clock::now();
+  im.build(position_m, mass_kg, radius_m);
+  counters.build_s += seconds_since(t0);
+  counters.tree_builds += 1;
+
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::size_t n = position_m.size();
+  // theta = 0 accepts nothing: every pair is a near pair (the exact sum).
+  im.theta2 = im.options.theta * im.options.theta;
+  im.taylor.assign(im.cells.size(), Taylor{});
+  im.near_pairs.clear();
+  im.n_cc = 0;
+  im.n_tested = 0;
+  im.self(0);
+  // Near lists per leaf, in the order the walk found the pairs (deterministic).
+  im.near_start.assign(im.cells.size() + 1, 0);
+  for (const auto& [a, b] : im.near_pairs) {
+    ++im.near_start[a + 1];
+    if (a != b) ++im.near_start[b + 1];
+  }
+  for (std::size_t c = 0; c < im.cells.size(); ++c) im.near_start[c + 1] += im.near_start[c];
+  im.near_list.resize(im.near_start.back());
+  im.cursor.assign(im.near_start.begin(), im.near_start.end() - 1);
+  for (const auto& [a, b] : im.near_pairs) {
+    im.near_list[im.cursor[a]++] = b;
+    if (a != b) im.near_list[im.cursor[b]++] = a;
+  }
+  const bool want_potential = !potential_out.empty();
+  im.far_ax.resize(n);
+  im.far_ay.resize(n);
+  im.far_az.resize(n);
+  if (want_potential) im.far_phi.resize(n);
+  im.down_and_evaluate(want_potential);
+  std::uint64_t n_pp = 0;
+  im.near_field(acc_out, potential_out, n_pp);
+  counters.walk_s += seconds_since(t1);
+  counters.particle_interactions += n_pp;
+  counters.cell_interactions += im.n_cc;
+  counters.cells_tested += im.n_tested;
+  counters.groups += im.leaves.size();
+}
+
+std::size_t FmmGravity::memory_bytes() const { return impl_->bytes(); }
+
+}  // namespace cairn
