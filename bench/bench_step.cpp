@@ -68,8 +68,11 @@ void collapse(cairn::Particles& p, double r) {
   }
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+  std::vector<Vec3> centres;
+  for (std::size_t c = 0; c < n_clumps; ++c) centres.push_back(p.position_m[c * per]);
+  const double clump_radius = sites[per - 1].norm() + 3.0 * r;
   for (std::size_t c = 0; c < n_clumps; ++c) {
-    const Vec3 centre = p.position_m[c * (n / n_clumps)];
+    const Vec3 centre = centres[c];
     for (std::size_t s = 0; s < per; ++s) {
       const std::size_t i = c * per + s;
       p.position_m[i] = centre + sites[s] + r * Vec3(jitter(rng), jitter(rng), jitter(rng));
@@ -77,6 +80,12 @@ void collapse(cairn::Particles& p, double r) {
       p.spin_rad_s[i].setZero();
     }
   }
+  // Sparse particles that the balls would swallow are moved just outside them.
+  for (std::size_t i = n_clumps * per; i < n; ++i)
+    for (const Vec3& centre : centres) {
+      const Vec3 d = p.position_m[i] - centre;
+      if (d.norm() < clump_radius) p.position_m[i] = centre + (clump_radius + 3.0 * r) * d.normalized();
+    }
 }
 
 struct Row {

@@ -4,7 +4,7 @@
 // 1. Build: Morton sort, octree of key ranges (leaves of at most fmm_leaf_size),
 //    per cell mass, centre of mass z, traceless quadrupole Q, r_b (bound on
 //    |x - z|), bounding box and largest radius, all in the tree's frame.
-// 2. Walk (serial, deterministic): interact(A, B) accepts the pair when
+// 2. Walk (tasks on disjoint subtrees, deterministic): interact(A, B) accepts the pair when
 //    r_b(A) + r_b(B) < theta |z_A - z_B| and the boxes are farther apart than
 //    r_max(A) + r_max(B) (no accepted pair can touch); then one set of derivatives
 //    of 1/r gives the Taylor coefficients of both fields (equal and opposite forces).
@@ -103,15 +103,23 @@ struct FmmGravity::Impl {
   std::vector<double> far_ax, far_ay, far_az, far_phi;                 // sorted order
   std::vector<gravity_lists::ParticleList> lists;                      // per thread
   double theta2 = 0.0;
+  // Output of one walk task: its near pairs, in the order found, and counts.
+  struct WalkOut {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> near;
+    std::uint64_t n_cc = 0, n_tested = 0;
+  };
+  std::vector<std::uint32_t> frontier;
+  std::vector<WalkOut> tasks;
   std::uint64_t n_cc = 0, n_tested = 0;
 
   void build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
              std::span<const double> radius_m);
   void split(std::uint32_t index, int level);
   void finish(std::uint32_t index);
-  void self(std::uint32_t a);
-  void interact(std::uint32_t a, std::uint32_t b);
+  void self(std::uint32_t a, WalkOut& out);
+  void interact(std::uint32_t a, std::uint32_t b, WalkOut& out);
   void mutual(std::uint32_t a, std::uint32_t b);
+  void walk();
   void down_and_evaluate(bool want_potential);
   void near_field(std::span<Vec3> acc_out, std::span<double> potential_out, std::uint64_t& n_pp);
   std::size_t bytes() const;
@@ -366,24 +374,91 @@ void FmmGravity::Impl::mutual(std::uint32_t ia, std::uint32_t ib) {
     ta.c3[k] += mb * d3[k];
     tb.c3[k] -= ma * d3[k];
   }
-  ++n_cc;
 }
 
-void FmmGravity::Impl::self(std::uint32_t a) {
+// The walk self(root) split into tasks that touch disjoint subtrees: a frontier F of
+// kFrontier cells (the most populous cell split first; fixed, not set by the thread
+// count) covering all particles; self(f) for every f in parallel, then the pairs
+// interact(f, g), f < g, in the rounds of a round-robin tournament (each cell in at most
+// one pair per round, so no two threads write the same expansion). Every cell therefore
+// receives its terms in one fixed order (its self task, then round by round), and the
+// near pairs are joined in task order: the result is independent of the thread count.
+void FmmGravity::Impl::walk() {
+  constexpr std::size_t kFrontier = 24;
+  frontier.assign(1, 0);
+  while (frontier.size() < kFrontier) {
+    std::size_t best = frontier.size();
+    std::uint32_t most = 0;
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      const Cell& c = cells[frontier[f]];
+      if (c.n_children > 0 && c.end - c.begin > most) {
+        most = c.end - c.begin;
+        best = f;
+      }
+    }
+    if (best == frontier.size()) break;  // all leaves
+    const Cell c = cells[frontier[best]];
+    frontier.erase(frontier.begin() + static_cast<std::ptrdiff_t>(best));
+    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) frontier.push_back(q);
+  }
+  std::sort(frontier.begin(), frontier.end());
+  const std::size_t nf = frontier.size();
+  const std::size_t slots = nf + (nf % 2);  // a bye when odd
+  const std::size_t rounds = slots - 1, per_round = slots / 2;
+  tasks.resize(nf + rounds * per_round);
+  for (WalkOut& t : tasks) {
+    t.near.clear();
+    t.n_cc = t.n_tested = 0;
+  }
+  const bool threaded = x.size() >= kMinParticlesForThreads;
+  const long long n_self = static_cast<long long>(nf);
+#pragma omp parallel if (threaded)
+  {
+#pragma omp for schedule(dynamic, 1)
+    for (long long f = 0; f < n_self; ++f) self(frontier[static_cast<std::size_t>(f)], tasks[static_cast<std::size_t>(f)]);
+    // Circle method: slot 0 fixed, the others rotate; pair k of round q joins
+    // slots (q + k) and (q - k) mod (slots - 1), with k = 0 pairing slot 0.
+    for (std::size_t q = 0; q < rounds; ++q) {
+#pragma omp for schedule(dynamic, 1)
+      for (long long kk = 0; kk < static_cast<long long>(per_round); ++kk) {
+        const std::size_t k = static_cast<std::size_t>(kk);
+        std::size_t a, b;
+        if (k == 0) {
+          a = 0;
+          b = 1 + q;
+        } else {
+          a = 1 + (q + k) % rounds;
+          b = 1 + (q + rounds - k) % rounds;
+        }
+        if (a >= nf || b >= nf) continue;  // the bye
+        interact(frontier[std::min(a, b)], frontier[std::max(a, b)], tasks[nf + q * per_round + k]);
+      }
+    }
+  }
+  near_pairs.clear();
+  n_cc = n_tested = 0;
+  for (const WalkOut& t : tasks) {
+    near_pairs.insert(near_pairs.end(), t.near.begin(), t.near.end());
+    n_cc += t.n_cc;
+    n_tested += t.n_tested;
+  }
+}
+
+void FmmGravity::Impl::self(std::uint32_t a, WalkOut& out) {
   const Cell& c = cells[a];
   const std::uint64_t n_a = c.end - c.begin;
   if (c.n_children == 0 || n_a * n_a <= kDirectPairs) {
-    near_pairs.emplace_back(a, a);
+    out.near.emplace_back(a, a);
     return;
   }
   const std::uint32_t f = c.first_child, e = c.first_child + c.n_children;
-  for (std::uint32_t i = f; i < e; ++i) self(i);
+  for (std::uint32_t i = f; i < e; ++i) self(i, out);
   for (std::uint32_t i = f; i < e; ++i)
-    for (std::uint32_t j = i + 1; j < e; ++j) interact(i, j);
+    for (std::uint32_t j = i + 1; j < e; ++j) interact(i, j, out);
 }
 
-void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib) {
-  ++n_tested;
+void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib, WalkOut& out) {
+  ++out.n_tested;
   const Cell& A = cells[ia];
   const Cell& B = cells[ib];
   double r2 = 0.0, gap2 = 0.0;
@@ -398,19 +473,20 @@ void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib) {
   // Accept: (r_b(A) + r_b(B)) < theta |z_A - z_B|, and no particle pair of A x B can touch.
   if (rsum * rsum < theta2 * r2 && gap2 > contact * contact) {
     mutual(ia, ib);
+    ++out.n_cc;
     return;
   }
   const bool leaf_a = A.n_children == 0, leaf_b = B.n_children == 0;
   const std::uint64_t n_pairs = static_cast<std::uint64_t>(A.end - A.begin) * (B.end - B.begin);
   if ((leaf_a && leaf_b) || n_pairs <= kDirectPairs) {
-    near_pairs.emplace_back(std::min(ia, ib), std::max(ia, ib));
+    out.near.emplace_back(std::min(ia, ib), std::max(ia, ib));
     return;
   }
   // Split the larger cell (a leaf is never split).
   if (!leaf_a && (leaf_b || A.rb >= B.rb)) {
-    for (std::uint32_t c = A.first_child; c < A.first_child + A.n_children; ++c) interact(c, ib);
+    for (std::uint32_t c = A.first_child; c < A.first_child + A.n_children; ++c) interact(c, ib, out);
   } else {
-    for (std::uint32_t c = B.first_child; c < B.first_child + B.n_children; ++c) interact(ia, c);
+    for (std::uint32_t c = B.first_child; c < B.first_child + B.n_children; ++c) interact(ia, c, out);
   }
 }
 
@@ -536,10 +612,12 @@ std::size_t FmmGravity::Impl::bytes() const {
                       (x.capacity() + y.capacity() + z.capacity() + m.capacity() + r.capacity()) * sizeof(double) +
                       cells.capacity() * sizeof(Cell) + taylor.capacity() * sizeof(Taylor) +
                       leaves.capacity() * sizeof(std::uint32_t) + near_pairs.capacity() * sizeof(near_pairs[0]) +
+                      frontier.capacity() * sizeof(std::uint32_t) +
                       (near_start.capacity() + near_list.capacity() + cursor.capacity()) * sizeof(std::uint32_t) +
                       (far_ax.capacity() + far_ay.capacity() + far_az.capacity() + far_phi.capacity()) *
                           sizeof(double);
   for (const auto& l : lists) total += l.bytes();
+  for (const WalkOut& t : tasks) total += t.near.capacity() * sizeof(t.near[0]);
   return total;
 }
 
@@ -568,10 +646,7 @@ void FmmGravity::compute(std::span<const Vec3> position_m, std::span<const doubl
   // theta = 0 accepts nothing: every pair is a near pair (the exact sum).
   im.theta2 = im.options.theta * im.options.theta;
   im.taylor.assign(im.cells.size(), Taylor{});
-  im.near_pairs.clear();
-  im.n_cc = 0;
-  im.n_tested = 0;
-  im.self(0);
+  im.walk();
   // Near lists per leaf, in the order the walk found the pairs (deterministic).
   im.near_start.assign(im.cells.size() + 1, 0);
   for (const auto& [a, b] : im.near_pairs) {
