@@ -110,7 +110,7 @@ TEST(Scene, OutOfRangeValuesNameKeyValueAndRange) {
             "s.toml: [run] t_end_s = -3 is out of range (allowed 0 < t_end_s)");
   EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\ntheta = 2\n").find("allowed 0 <= theta <= 1)"),
             std::string::npos);
-  EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\nmethod = \"fmm\"\n").find("allowed: \"tree\", \"direct\""),
+  EXPECT_NE(error_of(std::string(kMinimal) + "[gravity]\nmethod = \"p3m\"\n").find("allowed: \"tree\", \"direct\", \"fmm\""),
             std::string::npos);
 }
 

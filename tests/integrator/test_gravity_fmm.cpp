@@ -363,6 +363,7 @@ PileMotion run_pile(const GravityOptions& gravity, int steps) {
 // is not central), so the spin is small but not round-off (GRAVITY.md 7.5).
 TEST(FmmPile, RestingPileStaysAtRest) {
   constexpr int kSteps = 3000;  // 1.4e4 s, ~300 collision times
+  set_threads(1);  // 200 particles: every phase runs on one thread anyway
   const PileMotion f = run_pile(fmm_options(0.5), kSteps);
   EXPECT_GT(f.cell_interactions, 0u);  // the far field is exercised
   EXPECT_LT(f.drift_m_s, 1e-6);
