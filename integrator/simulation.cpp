@@ -169,8 +169,8 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
     GravityOptions g;
     g.G = units::G_SI;
     g.theta = scene.gravity->theta;
-    g.direct = scene.gravity->use_direct;
     g.fmm = scene.gravity->use_fmm;
+    g.direct = scene.gravity->use_direct;
     stepper_options.gravity = g;
   }
   stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
