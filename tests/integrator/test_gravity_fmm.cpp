@@ -8,8 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -21,6 +26,7 @@
 #include "integrator/contacts.hpp"
 #include "integrator/gravity.hpp"
 #include "integrator/leapfrog.hpp"
+#include "integrator/simulation.hpp"
 
 namespace {
 
@@ -298,6 +304,41 @@ TEST(Fmm, SceneChoosesTheMethod) {
   ASSERT_TRUE(s.gravity.has_value());
   EXPECT_TRUE(s.gravity->use_fmm);
   EXPECT_FALSE(s.gravity->use_direct);
+}
+
+// `[gravity] method = "fmm"` reaches the run loop: the forces checked at the start come
+// from fmm, cell pairs are used, and the run's total momentum moves only at round-off
+// (the tree's one-sided cells move it at ~its force error).
+TEST(Fmm, RunLoopUsesFmmFromTheScene) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("cairn_test_fmm_run_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  auto run = [&](const std::string& method, std::string& log_text) {
+    const std::string text =
+        "[run]\nt_end_s = 2000.0\ndt_s = 100.0\noutput_every_s = 2000.0\ndiagnostics_every_steps = 10\n"
+        "[cloud]\nn_particles = 3000\nmass_kg = 4.19e18\n[gravity]\ntheta = 0.5\nmethod = \"" + method + "\"\n";
+    cairn::RunOptions o;
+    o.progress = cairn::ProgressMode::quiet;
+    o.check_forces = true;
+    std::ostringstream log;
+    o.log = &log;
+    const cairn::RunResult r =
+        cairn::run_simulation(cairn::parse_scene_text(text, method + ".toml"), (dir / method).string(), o);
+    log_text = log.str();
+    return r;
+  };
+  std::string fmm_log, tree_log;
+  const cairn::RunResult f = run("fmm", fmm_log);
+  const cairn::RunResult t = run("tree", tree_log);
+  fs::remove_all(dir);
+  EXPECT_NE(fmm_log.find("check-forces: fmm"), std::string::npos) << fmm_log;
+  EXPECT_NE(tree_log.find("check-forces: tree"), std::string::npos) << tree_log;
+  EXPECT_GT(f.gravity_counters.cell_interactions, 0u);
+  ASSERT_TRUE(f.check_forces_median.has_value());
+  EXPECT_LT(*f.check_forces_median, 2e-3);
+  ASSERT_TRUE(f.errors.has_value() && t.errors.has_value());
+  EXPECT_LT(f.errors->momentum, 1e-13);
+  EXPECT_GT(t.errors->momentum, 100.0 * f.errors->momentum);
 }
 
 // ---------------------------------------------------------------- resting pile
