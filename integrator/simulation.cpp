@@ -115,7 +115,7 @@ void check_forces(const Particles& p, const GravityOptions& gravity_options, std
   };
   result.check_forces_median = quantile(0.5);
   result.check_forces_p99 = quantile(0.99);
-  log << "check-forces: " << (gravity_options.direct ? "direct" : "tree") << " (theta = "
+  log << "check-forces: " << (gravity_options.direct ? "direct" : gravity_options.fmm ? "fmm" : "tree") << " (theta = "
       << gravity_options.theta << ") vs direct sum at " << m << " of " << n
       << " particles: median |da|/|a| = " << *result.check_forces_median
       << ", 99th percentile = " << *result.check_forces_p99 << "\n";
@@ -179,6 +179,7 @@ RunPlan plan_run(const RunState& state) {
     GravityOptions g;
     g.G = units::G_SI;
     g.theta = scene.gravity->theta;
+    g.fmm = scene.gravity->use_fmm;
     g.direct = scene.gravity->use_direct;
     plan.stepper_options.gravity = g;
   }
