@@ -12,6 +12,18 @@ option(CAIRN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAIRN_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CAIRN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+# The Python module (python/): on by default when pybind11 and the Python headers are
+# found. Its static libraries link into a shared module, so they are built PIC.
+include(python/CairnPython.cmake)
+if(CAIRN_PYTHON_AVAILABLE)
+  option(CAIRN_PYTHON "Build the Python module (import cairn)" ON)
+else()
+  option(CAIRN_PYTHON "Build the Python module (import cairn; needs pybind11-dev python3-dev)" OFF)
+endif()
+if(CAIRN_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Reproducible floating point: no contraction into FMA, never fast-math.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
 
@@ -31,4 +43,8 @@ if(CAIRN_BUILD_TESTS)
 endif()
 if(CAIRN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+# After enable_testing(): python/ adds the pytest suite (tests/python/) to ctest.
+if(CAIRN_PYTHON)
+  add_subdirectory(python)
 endif()
