@@ -8,7 +8,8 @@ set(CAIRN_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/cairn)
 set(CAIRN_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
     CACHE STRING "Folder under the install prefix that receives the cairn package")
 
-pybind11_add_module(cairn_python MODULE
+# NO_EXTRAS: no LTO and no strip, so the module is compiled with the presets' flags only.
+pybind11_add_module(cairn_python MODULE NO_EXTRAS
   module.cpp arrays.cpp bind_core.cpp bind_analysis.cpp bind_shapes.cpp bind_integrator.cpp)
 set_target_properties(cairn_python PROPERTIES
   OUTPUT_NAME _cairn
@@ -63,7 +64,7 @@ if(CAIRN_BUILD_TESTS)
                      PYTHONDONTWRITEBYTECODE=1
                      ${CAIRN_PYTEST_ENV}
                      ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-tmp/${stem} ${test_file})
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-tmp-${stem} ${test_file})
     set_tests_properties(python_${stem} PROPERTIES LABELS python TIMEOUT 900)
   endforeach()
 endif()

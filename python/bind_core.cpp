@@ -79,7 +79,7 @@ void assign_vec3s(std::vector<Vec3>& dst, py::handle value, const char* name) {
   std::copy(s.begin(), s.end(), dst.begin());
 }
 
-double REBOUND_unit_si(const std::string& name, char dimension) {
+double rebound_unit_si(const std::string& name, char dimension) {
   const auto unit = formats::rebound_unit_from_hash(formats::rebound_hash(name));
   if (!unit || unit->name != name)
     throw py::value_error("unknown REBOUND unit '" + name +
@@ -426,7 +426,7 @@ Writes a Snapshot atomically: format='cairn' (HDF5, needs positive radii) or 'ss
         py::arg("mass_unit_kg"), py::arg("time_unit_s"), py::arg("length_source"), py::arg("mass_source"),
         py::arg("origin"),
         "Snapshot from code-unit arrays (used by cairn.from_rebound).");
-  m.def("_rebound_unit_si", &REBOUND_unit_si, py::arg("name"), py::arg("dimension"),
+  m.def("_rebound_unit_si", &rebound_unit_si, py::arg("name"), py::arg("dimension"),
         "SI value of a REBOUND unit name ('au', 'msun', 'yr2pi', ...) of dimension 'L', 'M' or 'T'.");
   m.def("_data_address", &data_address, py::arg("array"), py::arg("name") = "array",
         "Address at which a float64 argument reaches the C++ code (equal to the array's own: no copy).");

@@ -2,7 +2,7 @@
 """Bench note (not a test): phi_min over a 200 x 200 (beta, gamma) grid at one Omega
 through cairn.shapes.phi_min, against a Python loop of scalar calls in the same run.
 
-    PYTHONPATH=build/release/python python3 python/bench_phi_min.py [--n 200] [--omega 0.5] [--repeat 5]
+    PYTHONPATH=build/release/python python3 python/bench/bench_phi_min.py [--n 200] [--omega 0.5] [--repeat 5]
 
 Figures: bench/RESULTS.md "Python".
 """
