@@ -15,7 +15,11 @@ option(CAIRN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 # The Python module (python/): on by default when pybind11 and the Python headers are
 # found. Its static libraries link into a shared module, so they are built PIC.
 include(python/CairnPython.cmake)
-if(CAIRN_PYTHON_AVAILABLE)
+if(CAIRN_PYTHON_AVAILABLE AND CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
+  # The interpreter is not instrumented: opt in with -DCAIRN_PYTHON=ON (the tests then preload libasan).
+  option(CAIRN_PYTHON "Build the Python module (import cairn)" OFF)
+  message(STATUS "Python module off in sanitizer builds (-DCAIRN_PYTHON=ON to build it anyway)")
+elseif(CAIRN_PYTHON_AVAILABLE)
   option(CAIRN_PYTHON "Build the Python module (import cairn)" ON)
 else()
   option(CAIRN_PYTHON "Build the Python module (import cairn; needs pybind11-dev python3-dev)" OFF)

@@ -5,7 +5,10 @@
 #include <optional>
 #include <string>
 
+#include <filesystem>
+
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "analysis/aggregates.hpp"
 #include "analysis/catalogue.hpp"
@@ -360,9 +363,9 @@ nodes by decreasing mass, 'rejected': bound pairs met and not merged, with 'verd
            "The table as `cairn analyze` writes it (aggregates, systems, binaries, orbits, summary).")
       .def(
           "write",
-          [](const Catalogue& c, const std::string& dir) {
+          [](const Catalogue& c, const std::filesystem::path& dir) {
             py::gil_scoped_release release;
-            write_catalogue(dir, c);
+            write_catalogue(dir.string(), c);
           },
           py::arg("dir"), "Writes the five CSV tables and catalogue.h5 into dir, as `cairn analyze --out dir`.");
   py::list tables;

@@ -4,7 +4,10 @@
 #include <optional>
 #include <string>
 
+#include <filesystem>
+
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "core/error.hpp"
 #include "core/formats.hpp"
@@ -338,13 +341,13 @@ angular_momentum_direction) that `cairn.analyze` uses for mass fractions and Hil
 
   m.def(
       "read",
-      [](const std::string& path, std::optional<std::size_t> snapshot, std::optional<double> length_unit_m,
+      [](const std::filesystem::path& path, std::optional<std::size_t> snapshot, std::optional<double> length_unit_m,
          std::optional<double> mass_unit_kg, std::optional<double> time_unit_s, bool sidecars) {
         PySnapshot out;
         const LoadOptions o = load_options(snapshot, length_unit_m, mass_unit_kg, time_unit_s, sidecars);
         {
           py::gil_scoped_release release;
-          out.loaded = load_snapshot_any(path, o);
+          out.loaded = load_snapshot_any(path.string(), o);
         }
         return out;
       },
@@ -363,13 +366,13 @@ the format implies; time derived so that the file's G is G_SI). Raises cairn.Fil
 
   m.def(
       "read_all",
-      [](const std::string& path, std::optional<double> length_unit_m, std::optional<double> mass_unit_kg,
+      [](const std::filesystem::path& path, std::optional<double> length_unit_m, std::optional<double> mass_unit_kg,
          std::optional<double> time_unit_s) {
         std::vector<LoadedSnapshot> series;
         {
           py::gil_scoped_release release;
           series = load_snapshot_series_any(
-              path, load_options(std::nullopt, length_unit_m, mass_unit_kg, time_unit_s, true));
+              path.string(), load_options(std::nullopt, length_unit_m, mass_unit_kg, time_unit_s, true));
         }
         py::list out;
         for (auto& s : series) out.append(PySnapshot{std::move(s)});
@@ -379,21 +382,26 @@ the format implies; time derived so that the file's G is G_SI). Raises cairn.Fil
       py::arg("time_unit_s") = py::none(),
       "Every snapshot one file holds, in file order (a REBOUND Simulationarchive holds many), as a list of Snapshot.");
 
-  m.def("count_snapshots", &count_snapshots_any, py::arg("path"),
+  m.def(
+      "count_snapshots", [](const std::filesystem::path& path) { return count_snapshots_any(path.string()); },
+      py::arg("path"),
         "Number of snapshots in one file (cheap: no particle decoding).");
-  m.def("list_snapshots", &list_snapshot_series, py::arg("run_dir"),
+  m.def(
+      "list_snapshots", [](const std::filesystem::path& dir) { return list_snapshot_series(dir.string()); },
+      py::arg("run_dir"),
         "Snapshot files of a run folder in time order (snap_NNNNNN.h5, numbered ss outputs).");
 
   m.def(
       "write",
-      [](const std::string& path, const PySnapshot& snap, const std::string& format, const std::string& byte_order,
+      [](const std::filesystem::path& path, const PySnapshot& snap, const std::string& format,
+         const std::string& byte_order,
          std::optional<double> length_unit_m, std::optional<double> mass_unit_kg,
          std::optional<double> time_unit_s) {
         if (format == "cairn") {
           if (length_unit_m || mass_unit_kg || time_unit_s)
             throw py::value_error("cairn.write: unit arguments apply to format='ss' only (Cairn files are SI)");
           py::gil_scoped_release release;
-          write_snapshot(path, snap.loaded.snapshot);
+          write_snapshot(path.string(), snap.loaded.snapshot);
         } else if (format == "ss") {
           formats::SsWriteOptions w;
           if (byte_order != "big" && byte_order != "little")
@@ -407,7 +415,7 @@ the format implies; time derived so that the file's G is G_SI). Raises cairn.Fil
             w.org_idx.assign(snap.loaded.original_index.begin(), snap.loaded.original_index.end());
           }
           py::gil_scoped_release release;
-          formats::write_ss(path, snap.loaded.snapshot, w);
+          formats::write_ss(path.string(), snap.loaded.snapshot, w);
         } else {
           throw py::value_error("cairn.write: format = '" + format + "', expected 'cairn' (HDF5) or 'ss'");
         }

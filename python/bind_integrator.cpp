@@ -3,7 +3,10 @@
 #include <sstream>
 #include <string>
 
+#include <filesystem>
+
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "core/error.hpp"
 #include "core/scene.hpp"
@@ -179,9 +182,9 @@ that cairn.run writes to RUN/scene.toml (after an edit, comments are dropped).
            py::arg("text") = py::none(), py::arg("origin") = "<python scene>")
       .def_static(
           "from_file",
-          [](const std::string& path) {
-            const Scene s = parse_scene_file(path);  // reads and validates (SceneError naming the file)
-            return PyScene(s.source_text, path);
+          [](const std::filesystem::path& path) {
+            const Scene s = parse_scene_file(path.string());  // reads and validates (SceneError naming the file)
+            return PyScene(s.source_text, path.string());
           },
           py::arg("path"))
       .def_property_readonly("text", &PyScene::text)
@@ -206,7 +209,7 @@ that cairn.run writes to RUN/scene.toml (after an edit, comments are dropped).
 
   m.def(
       "run",
-      [](py::handle scene, const std::string& out, int threads, bool force, const std::string& progress,
+      [](py::handle scene, const std::filesystem::path& out, int threads, bool force, const std::string& progress,
          bool check_forces) {
         Scene parsed;
         if (py::isinstance<PyScene>(scene)) {
@@ -218,7 +221,7 @@ that cairn.run writes to RUN/scene.toml (after an edit, comments are dropped).
           throw py::value_error("cairn.run: scene must be a cairn.Scene or a scene file path");
         }
         return run_with_python_signals(threads, check_forces, force, progress, [&](const RunOptions& o) {
-          return run_simulation(parsed, out, o);
+          return run_simulation(parsed, out.string(), o);
         });
       },
       py::arg("scene"), py::arg("out"), py::arg("threads") = 0, py::arg("force") = false,
@@ -235,9 +238,9 @@ Ctrl-C stops after writing a final snapshot (cairn.resume continues it) and rais
 
   m.def(
       "resume",
-      [](const std::string& out, int threads, const std::string& progress) {
+      [](const std::filesystem::path& out, int threads, const std::string& progress) {
         return run_with_python_signals(threads, false, false, progress, [&](const RunOptions& o) {
-          return resume_simulation(out, o);
+          return resume_simulation(out.string(), o);
         });
       },
       py::arg("out"), py::arg("threads") = 0, py::arg("progress") = "quiet",

@@ -84,7 +84,7 @@ class Catalogue:
         # time_s, step, frame, contacts_source, n_particles, cloud, params, particle_id,
         # particle_aggregate, aggregate_n_particles, aggregate_mass_kg, largest_mass_kg,
         # hierarchy, bodies: from the C++ catalogue.
-        if name.startswith("__"):
+        if name.startswith("__") or name == "_native":
             raise AttributeError(name)
         return getattr(self._native, name)
 
@@ -125,7 +125,7 @@ class Catalogue:
     def write(self, dir):
         """Writes aggregates.csv, systems.csv, binaries.csv, orbits.csv, summary.csv and
         catalogue.h5 into dir, as `cairn analyze SNAPSHOT --out dir`."""
-        self._native.write(str(dir))
+        self._native.write(dir)
 
 
 def analyze(snapshot, *, cloud_mass_kg=None, a_sun_m=None, reference_axis=None, min_particles=10,

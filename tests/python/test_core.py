@@ -45,6 +45,10 @@ def test_cairn_hdf5_round_trip(tmp_path):
     assert back.code_units is None
     assert cairn.count_snapshots(path) == 1
     assert back.units["position_m"] == "m" and back.units["velocity_m_s"] == "m/s"
+    # pathlib paths work wherever a path is taken.
+    cairn.write(tmp_path / "p.h5", snap)
+    assert_same_particles(snap, cairn.read(tmp_path / "p.h5"))
+    assert cairn.count_snapshots(tmp_path / "p.h5") == 1 and len(cairn.read_all(tmp_path / "p.h5")) == 1
 
 
 def test_ss_written_from_python_is_what_cairn_convert_writes(tmp_path, cli):

@@ -67,9 +67,10 @@ def test_run_equals_cairn_run_bit_for_bit(tmp_path, cli):
 
 
 def test_resume_of_a_finished_run_and_refusal_to_overwrite(tmp_path):
-    out = str(tmp_path / "run")
+    out = tmp_path / "run"  # a pathlib path
     scene = tiny_scene()
     cairn.run(scene, out)
+    assert len(cairn.list_snapshots(out)) >= 2
     assert cairn.resume(out)["already_finished"] is True
     with pytest.raises(ValueError, match="already holds"):
         cairn.run(scene, out)
