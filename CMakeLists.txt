@@ -23,6 +23,7 @@ add_subdirectory(integrator)
 add_subdirectory(shapes)
 add_subdirectory(analysis)
 add_subdirectory(stats)
+add_subdirectory(suite)
 add_subdirectory(cli)
 
 if(CAIRN_BUILD_TESTS)

@@ -10,8 +10,8 @@
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "shapes/shapes.hpp"
-#include "stats/process.hpp"
 #include "stats/report.hpp"
+#include "suite/process.hpp"
 
 namespace cairn::cli {
 
@@ -50,12 +50,12 @@ void write_phi_grids(const std::string& figures, int n) {
 std::string make_pictures(const ReportCommandOptions& o, const std::string& figures) {
   if (o.no_plots) return "--no-plots was given";
   if (!fs::exists(o.python)) return o.python + " not found (install Debian's python3-matplotlib, or give --python)";
-  const std::string script = o.plot_script.empty() ? stats::find_cairn_resource("scripts/plot_figures.py") : o.plot_script;
+  const std::string script = o.plot_script.empty() ? suite::find_cairn_resource("scripts/plot_figures.py") : o.plot_script;
   if (script.empty() || !fs::exists(script)) return "scripts/plot_figures.py not found (give --plot-script)";
   const std::string log = (fs::path(figures).parent_path() / "plot_log.txt").string();
   std::error_code ec;
   fs::remove(log, ec);
-  const auto r = stats::run_process({o.python, script, figures}, log, {"MPLBACKEND=Agg"});
+  const auto r = suite::run_process({o.python, script, figures}, log, {"MPLBACKEND=Agg"});
   if (!r.started) return r.error;
   if (r.exit_code != 0)
     return "plot_figures.py failed (exit " + std::to_string(r.exit_code) + "): " + last_line_of(log) +
@@ -81,7 +81,7 @@ void add_report_command(CLI::App& app) {
   sub->callback([o] {
     if (!fs::is_directory(o->suite_directory)) throw Error(o->suite_directory + ": no such suite folder");
     stats::ReportOptions options;
-    options.paper_tables_directory = o->paper_tables.empty() ? stats::find_cairn_resource("data/paper") : o->paper_tables;
+    options.paper_tables_directory = o->paper_tables.empty() ? suite::find_cairn_resource("data/paper") : o->paper_tables;
     const int n = o->grid_points;
     options.write_phi_grids = [n](const std::string& figures) { write_phi_grids(figures, n); };
     options.make_pictures = [o](const std::string& figures) { return make_pictures(*o, figures); };

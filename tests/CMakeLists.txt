@@ -1,6 +1,7 @@
 # One GoogleTest executable per test file: tests/<folder>/test_<name>.cpp becomes
 # test_<folder>_<name>, labelled with its folder (plus "interop" for files that
-# read ../shared/samples and "e2e" for end-to-end runs of the cairn binary).
+# read ../shared/samples, "e2e" for end-to-end runs of the cairn binary and "slurm"
+# for those that need the test cluster of scripts/slurm-cluster).
 set(CAIRN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
 
 function(cairn_add_test_folder folder)
@@ -21,6 +22,12 @@ function(cairn_add_test_folder folder)
     if(name MATCHES "interop")
       list(APPEND labels interop)
     endif()
+    set(skip "")
+    if(name MATCHES "slurm")
+      # Shown as skipped (not passed) when the test cluster cannot be started.
+      list(APPEND labels slurm)
+      set(skip SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    endif()
     if(name MATCHES "e2e")
       list(APPEND labels e2e)
       add_dependencies(${target} cairn)
@@ -28,7 +35,7 @@ function(cairn_add_test_folder folder)
     # gtest_discover_tests flattens a list-valued LABELS property, so the labels
     # are applied by a small include file run after discovery.
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_LIST ${target}_TESTS
-                         PROPERTIES TIMEOUT 900)
+                         PROPERTIES TIMEOUT 900 ${skip})
     file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake
       "foreach(t IN LISTS ${target}_TESTS)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${labels}\")\nendforeach()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
@@ -40,4 +47,5 @@ cairn_add_test_folder(integrator cairn::integrator cairn::core ${HDF5_C_LIBRARIE
 cairn_add_test_folder(shapes cairn::shapes cairn::core GSL::gsl CGAL::CGAL)
 cairn_add_test_folder(analysis cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
 cairn_add_test_folder(stats cairn::stats cairn::analysis cairn::shapes cairn::core)
+cairn_add_test_folder(suite cairn::suite cairn::stats cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
 cairn_add_test_folder(cli cairn::stats cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})

@@ -1,7 +1,10 @@
 // End to end: a tiny suite through `cairn suite` (run -> analyze -> report), then
 // every table and figure file must exist, parse, and hold the counts that the
 // runs' own catalogues imply (counted here independently of stats/).
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -9,11 +12,19 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "cli/cli_testing.hpp"
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -229,4 +240,150 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
   EXPECT_EQ(skipped, 3u) << again;
 
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+namespace {
+
+// Two runs that never finish on their own (gravity only, 2e6 steps each).
+const char* endless_suite = R"(
+name = "endless"
+seed_base = 3
+[base.run]
+t_end_s = 1.0e9
+dt_s = 500.0
+output_every_s = 1.0e8
+[base.cloud]
+n_particles = 200
+[base.gravity]
+theta = 0.5
+[[group]]
+runs_per_point = 2
+)";
+
+pid_t spawn_cairn(const std::vector<std::string>& args, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<std::string> all = {CAIRN_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, CAIRN_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// Processes (other than this one) whose command line names `needle`.
+std::vector<std::string> processes_naming(const std::string& needle) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid == std::to_string(::getpid())) continue;
+    std::string cmdline = slurp(e.path() / "cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(needle) != std::string::npos) found.push_back(pid + ": " + cmdline);
+  }
+  return found;
+}
+
+std::size_t count_snapshots(const fs::path& dir) {
+  std::size_t n = 0;
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().rfind("snap_", 0) == 0;
+  return n;
+}
+
+struct TempFolder {
+  fs::path path;
+  explicit TempFolder(const std::string& tag)
+      : path(fs::temp_directory_path() / ("cairn_suite_" + tag + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempFolder() {
+    if (!::testing::Test::HasFailure()) fs::remove_all(path);
+  }
+};
+
+}  // namespace
+
+TEST(SuiteEndToEnd, SigtermReachesBothRunsAndLeavesNoOrphan) {
+  TempFolder tmp("signal");
+  std::ofstream(tmp.path / "endless.toml") << endless_suite;
+  const fs::path out = tmp.path / "suite";
+  const pid_t pid = spawn_cairn({"suite", (tmp.path / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
+                                tmp.path / "suite.log");
+  ASSERT_GT(pid, 0);
+  // Both runs have started (their first snapshot is written after the handlers are set).
+  const fs::path a = out / "runs" / "s1-r01", b = out / "runs" / "s1-r02";
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((count_snapshots(a) < 1 || count_snapshots(b) < 1) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(count_snapshots(a), 1u) << slurp(tmp.path / "suite.log");
+  ASSERT_EQ(count_snapshots(b), 1u) << slurp(tmp.path / "suite.log");
+  EXPECT_EQ(processes_naming(out.string() + "/runs/").size(), 2u);  // the two `cairn run`
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << slurp(tmp.path / "suite.log");
+  // Once `cairn suite` has exited, no child of it is left, and each child got the signal:
+  // it wrote a final snapshot (a second file) before exiting.
+  const auto left = processes_naming(out.string());
+  EXPECT_TRUE(left.empty()) << left.front();
+  EXPECT_EQ(count_snapshots(a), 2u);
+  EXPECT_EQ(count_snapshots(b), 2u);
+  const std::string log = slurp(tmp.path / "suite.log");
+  std::size_t stopped = 0;
+  for (auto p = log.find("stopped by signal 15"); p != std::string::npos; p = log.find("stopped by signal 15", p + 1))
+    ++stopped;
+  EXPECT_EQ(stopped, 2u) << log;
+  EXPECT_FALSE(fs::exists(a / "failed.txt"));  // stopped, not failed
+  // --status: both are part way, neither finished; --check says so and fails.
+  const auto st = cairn::testing::run_cairn("suite '" + out.string() + "' --status --check");
+  EXPECT_EQ(st.exit_code, 1);
+  EXPECT_NE(st.out.find("s1-r01  running at t = "), std::string::npos) << st.out;
+  EXPECT_NE(st.out.find("2 runs: 0 finished, 2 running, 0 failed, 0 not started"), std::string::npos) << st.out;
+  EXPECT_NE(st.err.find("2 of 2 runs"), std::string::npos) << st.err;
+}
+
+TEST(SuiteEndToEnd, DryRunAndEmitSlurmWriteNoRunFolder) {
+  TempFolder tmp("dry");
+  std::ofstream(tmp.path / "tiny.toml") << tiny_suite;
+  const fs::path out = tmp.path / "suite";
+  const auto dry = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" + out.string() +
+                                             "' --dry-run");
+  ASSERT_EQ(dry.exit_code, 0) << dry.err;
+  for (const char* name : {"s1-r01  seed 7", "s1-r02  seed 8", "s2-r01  seed 9", "3 runs, nothing written"})
+    EXPECT_NE(dry.out.find(name), std::string::npos) << name << "\n" << dry.out;
+  EXPECT_NE(dry.out.find("cloud.f_rotation = 1.0"), std::string::npos) << dry.out;  // the group's settings
+  EXPECT_FALSE(fs::exists(out));
+
+  const auto emit = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+                                              out.string() + "' --emit-slurm --time 2-00:00:00 --dry-run");
+  ASSERT_EQ(emit.exit_code, 0) << emit.err;
+  EXPECT_NE(emit.out.find("run_array.sh"), std::string::npos) << emit.out;
+  EXPECT_FALSE(fs::exists(out));
+
+  const auto real = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+                                              out.string() + "' --emit-slurm --time 2-00:00:00 --sbatch-line gres=gpu:1");
+  ASSERT_EQ(real.exit_code, 0) << real.err;
+  EXPECT_FALSE(fs::exists(out / "runs"));
+  EXPECT_TRUE(fs::exists(out / "slurm" / "run_array.sh"));
+  EXPECT_NE(slurp(out / "slurm" / "run_array.sh").find("#SBATCH --time=2-00:00:00\n"), std::string::npos);
+  const auto st = cairn::testing::run_cairn("suite '" + out.string() + "' --status");
+  EXPECT_EQ(st.exit_code, 0) << st.err;
+  EXPECT_NE(st.out.find("3 runs: 0 finished, 0 running, 0 failed, 3 not started"), std::string::npos) << st.out;
+
+  // Bad input: one line naming the fault.
+  const auto bad = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+                                             out.string() + "' --only s9-r01 --dry-run");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("s9-r01"), std::string::npos) << bad.err;
+  const auto no_folder = cairn::testing::run_cairn("suite '" + (tmp.path / "nowhere").string() + "' --status");
+  EXPECT_EQ(no_folder.exit_code, 1);
+  EXPECT_NE(no_folder.err.find("runs.txt"), std::string::npos) << no_folder.err;
 }

@@ -1,0 +1,139 @@
+#include "suite/scheduler.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "suite/process.hpp"
+#include "suite/suite_runner.hpp"
+
+namespace cairn::suite {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", s);
+  return b;
+}
+
+std::string exit_text(const ProcessResult& r) {
+  return r.started ? "exited " + std::to_string(r.exit_code) : r.error;
+}
+
+// Shared by the workers of one run_suite_locally call.
+struct Pool {
+  const std::vector<stats::SuiteRun>& runs;
+  const std::string& suite_directory;
+  const LocalRunOptions& options;
+  std::ostream& out;
+  const ForwardStopSignals& stop;
+  std::vector<std::string> env;
+  std::vector<RunStage> stages;
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> n_done{0};
+  std::vector<std::string> failures;
+
+  void say(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex);
+    out << line << "\n" << std::flush;
+  }
+  std::string progress() const { return std::to_string(n_done.load()) + "/" + std::to_string(runs.size()) + " done"; }
+
+  // One run: run (or resume), then analyze.
+  void run_one(std::size_t i) {
+    const auto& run = runs[i];
+    const fs::path dir = run_directory(suite_directory, run.name);
+    const std::string log = options.run_log.empty() ? (dir / "run.log").string() : options.run_log;
+    const std::string tag = "[" + std::to_string(i + 1) + "/" + std::to_string(runs.size()) + "] " + run.name;
+    if (stages[i] == RunStage::analysed) {
+      ++n_done;
+      say(tag + ": already analysed, skipped (" + progress() + ")");
+      return;
+    }
+    clear_run_failure(dir.string());
+    const auto start = std::chrono::steady_clock::now();
+    const bool resume = stages[i] == RunStage::started;
+    const std::vector<std::string> run_argv =
+        resume ? std::vector<std::string>{options.cairn_binary, "run", "--resume", dir.string()}
+               : std::vector<std::string>{options.cairn_binary, "run", (dir / "scene.toml").string(), "--out", dir.string()};
+    say(tag + (resume ? ": resuming" : ": running"));
+    std::string failed_step = "run";
+    ProcessResult r = run_process(run_argv, log, env);
+    if (r.started && r.exit_code == 0 && stop.received() == 0) {
+      failed_step = "analyze";
+      r = run_process({options.cairn_binary, "analyze", dir.string(), "--out", (dir / "catalogue").string()}, log, env);
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (r.started && r.exit_code == 0 && stop.received() == 0) {
+      ++n_done;
+      say(tag + ": done in " + seconds(wall) + " (" + progress() + ")");
+    } else if (stop.received() != 0) {
+      say(tag + ": stopped by signal " + std::to_string(stop.received()) + " (cairn " + failed_step + " " +
+          exit_text(r) + "); run the same command again to resume");
+    } else {
+      record_run_failure(dir.string(), "cairn " + failed_step + " " + exit_text(r), log);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        failures.push_back(run.name + " (" + failed_step + ")");
+      }
+      say(tag + ": FAILED (cairn " + failed_step + " " + exit_text(r) + "), see " + log);
+    }
+  }
+
+  void work() {
+    for (std::size_t i = next++; i < runs.size() && stop.received() == 0; i = next++) run_one(i);
+  }
+};
+
+}  // namespace
+
+LocalRunOutcome run_suite_locally(const std::vector<stats::SuiteRun>& runs, const std::string& suite_directory,
+                                  const LocalRunOptions& options, std::ostream& out) {
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs : static_cast<int>(hardware),
+                                             static_cast<int>(runs.size())));
+  ForwardStopSignals stop;  // before the workers start: they inherit the blocked signals
+  Pool pool{runs, suite_directory, options, out, stop, {}, {}, {}, {}, {}, {}};
+  // Each run gets an equal share of the cores unless the user fixed OMP_NUM_THREADS;
+  // results do not depend on it (reproducible by construction).
+  if (!std::getenv("OMP_NUM_THREADS"))
+    pool.env.push_back("OMP_NUM_THREADS=" + std::to_string(std::max(1u, hardware / static_cast<unsigned>(jobs))));
+  std::size_t n_analysed = 0, n_started = 0;
+  for (const auto& run : runs) {
+    pool.stages.push_back(run_stage(run_directory(suite_directory, run.name)));
+    n_analysed += pool.stages.back() == RunStage::analysed;
+    n_started += pool.stages.back() == RunStage::started;
+  }
+  out << runs.size() << " runs in " << suite_directory << " (" << n_analysed << " already analysed, " << n_started
+      << " to resume), " << jobs << " at a time\n"
+      << std::flush;
+
+  const auto suite_start = std::chrono::steady_clock::now();
+  std::vector<std::thread> workers;
+  for (int j = 0; j < jobs; ++j) workers.emplace_back([&pool] { pool.work(); });
+  for (auto& t : workers) t.join();
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - suite_start).count();
+
+  LocalRunOutcome outcome;
+  outcome.n_runs = runs.size();
+  outcome.n_finished = pool.n_done.load();
+  outcome.failures = pool.failures;
+  std::sort(outcome.failures.begin(), outcome.failures.end());
+  outcome.stop_signal = stop.received();
+  out << "suite: " << outcome.n_finished << " of " << runs.size() << " runs analysed in " << seconds(total)
+      << (outcome.stop_signal ? " (stopped by a signal)" : "") << "\n"
+      << std::flush;
+  return outcome;
+}
+
+}  // namespace cairn::suite
