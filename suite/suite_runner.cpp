@@ -1,5 +1,6 @@
 #include "suite/suite_runner.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +93,15 @@ void lay_out_suite_folder(const stats::Suite& suite, const std::vector<stats::Su
 
 std::vector<std::string> read_run_list(const std::string& suite_directory) {
   const fs::path p = fs::path(suite_directory) / "runs.txt";
+  const fs::path runs = fs::path(suite_directory) / "runs";
+  if (!fs::exists(p) && fs::is_directory(runs)) {
+    // A suite folder laid out before runs.txt was written: its run folders, by name.
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(runs))
+      if (e.is_directory()) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    if (!names.empty()) return names;
+  }
   if (!fs::exists(p))
     throw FileError(p.string(), "", "no run list: is " + suite_directory +
                                         " a suite folder (written by cairn suite --out or --emit-slurm)?");

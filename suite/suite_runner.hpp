@@ -31,7 +31,8 @@ void lay_out_suite_folder(const stats::Suite& suite, const std::vector<stats::Su
 // SUITE/suite.toml and SUITE/runs.txt only (no run folder).
 void write_suite_record(const stats::Suite& suite, const std::vector<stats::SuiteRun>& all_runs,
                         const std::string& suite_directory);
-// The run names of SUITE/runs.txt; throws FileError when it is missing or empty.
+// The run names of SUITE/runs.txt (for a folder laid out before runs.txt existed: the
+// folders under SUITE/runs/, sorted); throws FileError when there is neither.
 std::vector<std::string> read_run_list(const std::string& suite_directory);
 
 // A failed attempt leaves RUN/failed.txt: what failed (e.g. "cairn run exited 1") and

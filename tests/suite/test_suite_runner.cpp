@@ -113,6 +113,10 @@ TEST(SuiteRunner, RunListFollowsTheExpansionOrder) {
   EXPECT_TRUE(fs::exists(tmp.path / "runs" / runs[2].name / "scene.toml"));
   EXPECT_FALSE(fs::exists(tmp.path / "runs" / runs[0].name));
   EXPECT_THROW(read_run_list((tmp.path / "runs").string()), cairn::FileError);
+  // An older folder without runs.txt: its run folders, sorted.
+  fs::remove(tmp.path / "runs.txt");
+  fs::create_directories(tmp.path / "runs" / "s0-r01");
+  EXPECT_EQ(read_run_list(tmp.path.string()), (std::vector<std::string>{"s0-r01", runs[2].name}));
 }
 
 namespace {
