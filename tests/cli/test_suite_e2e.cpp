@@ -310,7 +310,7 @@ struct TempFolder {
 
 }  // namespace
 
-TEST(SuiteEndToEnd, SigtermReachesBothRunsAndLeavesNoOrphan) {
+TEST(SuiteEndToEnd, SigtermAndSigintReachBothRunsAndLeaveNoOrphan) {
   TempFolder tmp("signal");
   std::ofstream(tmp.path / "endless.toml") << endless_suite;
   const fs::path out = tmp.path / "suite";
@@ -325,6 +325,7 @@ TEST(SuiteEndToEnd, SigtermReachesBothRunsAndLeavesNoOrphan) {
   ASSERT_EQ(count_snapshots(a), 1u) << slurp(tmp.path / "suite.log");
   ASSERT_EQ(count_snapshots(b), 1u) << slurp(tmp.path / "suite.log");
   EXPECT_EQ(processes_naming(out.string() + "/runs/").size(), 2u);  // the two `cairn run`
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));      // past step 0
   ::kill(pid, SIGTERM);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -348,6 +349,26 @@ TEST(SuiteEndToEnd, SigtermReachesBothRunsAndLeavesNoOrphan) {
   EXPECT_NE(st.out.find("s1-r01  running at t = "), std::string::npos) << st.out;
   EXPECT_NE(st.out.find("2 runs: 0 finished, 2 running, 0 failed, 0 not started"), std::string::npos) << st.out;
   EXPECT_NE(st.err.find("2 of 2 runs"), std::string::npos) << st.err;
+
+  // The same command resumes both; SIGINT (Ctrl-C) this time.
+  const pid_t again = spawn_cairn({"suite", (tmp.path / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
+                                  tmp.path / "again.log");
+  ASSERT_GT(again, 0);
+  // `cairn run` prints "resuming" once its handlers are installed.
+  const auto t1 = std::chrono::steady_clock::now();
+  while ((slurp(a / "run.log").find("resuming") == std::string::npos ||
+          slurp(b / "run.log").find("resuming") == std::string::npos) &&
+         std::chrono::steady_clock::now() - t1 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(again, SIGINT);
+  ASSERT_EQ(::waitpid(again, &status, 0), again);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(tmp.path / "again.log");
+  const auto left_again = processes_naming(out.string());
+  EXPECT_TRUE(left_again.empty()) << left_again.front();
+  EXPECT_EQ(count_snapshots(a), 3u) << slurp(a / "run.log");
+  EXPECT_EQ(count_snapshots(b), 3u) << slurp(b / "run.log");
 }
 
 TEST(SuiteEndToEnd, DryRunAndEmitSlurmWriteNoRunFolder) {
