@@ -21,7 +21,8 @@ void add_suite_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--out", o->out, "suite folder to write (runs/NAME/..., report/)");
   sub->add_option("--jobs,-j", o->jobs, "runs at a time (default: one per hardware thread)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--only", o->only, "run only these runs (names as --dry-run lists them; repeatable)");
+  sub->add_option("--only", o->only, "run only this run (a name as --dry-run lists it; repeat for more)")
+      ->allow_extra_args(false);
   sub->add_flag("--dry-run", o->dry_run, "print the runs and what each needs; write nothing");
   sub->add_flag("--status", o->status,
                 "one line per run of the suite folder (not started / running at t / finished / failed) and totals");
@@ -40,7 +41,8 @@ void add_suite_command(CLI::App& app) {
   slurm->add_option("--partition", o->slurm.partition, "sbatch --partition");
   slurm->add_option("--account", o->slurm.account, "sbatch --account");
   slurm->add_option("--qos", o->slurm.qos, "sbatch --qos");
-  slurm->add_option("--sbatch-line", o->slurm.sbatch_lines, "another sbatch option for both jobs (repeatable)");
+  slurm->add_option("--sbatch-line", o->slurm.sbatch_lines, "another sbatch option for both jobs, e.g. gres=gpu:1 (repeat for more)")
+      ->allow_extra_args(false);
   slurm->add_option("--signal-before", o->slurm.signal_before_s,
                     "seconds before the time limit at which a run stops and requeues itself")
       ->capture_default_str()

@@ -399,6 +399,13 @@ TEST(SuiteEndToEnd, DryRunAndEmitSlurmWriteNoRunFolder) {
   EXPECT_EQ(st.exit_code, 0) << st.err;
   EXPECT_NE(st.out.find("3 runs: 0 finished, 0 running, 0 failed, 3 not started"), std::string::npos) << st.out;
 
+  // --only, repeated, before the suite file: just those runs.
+  const auto only = cairn::testing::run_cairn("suite --only s2-r01 --only s1-r02 '" + (tmp.path / "tiny.toml").string() +
+                                              "' --out '" + out.string() + "' --dry-run");
+  ASSERT_EQ(only.exit_code, 0) << only.err;
+  EXPECT_NE(only.out.find("2 runs, nothing written"), std::string::npos) << only.out;
+  EXPECT_EQ(only.out.find("s1-r01"), std::string::npos) << only.out;
+
   // Bad input: one line naming the fault.
   const auto bad = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
                                              out.string() + "' --only s9-r01 --dry-run");
