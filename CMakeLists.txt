@@ -41,6 +41,7 @@ add_subdirectory(shapes)
 add_subdirectory(analysis)
 add_subdirectory(stats)
 add_subdirectory(render)
+add_subdirectory(suite)
 add_subdirectory(cli)
 
 if(CAIRN_BUILD_TESTS)

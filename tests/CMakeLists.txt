@@ -1,6 +1,7 @@
 # One GoogleTest executable per test file: tests/<folder>/test_<name>.cpp becomes
 # test_<folder>_<name>, labelled with its folder (plus "interop" for files that
-# read ../shared/samples and "e2e" for end-to-end runs of the cairn binary).
+# read ../shared/samples, "e2e" for end-to-end runs of the cairn binary and "slurm"
+# for those that need the test cluster of scripts/slurm-cluster).
 set(CAIRN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
 
 function(cairn_add_test_folder folder)
@@ -24,6 +25,9 @@ function(cairn_add_test_folder folder)
     if(name MATCHES "stiff")
       list(APPEND labels stiff)
     endif()
+    if(name MATCHES "slurm")
+      list(APPEND labels slurm)
+    endif()
     if(name MATCHES "e2e")
       list(APPEND labels e2e)
       add_dependencies(${target} cairn)
@@ -43,5 +47,6 @@ cairn_add_test_folder(integrator cairn::integrator cairn::core ${HDF5_C_LIBRARIE
 cairn_add_test_folder(shapes cairn::shapes cairn::core GSL::gsl CGAL::CGAL)
 cairn_add_test_folder(analysis cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
 cairn_add_test_folder(stats cairn::stats cairn::analysis cairn::shapes cairn::core)
+cairn_add_test_folder(suite cairn::suite cairn::stats cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
 cairn_add_test_folder(cli cairn::stats cairn::analysis cairn::shapes cairn::integrator cairn::core ${HDF5_C_LIBRARIES})
 cairn_add_test_folder(render cairn::render cairn::analysis cairn::shapes cairn::core ${HDF5_C_LIBRARIES})
