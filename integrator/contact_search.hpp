@@ -1,9 +1,8 @@
 #pragma once
-// Overlap search for the contact solver: a uniform cell grid, threaded over
-// particles, each pair once, output sorted by (i, j) and independent of the
-// thread count. Same contract as core's find_touching_pairs_brute with strict
-// overlap (|x_i - x_j| < r_i + r_j), which is its oracle in the tests.
-#include <cstdint>
+// Overlap search for the contact solver: core's neighbour search (core/neighbours.hpp)
+// with strict overlap (|x_i - x_j| < r_i + r_j), threaded over particles, each pair
+// once, output sorted by (i, j) and independent of the thread count. Its oracle in the
+// tests is find_overlapping_pairs_brute.
 #include <span>
 #include <vector>
 
@@ -13,13 +12,7 @@
 namespace cairn {
 
 // Reusable buffers so a step allocates nothing once warmed up.
-struct ContactSearchBuffers {
-  std::vector<std::uint32_t> cell_of, cell_start, fill, members;
-  std::vector<std::int64_t> coords;  // integer cell coordinates, 3 per particle
-  std::vector<Vec3> sorted_x;
-  std::vector<double> sorted_r;
-  std::vector<std::vector<IndexPair>> per_thread;
-};
+using ContactSearchBuffers = NeighbourSearchBuffers;
 
 // Every pair (i < j) with |x_i - x_j| < r_i + r_j, sorted by (i, j).
 void find_overlapping_pairs(std::span<const Vec3> position_m, std::span<const double> radius_m,

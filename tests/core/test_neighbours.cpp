@@ -49,3 +49,37 @@ TEST(Neighbours, DegenerateInputs) {
   std::vector<double> r0 = {0.0, 0.0};  // coincident point masses touch
   EXPECT_EQ(find_touching_pairs(same, r0, 0.0).size(), 1u);
 }
+
+// A dense clump plus escapers far away (late in a collapse): the hashed cells of the
+// shared search find every contact of the clump, with and without a tolerance, and the
+// escapers add none.
+TEST(Neighbours, DenseClumpWithFarEscapersMatchesTheOracle) {
+  std::mt19937_64 rng(17);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j)
+      for (int k = 0; k < 12; ++k) {
+        x.push_back(1.99 * Vec3(i, j, k) + 0.01 * Vec3(uniform(rng), uniform(rng), uniform(rng)));
+        r.push_back(1.0);
+      }
+  const std::size_t n_clump = x.size();
+  for (int e = 0; e < 40; ++e) {
+    x.push_back(Vec3(1e5 * (e + 1), -3e4 * e, 7e4 + 1e3 * e));
+    r.push_back(0.5 + 0.01 * e);
+  }
+  const std::span<const Vec3> clump_x(x.data(), n_clump);
+  const std::span<const double> clump_r(r.data(), n_clump);
+  for (double tol : {0.0, 0.02}) {
+    const auto brute = find_touching_pairs_brute(x, r, tol);
+    EXPECT_GT(brute.size(), 3u * n_clump - 500u) << "about three lattice bonds per sphere";
+    EXPECT_EQ(find_touching_pairs(x, r, tol), brute) << "tol " << tol;
+    EXPECT_EQ(find_touching_pairs(clump_x, clump_r, tol), brute) << "escapers touch nothing";
+  }
+  // The strict-overlap form of the same search (the contact solver's) agrees with its oracle.
+  NeighbourSearchBuffers buffers;
+  std::vector<IndexPair> overlap;
+  find_pairs_within(x, r, PairReach::overlap, 0.0, buffers, overlap);
+  EXPECT_EQ(overlap, find_pairs_within_brute(x, r, PairReach::overlap, 0.0));
+  EXPECT_FALSE(overlap.empty());
+}
