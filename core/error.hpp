@@ -1,8 +1,13 @@
 #pragma once
 // Typed errors for bad input and I/O. The library throws; only cli/ turns an
 // exception into one line on standard error and a non-zero exit code.
+#include <cassert>
 #include <stdexcept>
 #include <string>
+
+// Internal invariants (a bug in Cairn, never bad input): checked in debug builds only.
+// Bad input and I/O are reported with the exceptions below in every build.
+#define CAIRN_ASSERT(condition) assert(condition)
 
 namespace cairn {
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.hpp"
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -46,6 +48,7 @@ void sort_by_cell(std::span<const Vec3> x, std::span<const double> r, std::size_
   for (std::size_t c = 0; c < n_cells; ++c) buf.cell_start[c + 1] += buf.cell_start[c];
   buf.fill.assign(buf.cell_start.begin(), buf.cell_start.end() - 1);
   for (std::uint32_t i = 0; i < n; ++i) buf.members[buf.fill[buf.cell_of[i]]++] = i;
+  CAIRN_ASSERT(buf.cell_start[n_cells] == n);
   buf.sorted_x.resize(n);
   buf.sorted_r.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -222,6 +225,7 @@ std::vector<IndexPair> find_pairs_within_brute(std::span<const Vec3> x, std::spa
 
 void find_pairs_within(std::span<const Vec3> x, std::span<const double> r, PairReach reach,
                        double tolerance, NeighbourSearchBuffers& buf, std::vector<IndexPair>& pairs) {
+  CAIRN_ASSERT(x.size() == r.size() && x.size() < (std::size_t{1} << 32));
   pairs.clear();
   if (x.size() < 2) return;
   // (r_i + r_j) * 1.0 is exact, so tolerance 0 tests the plain sum of radii.

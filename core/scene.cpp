@@ -65,13 +65,11 @@ class SectionReader {
   SectionReader(const toml::table& table, std::string section, std::string origin)
       : table_(table), section_(std::move(section)), origin_(std::move(origin)) {}
 
-  double number(const std::string& key, double fallback, double lo, double hi, bool lo_open = false,
-                bool hi_open = false) {
-    return optional_number(key, lo, hi, lo_open, hi_open).value_or(fallback);
+  double number(const std::string& key, double fallback, const KeyRange& range) {
+    return optional_number(key, range).value_or(fallback);
   }
 
-  std::optional<double> optional_number(const std::string& key, double lo, double hi,
-                                        bool lo_open = false, bool hi_open = false) {
+  std::optional<double> optional_number(const std::string& key, const KeyRange& range) {
     const toml::value* v = find(key);
     if (!v) return std::nullopt;
     double x = 0.0;
@@ -81,19 +79,17 @@ class SectionReader {
       x = static_cast<double>(v->as_integer());
     else
       fail(key, *v, "has the wrong type: expected a number");
-    check_range(key, *v, x, lo, hi, lo_open, hi_open);
+    check_range(key, *v, x, range);
     return x;
   }
 
-  double required_number(const std::string& key, double lo, double hi, bool lo_open = false,
-                         bool hi_open = false) {
-    const auto x = optional_number(key, lo, hi, lo_open, hi_open);
+  double required_number(const std::string& key, const KeyRange& range) {
+    const auto x = optional_number(key, range);
     if (!x) throw SceneError(where() + " missing required key \"" + key + "\"");
     return *x;
   }
 
-  std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo,
-                        std::uint64_t hi) {
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback, const KeyRange& range) {
     const toml::value* v = find(key);
     if (!v) return fallback;
     double x = 0.0;
@@ -104,7 +100,7 @@ class SectionReader {
       x = v->as_floating();
     else
       fail(key, *v, "has the wrong type: expected an integer");
-    check_range(key, *v, x, static_cast<double>(lo), static_cast<double>(hi), false, false);
+    check_range(key, *v, x, range);
     if (v->is_integer()) return static_cast<std::uint64_t>(v->as_integer());
     return static_cast<std::uint64_t>(x);
   }
@@ -166,13 +162,9 @@ class SectionReader {
     throw SceneError(where() + " " + key + " = " + show(v) + " " + what);
   }
 
-  void check_range(const std::string& key, const toml::value& v, double x, double lo, double hi,
-                   bool lo_open, bool hi_open) const {
-    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-    if (ok) return;
-    std::string range = format_number(lo) + (lo_open ? " < " : " <= ") + key;
-    if (std::isfinite(hi)) range += (hi_open ? " < " : " <= ") + format_number(hi);
-    fail(key, v, "is out of range (allowed " + range + ")");
+  void check_range(const std::string& key, const toml::value& v, double x, const KeyRange& range) const {
+    if (range.contains(x)) return;
+    fail(key, v, "is out of range (allowed " + range.describe(key) + ")");
   }
 
   const toml::table& table_;
@@ -180,8 +172,6 @@ class SectionReader {
   std::string origin_;
   std::set<std::string> known_;
 };
-
-constexpr double inf = std::numeric_limits<double>::infinity();
 
 const toml::table& section_table(const toml::value& v, const std::string& name, const std::string& origin) {
   if (!v.is_table()) throw SceneError(origin + ": [" + name + "] must be a table (a [section])");
@@ -191,7 +181,7 @@ const toml::table& section_table(const toml::value& v, const std::string& name, 
 RunParams read_run(const toml::table& t, const std::string& origin, bool has_contacts) {
   SectionReader r(t, "run", origin);
   RunParams run;
-  run.t_end_s = r.required_number("t_end_s", 0.0, inf, true);
+  run.t_end_s = r.required_number("t_end_s", scene_range::t_end_s);
   if (const toml::value* dt = r.raw("dt_s")) {
     if (dt->is_string()) {
       if (dt->as_string().str != "auto")
@@ -200,28 +190,33 @@ RunParams read_run(const toml::table& t, const std::string& origin, bool has_con
         throw SceneError(r.where() + " dt_s = \"auto\" needs a [contacts] section: the step comes from "
                          "the contact collision time; give dt_s in seconds instead");
     } else {
-      run.dt_s = r.optional_number("dt_s", 0.0, inf, true);
+      run.dt_s = r.optional_number("dt_s", scene_range::dt_s);
     }
   } else if (!has_contacts) {
     throw SceneError(r.where() + " missing required key \"dt_s\" (\"auto\" needs a [contacts] section)");
   }
-  run.output_every_s = r.number("output_every_s", run.t_end_s, 0.0, inf, true);
-  run.seed = r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
-  run.diagnostics_every_steps = r.integer("diagnostics_every_steps", 100, 1, 1000000000);
+  run.output_every_s = r.number("output_every_s", run.t_end_s, scene_range::output_every_s);
+  run.seed = r.integer("seed", run.seed, scene_range::seed);
+  run.diagnostics_every_steps =
+      r.integer("diagnostics_every_steps", run.diagnostics_every_steps, scene_range::diagnostics_every_steps);
   r.finish();
   return run;
 }
 
+// obj.key = r.number("key", obj.key, scene_range::key): the field, the key and its range
+// share one name, the field's initialiser is the default.
+#define CAIRN_READ_NUMBER(reader, obj, key) (obj).key = (reader).number(#key, (obj).key, scene_range::key)
+
 CloudParams read_cloud(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "cloud", origin);
   CloudParams c;
-  c.n_particles = r.integer("n_particles", c.n_particles, 1, 100000000);
-  c.mass_kg = r.number("mass_kg", c.mass_kg, 0.0, inf, true);
-  c.particle_density_kg_m3 = r.number("particle_density_kg_m3", c.particle_density_kg_m3, 0.0, inf, true);
-  c.a_sun_au = r.number("a_sun_au", c.a_sun_au, 0.0, inf, true);
-  c.radius_over_rhill = r.number("radius_over_rhill", c.radius_over_rhill, 0.0, 10.0, true);
-  c.f_rotation = r.number("f_rotation", c.f_rotation, 0.0, 10.0);
-  c.spacing_margin = r.number("spacing_margin", c.spacing_margin, 0.0, 10.0);
+  c.n_particles = r.integer("n_particles", c.n_particles, scene_range::n_particles);
+  CAIRN_READ_NUMBER(r, c, mass_kg);
+  CAIRN_READ_NUMBER(r, c, particle_density_kg_m3);
+  CAIRN_READ_NUMBER(r, c, a_sun_au);
+  CAIRN_READ_NUMBER(r, c, radius_over_rhill);
+  CAIRN_READ_NUMBER(r, c, f_rotation);
+  CAIRN_READ_NUMBER(r, c, spacing_margin);
   r.finish();
   return c;
 }
@@ -229,8 +224,8 @@ CloudParams read_cloud(const toml::table& t, const std::string& origin) {
 GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "gravity", origin);
   GravityParams g;
-  g.theta = r.number("theta", g.theta, 0.0, 1.0);
-  g.use_direct = r.choice("method", "tree", {"tree", "direct"}) == "direct";
+  CAIRN_READ_NUMBER(r, g, theta);
+  g.use_direct = r.choice("method", g.use_direct ? "direct" : "tree", {"tree", "direct"}) == "direct";
   r.finish();
   return g;
 }
@@ -238,23 +233,25 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin) {
 ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "contacts", origin);
   ContactParams c;
-  c.k_n = r.optional_number("k_n", 0.0, inf, true);
-  c.max_overlap = r.optional_number("max_overlap", 0.0, 0.5, true);
-  c.reference_speed_m_s = r.optional_number("reference_speed_m_s", 0.0, inf, true);
-  c.eps_n = r.number("eps_n", c.eps_n, 0.0, 1.0);
-  c.eps_t = r.number("eps_t", c.eps_t, 0.0, 1.0);
-  c.mu_s = r.number("mu_s", c.mu_s, 0.0, 10.0);
-  c.mu_r = r.number("mu_r", c.mu_r, 0.0, 10.0);
-  c.mu_t = r.number("mu_t", c.mu_t, 0.0, 10.0);
-  c.beta = r.number("beta", c.beta, 0.0, 1.0, true);
-  c.k_t_over_k_n = r.number("k_t_over_k_n", c.k_t_over_k_n, 0.0, 10.0, true);
-  c.steps_per_collision = r.number("steps_per_collision", c.steps_per_collision, 1.0, 1.0e6);
-  c.min_steps_per_collision = r.number("min_steps_per_collision", c.min_steps_per_collision, 1.0, 1.0e6);
+  c.k_n = r.optional_number("k_n", scene_range::k_n);
+  c.max_overlap = r.optional_number("max_overlap", scene_range::max_overlap);
+  c.reference_speed_m_s = r.optional_number("reference_speed_m_s", scene_range::reference_speed_m_s);
+  CAIRN_READ_NUMBER(r, c, eps_n);
+  CAIRN_READ_NUMBER(r, c, eps_t);
+  CAIRN_READ_NUMBER(r, c, mu_s);
+  CAIRN_READ_NUMBER(r, c, mu_r);
+  CAIRN_READ_NUMBER(r, c, mu_t);
+  CAIRN_READ_NUMBER(r, c, beta);
+  CAIRN_READ_NUMBER(r, c, k_t_over_k_n);
+  CAIRN_READ_NUMBER(r, c, steps_per_collision);
+  CAIRN_READ_NUMBER(r, c, min_steps_per_collision);
   c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved);
-  c.slip_rule = r.choice("slip_rule", "pkdgrav", {"pkdgrav", "coulomb"}) == "coulomb" ? SlipRule::coulomb
-                                                                                      : SlipRule::pkdgrav;
-  c.overlap_warn_fraction = r.number("overlap_warn_fraction", c.overlap_warn_fraction, 0.0, 1.0, true);
-  c.overlap_stop_fraction = r.number("overlap_stop_fraction", c.overlap_stop_fraction, 0.0, 1.0, true);
+  c.slip_rule = r.choice("slip_rule", c.slip_rule == SlipRule::coulomb ? "coulomb" : "pkdgrav",
+                       {"pkdgrav", "coulomb"}) == "coulomb"
+                  ? SlipRule::coulomb
+                  : SlipRule::pkdgrav;
+  CAIRN_READ_NUMBER(r, c, overlap_warn_fraction);
+  CAIRN_READ_NUMBER(r, c, overlap_stop_fraction);
   r.finish();
   if (c.k_n && c.max_overlap)
     throw SceneError(r.where() + " give either k_n or max_overlap (with reference_speed_m_s), not both");
@@ -279,7 +276,19 @@ TidesParams read_tides(const toml::table& t, const std::string& origin) {
   return p;
 }
 
+#undef CAIRN_READ_NUMBER
+
 }  // namespace
+
+bool KeyRange::contains(double x) const {
+  return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+}
+
+std::string KeyRange::describe(const std::string& key) const {
+  std::string text = format_number(lo) + (lo_open ? " < " : " <= ") + key;
+  if (std::isfinite(hi)) text += (hi_open ? " < " : " <= ") + format_number(hi);
+  return text;
+}
 
 Scene parse_scene_text(const std::string& text, const std::string& origin) {
   toml::value data;

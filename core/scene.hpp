@@ -4,10 +4,49 @@
 // Every key is checked for type and range; unknown keys are errors with a
 // "did you mean" suggestion.
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
 namespace cairn {
+
+// The allowed range of a numeric scene key (integers too): lo <= x <= hi, or strict at
+// an open end. The one home of every bound: the parser checks these, and code that
+// validates parameters built without the parser (GravityOptions, ContactModel) uses
+// the same constants.
+struct KeyRange {
+  double lo = 0.0;
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool hi_open = false;
+  bool contains(double x) const;
+  std::string describe(const std::string& key) const;  // e.g. "0 < max_overlap <= 0.5"
+};
+
+namespace scene_range {
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+inline constexpr KeyRange positive{0.0, inf, true};  // > 0, finite
+// [run]
+inline constexpr KeyRange t_end_s = positive, dt_s = positive, output_every_s = positive;
+inline constexpr KeyRange seed{0.0, static_cast<double>(std::numeric_limits<std::int64_t>::max())};
+inline constexpr KeyRange diagnostics_every_steps{1.0, 1.0e9};
+// [cloud]
+inline constexpr KeyRange n_particles{1.0, 1.0e8};
+inline constexpr KeyRange mass_kg = positive, particle_density_kg_m3 = positive, a_sun_au = positive;
+inline constexpr KeyRange radius_over_rhill{0.0, 10.0, true};
+inline constexpr KeyRange f_rotation{0.0, 10.0}, spacing_margin{0.0, 10.0};
+// [gravity]
+inline constexpr KeyRange theta{0.0, 1.0};
+// [contacts]
+inline constexpr KeyRange k_n = positive, reference_speed_m_s = positive;
+inline constexpr KeyRange max_overlap{0.0, 0.5, true};
+inline constexpr KeyRange eps_n{0.0, 1.0}, eps_t{0.0, 1.0};
+inline constexpr KeyRange mu_s{0.0, 10.0}, mu_r{0.0, 10.0}, mu_t{0.0, 10.0};
+inline constexpr KeyRange beta{0.0, 1.0, true};
+inline constexpr KeyRange k_t_over_k_n{0.0, 10.0, true};
+inline constexpr KeyRange steps_per_collision{1.0, 1.0e6}, min_steps_per_collision{1.0, 1.0e6};
+inline constexpr KeyRange overlap_warn_fraction{0.0, 1.0, true}, overlap_stop_fraction{0.0, 1.0, true};
+}  // namespace scene_range
 
 struct RunParams {
   double t_end_s = 0.0;                  // required, > 0
@@ -70,6 +109,8 @@ struct Scene {
 
 // Throws SceneError: "FILE: [section] key = value: problem (allowed ...)".
 Scene parse_scene_text(const std::string& toml_text, const std::string& origin);
+// Reads and parses a scene file (e.g. a run folder's scene.toml): the way every
+// consumer gets a scene's values and defaults. Throws SceneError.
 Scene parse_scene_file(const std::string& path);
 
 // The scene compiled into the binary: the main job's default run.

@@ -5,16 +5,18 @@
 // overlap (spline kernel of support r_i + r_j, as PKDGRAV).
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 
 #include "core/particles.hpp"
+#include "core/scene.hpp"
 #include "core/units.hpp"
 
 namespace cairn {
 
 struct GravityOptions {
   double G = units::G_SI;
-  double theta = 0.5;        // opening angle, in [0, 1]: accept a cell if b_max / d < theta (GRAVITY.md 3);
+  double theta = GravityParams{}.theta;  // opening angle, in scene_range::theta: accept a cell if b_max / d < theta (GRAVITY.md 3);
                              // a cell containing or touching a target is never accepted
   bool direct = false;       // exact O(N^2) sum instead of the tree
   int leaf_size = 16;        // a tree cell with more particles than this is split
@@ -48,7 +50,7 @@ void gravity_direct_targets(std::span<const Vec3> position_m, std::span<const do
                             std::span<const std::size_t> targets, std::span<Vec3> acc_out,
                             std::span<double> potential_out = {});
 
-// Throws cairn::Error unless theta is in [0, 1], G > 0, leaf_size and group_size >= 1.
+// Throws cairn::Error unless theta is in scene_range::theta, G > 0, leaf_size and group_size >= 1.
 void validate(const GravityOptions& options);
 
 // Keeps its buffers between calls; the tree is rebuilt on every compute().
@@ -73,7 +75,7 @@ class Gravity {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace cairn

@@ -89,8 +89,9 @@ void gravity_direct_targets(std::span<const Vec3> position_m, std::span<const do
 }
 
 void validate(const GravityOptions& options) {
-  if (!(options.theta >= 0.0 && options.theta <= 1.0))
-    throw Error("gravity: theta = " + std::to_string(options.theta) + " is outside [0, 1]");
+  if (!scene_range::theta.contains(options.theta))
+    throw Error("gravity: theta = " + std::to_string(options.theta) + " is out of range (allowed " +
+                scene_range::theta.describe("theta") + ")");
   if (!(options.G > 0.0 && std::isfinite(options.G)))
     throw Error("gravity: G = " + std::to_string(options.G) + " must be positive and finite");
   if (options.leaf_size < 1 || options.leaf_size > 1024)

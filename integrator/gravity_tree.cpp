@@ -494,22 +494,14 @@ std::size_t Gravity::Impl::bytes() const {
   return total;
 }
 
-Gravity::Gravity(const GravityOptions& options) : impl_(nullptr) {
+Gravity::Gravity(const GravityOptions& options) : impl_(std::make_unique<Impl>()) {
   validate(options);
-  impl_ = new Impl{};
   impl_->options = options;
   impl_->avx512 = options.simd && gravity_lists::cpu_has_avx512();
 }
-Gravity::~Gravity() { delete impl_; }
-Gravity::Gravity(Gravity&& other) noexcept : impl_(other.impl_) { other.impl_ = nullptr; }
-Gravity& Gravity::operator=(Gravity&& other) noexcept {
-  if (this != &other) {
-    delete impl_;
-    impl_ = other.impl_;
-    other.impl_ = nullptr;
-  }
-  return *this;
-}
+Gravity::~Gravity() = default;
+Gravity::Gravity(Gravity&&) noexcept = default;
+Gravity& Gravity::operator=(Gravity&&) noexcept = default;
 
 void Gravity::compute(std::span<const Vec3> position_m, std::span<const double> mass_kg,
                       std::span<const double> radius_m, std::span<Vec3> acc_out,

@@ -75,7 +75,8 @@ void Stepper::set_accelerations(const IntegratorState& state, std::size_t n_part
 
 void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-  if (acc_.size() != p.size()) throw Error("leapfrog: accelerations not initialised");
+  // compute_initial_accelerations or set_accelerations (which checks the size) came first.
+  CAIRN_ASSERT(acc_.size() == p.size());
   const double h = options_.dt_s;
   const double half_h = 0.5 * h;
   v_pred_.resize(p.size());

@@ -185,7 +185,8 @@ RunPlan plan_run(const RunState& state) {
   plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
   plan.end_step = end_step_for(scene.run.t_end_s, plan.dt_s);
   plan.output_every = output_every_steps_for(scene.run.output_every_s, plan.dt_s);
-  plan.diag_every = std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps);
+  plan.diag_every = scene.run.diagnostics_every_steps;  // >= 1: scene_range::diagnostics_every_steps
+  CAIRN_ASSERT(plan.diag_every >= 1 && plan.dt_s > 0.0);
   return plan;
 }
 

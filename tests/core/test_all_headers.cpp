@@ -1,0 +1,131 @@
+// Every public header of every library, included together in one translation unit:
+// each must compile on its own terms and none may clash with another (the Hill radius
+// once was defined twice, and a file including both headers did not compile). The test
+// below keeps this list complete: a header added to a library folder must be added here.
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/astro.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/formats.hpp"
+#include "core/hdf5_util.hpp"
+#include "core/neighbours.hpp"
+#include "core/particles.hpp"
+#include "core/scene.hpp"
+#include "core/snapshot.hpp"
+#include "core/units.hpp"
+#include "core/version.hpp"
+#include "core/formats/byte_io.hpp"
+#include "core/formats/code_units.hpp"
+#include "core/formats/rebound.hpp"
+#include "core/formats/ss.hpp"
+#include "core/formats/tipsy.hpp"
+#include "integrator/contact_search.hpp"
+#include "integrator/contacts.hpp"
+#include "integrator/diagnostics.hpp"
+#include "integrator/gravity.hpp"
+#include "integrator/gravity_kernel.hpp"
+#include "integrator/gravity_lists.hpp"
+#include "integrator/initial_conditions.hpp"
+#include "integrator/leapfrog.hpp"
+#include "integrator/simulation.hpp"
+#include "integrator/tides.hpp"
+#include "shapes/classify.hpp"
+#include "shapes/shapes.hpp"
+#include "analysis/aggregate_shape.hpp"
+#include "analysis/aggregates.hpp"
+#include "analysis/catalogue.hpp"
+#include "analysis/catalogue_io.hpp"
+#include "analysis/hierarchy.hpp"
+#include "analysis/orbits.hpp"
+#include "analysis/spin.hpp"
+#include "stats/csv_table.hpp"
+#include "stats/process.hpp"
+#include "stats/report.hpp"
+#include "stats/statistics.hpp"
+#include "stats/suite.hpp"
+#include "stats/suite_data.hpp"
+#include "stats/suite_runner.hpp"
+
+namespace {
+
+const std::vector<std::string> kIncluded = {
+    "core/astro.hpp",
+    "core/atomic_file.hpp",
+    "core/error.hpp",
+    "core/formats.hpp",
+    "core/hdf5_util.hpp",
+    "core/neighbours.hpp",
+    "core/particles.hpp",
+    "core/scene.hpp",
+    "core/snapshot.hpp",
+    "core/units.hpp",
+    "core/version.hpp",
+    "core/formats/byte_io.hpp",
+    "core/formats/code_units.hpp",
+    "core/formats/rebound.hpp",
+    "core/formats/ss.hpp",
+    "core/formats/tipsy.hpp",
+    "integrator/contact_search.hpp",
+    "integrator/contacts.hpp",
+    "integrator/diagnostics.hpp",
+    "integrator/gravity.hpp",
+    "integrator/gravity_kernel.hpp",
+    "integrator/gravity_lists.hpp",
+    "integrator/initial_conditions.hpp",
+    "integrator/leapfrog.hpp",
+    "integrator/simulation.hpp",
+    "integrator/tides.hpp",
+    "shapes/classify.hpp",
+    "shapes/shapes.hpp",
+    "analysis/aggregate_shape.hpp",
+    "analysis/aggregates.hpp",
+    "analysis/catalogue.hpp",
+    "analysis/catalogue_io.hpp",
+    "analysis/hierarchy.hpp",
+    "analysis/orbits.hpp",
+    "analysis/spin.hpp",
+    "stats/csv_table.hpp",
+    "stats/process.hpp",
+    "stats/report.hpp",
+    "stats/statistics.hpp",
+    "stats/suite.hpp",
+    "stats/suite_data.hpp",
+    "stats/suite_runner.hpp",
+};
+
+// The library folders whose headers are public (a suite/ library is picked up when it lands).
+const std::vector<std::string> kLibraryFolders = {"core", "core/formats", "integrator", "shapes",
+                                                  "analysis", "stats", "suite"};
+
+}  // namespace
+
+TEST(AllHeaders, EveryPublicHeaderIsIncludedHere) {
+  namespace fs = std::filesystem;
+  const fs::path root(CAIRN_SOURCE_DIR);
+  std::vector<std::string> on_disk;
+  for (const std::string& folder : kLibraryFolders) {
+    if (!fs::is_directory(root / folder)) continue;
+    for (const auto& entry : fs::directory_iterator(root / folder))
+      if (entry.is_regular_file() && entry.path().extension() == ".hpp")
+        on_disk.push_back(folder + "/" + entry.path().filename().string());
+  }
+  std::sort(on_disk.begin(), on_disk.end());
+  std::vector<std::string> included = kIncluded;
+  std::sort(included.begin(), included.end());
+  EXPECT_GT(on_disk.size(), 30u);
+  EXPECT_EQ(included, on_disk) << "add the new header to tests/core/test_all_headers.cpp";
+}
+
+// The headers compiled together; a few of their names resolve without ambiguity.
+TEST(AllHeaders, NamesFromEveryLibraryResolve) {
+  // r_H = a (m / 3 M)^(1/3): m = 3e-9 M gives r_H = 1e-3 a.
+  EXPECT_NEAR(cairn::hill_radius_m(3.0e-9 * cairn::units::M_sun_kg, cairn::units::AU_m),
+              1.0e-3 * cairn::units::AU_m, 1e-9 * cairn::units::AU_m);
+  EXPECT_EQ(cairn::GravityOptions{}.theta, cairn::GravityParams{}.theta);
+}
