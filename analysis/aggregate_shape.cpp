@@ -28,7 +28,7 @@ void fill_shape(const Particles& p, std::span<const std::uint32_t> members,
   rec.beta = e.beta;
   rec.gamma = std::max(e.gamma, e.beta);  // beta <= gamma holds exactly for a >= b >= c; guard round-off
   // Omega = omega / omega_d with omega_d = sqrt(4 pi G rho / 3) (paper Sec. 3.7, Holsapple 2001).
-  rec.Omega = rec.spin.omega_rad_s.norm() / disruption_spin_rad_s(bulk_density_kg_m3);
+  rec.Omega = scaled_spin(rec.spin.omega_rad_s.norm(), bulk_density_kg_m3);
   rec.phi_min_deg = ellipsoid_stress(rec.beta, rec.gamma, rec.Omega).phi_min_deg;
   rec.shape_class = shape_class_name(classify_shape(e, x, r));
   // Hull measures at the members' own density rho_p = M / sum (4/3) pi r_i^3, so the

@@ -286,3 +286,36 @@ TEST(Catalogue, ResultIsIndependentOfTheThreadCount) {
 
 }  // namespace
 }  // namespace cairn
+
+namespace cairn {
+namespace {
+
+// Eight touching spheres on the corners of a cube of edge a = 2r: the hull is the cube
+// inflated by r, Steiner: V = a^3 + 6 a^2 r + 3 pi a r^2 + (4/3) pi r^3 = (32 + 22 pi / 3) r^3
+// (12 edges of exterior angle pi/2 give the r^2 term), and the packing fraction is the
+// solid volume 8 (4/3) pi r^3 over it.
+TEST_F(CatalogueFiles, HullVolumeAndPackingFractionOfACubeOfSpheres) {
+  Snapshot s;
+  const double r = 1000.0;
+  std::uint64_t id = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k)
+        s.particles.push_back(id++, testing::sphere_mass(r), r, Vec3(2 * r * i, 2 * r * j, 2 * r * k), Vec3::Zero());
+  AnalysisParams params;
+  params.aggregates.min_particles = 8;
+  const Catalogue c = analyze_snapshot(s, cloud_for(s.particles), params);
+  ASSERT_EQ(c.planetesimals.size(), 1u);
+  write_and_check(c);
+  std::string header;
+  const Table a = read_csv(dir / "aggregates.csv", header);
+  ASSERT_EQ(a.size(), 1u);
+  const double v_hull = (32.0 + 22.0 * units::pi / 3.0) * r * r * r;
+  const double v_solid = 8.0 * 4.0 / 3.0 * units::pi * r * r * r;
+  EXPECT_NEAR(std::stod(cell(a, header, 0, "hull_volume_m3")), v_hull, 1e-9 * v_hull);
+  EXPECT_NEAR(std::stod(cell(a, header, 0, "packing_fraction")), v_solid / v_hull, 1e-9);
+  EXPECT_EQ(c.planetesimals[0].hull_volume_m3, std::stod(cell(a, header, 0, "hull_volume_m3")));
+}
+
+}  // namespace
+}  // namespace cairn

@@ -8,42 +8,21 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
 #include "shapes/shapes.hpp"
+#include "testing/csv_file.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace {
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (const char ch : s) {
-    if (ch == sep) {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-// Minimal flat-JSON reader: {"key": value, ...} -> (key, raw value) in order.
-std::vector<std::pair<std::string, std::string>> parse_flat_json(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  EXPECT_EQ(s.front(), '{');
-  EXPECT_EQ(s.back(), '}');
+// The JSON object's members in order: (key, value as JSON text).
+std::vector<std::pair<std::string, std::string>> parse_flat_json(const std::string& s) {
   std::vector<std::pair<std::string, std::string>> kv;
-  for (const std::string& item : split(s.substr(1, s.size() - 2), ',')) {
-    const auto colon = item.find(':');
-    std::string key = item.substr(0, colon), val = item.substr(colon + 1);
-    key = key.substr(key.find('"') + 1);
-    key = key.substr(0, key.find('"'));
-    val = val.substr(val.find_first_not_of(' '));
-    kv.emplace_back(key, val);
-  }
+  const auto j = nlohmann::ordered_json::parse(s);  // throws (test fails) when not JSON
+  EXPECT_TRUE(j.is_object());
+  for (const auto& [key, value] : j.items()) kv.emplace_back(key, value.dump());
   return kv;
 }
 
@@ -81,7 +60,7 @@ TEST(ShapeOutput, OmegaGammaGridMatchesPointwiseCalls) {
   EXPECT_EQ(line, "Omega,beta,gamma,phi_min_deg");
   int rows = 0, empty = 0;
   while (std::getline(in, line)) {
-    const auto f = split(line, ',');
+    const auto f = cairn::testing::split_csv_line(line);
     ASSERT_EQ(f.size(), 4u) << line;
     const double Omega = std::stod(f[0]), b = std::stod(f[1]), gamma = std::stod(f[2]);
     EXPECT_EQ(b, beta);
