@@ -16,6 +16,7 @@
 #include "core/formats/tipsy.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
+#include "format_checks.hpp"
 #include "format_fixtures.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -83,15 +84,6 @@ bool has_note(const LoadedSnapshot& s, const std::string& text) {
   for (const auto& n : s.notes)
     if (n.find(text) != std::string::npos) return true;
   return false;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileError& e) {
-    return e.what();
-  }
-  return "(no FileError thrown)";
 }
 
 }  // namespace
@@ -361,14 +353,7 @@ TEST_F(Formats, SsAndItsHdf5ConversionGiveIdenticalParticles) {
   write_snapshot(h5, from_ss.snapshot);
   const LoadedSnapshot from_h5 = load_snapshot_any(h5);
   EXPECT_EQ(from_h5.format, "cairn-hdf5");
-  const Particles& a = from_ss.snapshot.particles;
-  const Particles& b = from_h5.snapshot.particles;
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.mass_kg, b.mass_kg);
-  EXPECT_EQ(a.radius_m, b.radius_m);
-  EXPECT_EQ(a.position_m, b.position_m);
-  EXPECT_EQ(a.velocity_m_s, b.velocity_m_s);
-  EXPECT_EQ(a.spin_rad_s, b.spin_rad_s);
+  expect_same_particles(from_ss.snapshot.particles, from_h5.snapshot.particles);
   EXPECT_EQ(from_ss.snapshot.time_s, from_h5.snapshot.time_s);
   EXPECT_EQ(from_ss.snapshot.G, from_h5.snapshot.G);
 }

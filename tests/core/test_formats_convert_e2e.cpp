@@ -12,6 +12,7 @@
 
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
+#include "format_checks.hpp"
 #include "format_fixtures.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
@@ -39,15 +40,6 @@ class Convert : public ::testing::Test {
 std::vector<SsRecord> records() {
   return {{1.234e-12, 3.3e-9, {0.1, -0.2, 0.3}, {1e-3, 2e-3, -3e-3}, {10.0, -20.0, 30.0}, 3, 0},
           {2.5e-12, 4.4e-9, {-1.0 / 3.0, 2.0 / 7.0, 1e-5}, {4e-3, -5e-3, 6e-3}, {0.5, 0.25, -0.125}, 8, 1}};
-}
-
-void expect_same_particles(const Particles& a, const Particles& b) {
-  EXPECT_EQ(a.id, b.id);
-  EXPECT_EQ(a.mass_kg, b.mass_kg);
-  EXPECT_EQ(a.radius_m, b.radius_m);
-  EXPECT_EQ(a.position_m, b.position_m);
-  EXPECT_EQ(a.velocity_m_s, b.velocity_m_s);
-  EXPECT_EQ(a.spin_rad_s, b.spin_rad_s);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "core/formats.hpp"
 #include "core/formats/rebound.hpp"
 #include "core/units.hpp"
+#include "format_checks.hpp"
 #include "format_fixtures.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -86,15 +87,6 @@ void expect_particles(const LoadedSnapshot& s, const std::vector<RebParticle>& w
     EXPECT_EQ(p.velocity_m_s[i], Vec3(want[i].vx, want[i].vy, want[i].vz));
     EXPECT_EQ(p.spin_rad_s[i], Vec3::Zero());
   }
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileError& e) {
-    return e.what();
-  }
-  return "(no FileError thrown)";
 }
 
 }  // namespace
