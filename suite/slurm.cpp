@@ -52,6 +52,12 @@ std::string array_script(std::size_t n_runs, const fs::path& root, const std::st
   s += "#SBATCH --open-mode=append\n";
   s += "#SBATCH --output=" + (logs / "run_%A_%a.log").string() + "\n";
   s += "set -uo pipefail\n";
+  s += "# The traps first: the warning may come at any time (USR1 would otherwise end this shell).\n";
+  s += "child=\"\" warned=\"\" signalled=\"\"\n";
+  s += "# USR1: the time-limit warning. TERM/INT: scancel or the limit itself (no requeue).\n";
+  s += "on_warning() { warned=1; signalled=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null; }\n";
+  s += "on_stop() { signalled=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null; }\n";
+  s += "trap on_warning USR1\ntrap on_stop TERM INT\n";
   s += "SUITE=" + shell_quote(root.string()) + "\n";
   s += "SUITE_FILE=" + shell_quote(suite_file) + "\n";
   s += "CAIRN=" + shell_quote(cairn_binary) + "\n";
@@ -61,14 +67,10 @@ std::string array_script(std::size_t n_runs, const fs::path& root, const std::st
   s += "LOG=\"$SUITE/slurm/logs/run_${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}_attempt${ATTEMPT}.log\"\n";
   s += "echo \"$(date '+%F %T') $NAME: attempt $ATTEMPT on $(hostname), output in $LOG\"\n";
   s += "export OMP_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}\n";
-  s += "child=\"\" warned=\"\" signalled=\"\"\n";
-  s += "# USR1: the time-limit warning. TERM/INT: scancel or the limit itself (no requeue).\n";
-  s += "on_warning() { warned=1; signalled=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null; }\n";
-  s += "on_stop() { signalled=1; [ -n \"$child\" ] && kill -TERM \"$child\" 2>/dev/null; }\n";
-  s += "trap on_warning USR1\ntrap on_stop TERM INT\n";
   s += "\"$CAIRN\" suite \"$SUITE_FILE\" --out \"$SUITE\" --only \"$NAME\" --jobs 1 --no-report --run-log \"$LOG\" "
        ">>\"$LOG\" 2>&1 &\n";
   s += "child=$!\n";
+  s += "[ -n \"$warned\" ] && kill -TERM \"$child\" 2>/dev/null  # the warning came before $child was set\n";
   s += "wait \"$child\"; rc=$?\n";
   s += "# A trap interrupts `wait`; wait again for the child's own exit status.\n";
   s += "while [ -n \"$signalled\" ]; do\n";
@@ -77,8 +79,11 @@ std::string array_script(std::size_t n_runs, const fs::path& root, const std::st
   s += "  echo \"$(date '+%F %T') $NAME: finished\"; exit 0\nfi\n";
   s += "if [ -n \"$warned\" ] && [ \"$rc\" -eq 143 ]; then\n";
   s += "  echo \"$(date '+%F %T') $NAME: stopped before the time limit (final snapshot written); requeued\"\n";
-  s += "  scontrol requeue \"$SLURM_JOB_ID\" && exit 0\n";
-  s += "  echo \"$NAME: scontrol requeue $SLURM_JOB_ID failed; resubmit with: bash $SUITE/slurm/submit.sh\"; exit 1\n";
+  // The task by array id and index: one task's SLURM_JOB_ID equals the array's id, and
+  // requeueing that would requeue every task of the array, finished ones included.
+  s += "  scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\" && exit 0\n";
+  s += "  echo \"$NAME: scontrol requeue ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} failed; resubmit with: bash "
+       "$SUITE/slurm/submit.sh\"; exit 1\n";
   s += "fi\n";
   s += "echo \"$(date '+%F %T') $NAME: stopped or failed (exit $rc), not requeued; see $LOG\"\n";
   s += "exit \"$rc\"\n";

@@ -6,6 +6,7 @@
 // in one go, the report must cover the 4 runs and every attempt must have its log. The
 // cluster is stopped afterwards and must leave no process and no file behind. Skipped
 // (one line) when the cluster cannot be started here (no root, no sudo, no packages).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include <hdf5.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -123,6 +125,14 @@ std::map<std::string, std::string> datasets(const std::string& path) {
   return out;
 }
 
+// CPU time (user + system) of the children waited for so far.
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
 std::vector<std::string> pids_in(const fs::path& run_dir) {
   std::vector<std::string> pids;
   for (const char* d : {"munged", "slurmctld", "slurmd"}) {
@@ -165,20 +175,24 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
   const std::vector<std::string> daemon_pids = pids_in(cluster_dir / "run");
   EXPECT_EQ(daemon_pids.size(), 3u);
 
-  // Calibration: how much simulated time this machine does per wall second, so that the
-  // long run needs about 60 s of compute wherever the test runs. The warning signal
-  // comes at most 60 - 15 = 45 s into an attempt, so that run can never finish in its
-  // first attempt: at least one requeue is certain, and the margin covers the slower
-  // late phase of the collapse and a loaded machine (which only makes it slower).
+  // Calibration: how much simulated time this machine does per CPU second, so that the
+  // long run needs about 30 CPU seconds wherever the test runs (more in fact: the late
+  // phase of the collapse costs more per step than the calibrated first 1e6 s). CPU time,
+  // not wall time: it does not depend on the load, and a single-threaded run's wall time is
+  // at least its CPU time. slurmctld checks time limits every 30 s and sends the warning at
+  // the first check at which fewer than --signal-before + 30 s remain: with a 1-minute limit
+  // and --signal-before 40, that is the first check of the attempt, within 30 s of its
+  // start. So the long run cannot finish in its first attempt and is requeued at least once
+  // on any machine and under any load (load makes it slower, never faster).
   fs::create_directories(tmp / "calibration");
   std::ofstream(tmp / "calibration.toml") << base_scene(1.0e6, "");
-  const auto t0 = std::chrono::steady_clock::now();
+  const double cpu_before_s = children_cpu_s();
   const Shell cal = sh("OMP_NUM_THREADS=1 '" + kCairn + "' run " + q(tmp / "calibration.toml") + " --out " +
                        q(tmp / "calibration") + " --progress quiet");
   ASSERT_EQ(cal.exit_code, 0) << cal.out;
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double long_t_end_s = std::round(60.0 * 1.0e6 / wall_s / 1.0e5) * 1.0e5;
-  ASSERT_GT(long_t_end_s, 1.0e6);
+  const double cpu_s = children_cpu_s() - cpu_before_s;
+  ASSERT_GT(cpu_s, 0.0);
+  const double long_t_end_s = std::max(2.0e6, std::round(30.0 * 1.0e6 / cpu_s / 1.0e5) * 1.0e5);
   char t_end_text[64];
   std::snprintf(t_end_text, sizeof t_end_text, "%.17g", long_t_end_s);
 
@@ -190,7 +204,7 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
   std::ofstream(tmp / "suite.toml") << suite_text;
   const fs::path out = tmp / "out";
   const Shell emit = sh("'" + kCairn + "' suite " + q(tmp / "suite.toml") + " --out " + q(out) +
-                        " --emit-slurm --time 1 --signal-before 15");
+                        " --emit-slurm --time 1 --signal-before 40");
   ASSERT_EQ(emit.exit_code, 0) << emit.out;
   EXPECT_FALSE(fs::exists(out / "runs")) << "--emit-slurm must not lay out run folders";
   const Shell submit = sh(conf + "bash " + q(out / "slurm" / "submit.sh"));

@@ -227,7 +227,7 @@ TEST(SuiteRunner, SlurmScriptsRequeueAtTheWarningAndLogEveryAttempt) {
         "#SBATCH --partition=long\n", "#SBATCH --account=proj42\n", "#SBATCH --qos=normal\n",
         "#SBATCH --gres=gpu:1\n", "#SBATCH --constraint=haswell\n", "#SBATCH --requeue\n",
         "#SBATCH --signal=B:USR1@600\n", "#SBATCH --open-mode=append\n", "_%A_%a.log\n", "trap on_warning USR1",
-        "scontrol requeue \"$SLURM_JOB_ID\"", "_attempt${ATTEMPT}.log", "--only \"$NAME\"", "'/data/three.toml'",
+        "scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\"", "_attempt${ATTEMPT}.log", "--only \"$NAME\"", "'/data/three.toml'",
         "'/opt/cairn/bin/cairn'"})
     EXPECT_NE(array.find(line), std::string::npos) << line << "\n" << array;
   // Only the warning requeues: scancel (TERM) must not bring a task back.
