@@ -1,6 +1,6 @@
 #pragma once
 // Writes a Catalogue as CSV tables and an HDF5 file, each atomically
-// (core/atomic_file.hpp). Columns: DESIGN.md "Catalogue tables" first, then extras
+// (core/atomic_file.hpp). Columns: the contract columns first (analysis/ANALYSIS.md "Files"), then extras
 // (ANALYSIS.md C). Non-finite or undefined numbers are written as empty cells.
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Scene file (TOML) mapped one to one onto structs (DESIGN.md "Scene file").
+// Scene file (TOML) mapped one to one onto structs (every key: docs/scene.md).
 // A section that is absent switches that physics off (the optional is empty).
 // Every key is checked for type and range; unknown keys are errors with a
 // "did you mean" suggestion.

@@ -1,5 +1,5 @@
 #pragma once
-// Cairn's HDF5 snapshot (DESIGN.md "Snapshot file", format_version 1).
+// Cairn's HDF5 snapshot (format_version 1; docs/snapshot.md).
 //
 //   /                      attrs format="cairn-snapshot", format_version=1, time_s, step, G
 //   /particles/{id,mass,radius,position,velocity,spin}   (each with a `units` attribute)

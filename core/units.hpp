@@ -1,5 +1,5 @@
 #pragma once
-// SI constants shared by every stage (values fixed by DESIGN.md "Units").
+// SI constants shared by every stage (SI; the unit is in every name).
 namespace cairn::units {
 
 inline constexpr double G_SI = 6.67430e-11;        // m^3 kg^-1 s^-2 (CODATA 2018)

@@ -1,6 +1,6 @@
 #pragma once
 // The run loop behind `cairn run`: a run is a pure function of its scene (seed
-// included). Output folder (DESIGN.md "Command line"):
+// included). Output folder (docs/cli.md, `cairn run`):
 //   DIR/scene.toml        the scene text as run
 //   DIR/snap_NNNNNN.h5    every output_every_s and at the end; each carries /integrator
 //                         (a_n, dw_n) and /contacts, so a resume continues bit for bit

@@ -59,7 +59,7 @@ if(CAIRN_BUILD_TESTS)
                      PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}
                      CAIRN_BINARY=$<TARGET_FILE:cairn>
                      CAIRN_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     CAIRN_SHARED_DIR=${CAIRN_SHARED_DIR}
+                     CAIRN_TEST_DATA_DIR=${PROJECT_SOURCE_DIR}/tests/data
                      MPLBACKEND=Agg
                      PYTHONDONTWRITEBYTECODE=1
                      ${CAIRN_PYTEST_ENV}

@@ -15,7 +15,7 @@ namespace cairn::stats {
 
 namespace {
 
-// Sections in the order DESIGN.md lists them; others follow alphabetically.
+// Sections in the order docs/scene.md lists them; others follow alphabetically.
 const std::vector<std::string> known_section_order = {"run", "cloud", "gravity", "contacts", "tides"};
 
 SceneValue from_toml(const toml::value& v, const std::string& origin, const std::string& key) {

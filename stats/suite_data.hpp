@@ -1,5 +1,5 @@
 #pragma once
-// Loading an analysed suite folder (DESIGN.md "Suite folder"): each run's scene
+// Loading an analysed suite folder (docs/suite.md): each run's scene
 // parameters, its catalogue tables, growth curve and diagnostics summary.
 // Columns are found by header name; a missing required column is an error that
 // names the file and the column.

@@ -1,8 +1,8 @@
 # One GoogleTest executable per test file: tests/<folder>/test_<name>.cpp becomes
 # test_<folder>_<name>, labelled with its folder (plus "interop" for files that
-# read ../shared/samples, "e2e" for end-to-end runs of the cairn binary and "slurm"
+# read the real files of other codes in tests/data/samples, "e2e" for end-to-end runs of the cairn binary and "slurm"
 # for those that need the test cluster of scripts/slurm-cluster).
-set(CAIRN_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout")
+set(CAIRN_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")  # fixtures shipped with the repository
 
 function(cairn_add_test_folder folder)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
@@ -14,7 +14,7 @@ function(cairn_add_test_folder folder)
     target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
     target_compile_definitions(${target} PRIVATE
-      CAIRN_SHARED_DIR="${CAIRN_SHARED_DIR}"
+      CAIRN_TEST_DATA_DIR="${CAIRN_TEST_DATA_DIR}"
       CAIRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       CAIRN_BINARY="$<TARGET_FILE:cairn>")
     cairn_link_openmp(${target})

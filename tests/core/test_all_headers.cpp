@@ -9,10 +9,25 @@
 
 #include <gtest/gtest.h>
 
+#include "analysis/aggregate_shape.hpp"
+#include "analysis/aggregates.hpp"
+#include "analysis/catalogue.hpp"
+#include "analysis/catalogue_io.hpp"
+#include "analysis/csv_writer.hpp"
+#include "analysis/hierarchy.hpp"
+#include "analysis/orbits.hpp"
+#include "analysis/persistence.hpp"
+#include "analysis/run_folder.hpp"
+#include "analysis/spin.hpp"
 #include "core/astro.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/formats.hpp"
+#include "core/formats/byte_io.hpp"
+#include "core/formats/code_units.hpp"
+#include "core/formats/rebound.hpp"
+#include "core/formats/ss.hpp"
+#include "core/formats/tipsy.hpp"
 #include "core/hdf5_util.hpp"
 #include "core/neighbours.hpp"
 #include "core/particles.hpp"
@@ -20,45 +35,62 @@
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
 #include "core/version.hpp"
-#include "core/formats/byte_io.hpp"
-#include "core/formats/code_units.hpp"
-#include "core/formats/rebound.hpp"
-#include "core/formats/ss.hpp"
-#include "core/formats/tipsy.hpp"
 #include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
 #include "integrator/gravity.hpp"
+#include "integrator/gravity_fmm.hpp"
 #include "integrator/gravity_kernel.hpp"
 #include "integrator/gravity_lists.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
 #include "integrator/tides.hpp"
+#include "render/colour.hpp"
+#include "render/gallery.hpp"
+#include "render/html.hpp"
+#include "render/image.hpp"
+#include "render/movie.hpp"
+#include "render/raster.hpp"
+#include "render/text.hpp"
+#include "render/view.hpp"
+#include "render/xdmf.hpp"
 #include "shapes/classify.hpp"
 #include "shapes/shapes.hpp"
-#include "analysis/aggregate_shape.hpp"
-#include "analysis/aggregates.hpp"
-#include "analysis/catalogue.hpp"
-#include "analysis/catalogue_io.hpp"
-#include "analysis/hierarchy.hpp"
-#include "analysis/orbits.hpp"
-#include "analysis/spin.hpp"
 #include "stats/csv_table.hpp"
-#include "stats/process.hpp"
 #include "stats/report.hpp"
+#include "stats/report_sections.hpp"
 #include "stats/statistics.hpp"
 #include "stats/suite.hpp"
 #include "stats/suite_data.hpp"
-#include "stats/suite_runner.hpp"
+#include "suite/command.hpp"
+#include "suite/process.hpp"
+#include "suite/scheduler.hpp"
+#include "suite/slurm.hpp"
+#include "suite/suite_runner.hpp"
 
 namespace {
 
 const std::vector<std::string> kIncluded = {
+    "analysis/aggregate_shape.hpp",
+    "analysis/aggregates.hpp",
+    "analysis/catalogue.hpp",
+    "analysis/catalogue_io.hpp",
+    "analysis/csv_writer.hpp",
+    "analysis/hierarchy.hpp",
+    "analysis/orbits.hpp",
+    "analysis/persistence.hpp",
+    "analysis/run_folder.hpp",
+    "analysis/spin.hpp",
     "core/astro.hpp",
     "core/atomic_file.hpp",
     "core/error.hpp",
     "core/formats.hpp",
+    "core/formats/byte_io.hpp",
+    "core/formats/code_units.hpp",
+    "core/formats/rebound.hpp",
+    "core/formats/ss.hpp",
+    "core/formats/tipsy.hpp",
     "core/hdf5_util.hpp",
     "core/neighbours.hpp",
     "core/particles.hpp",
@@ -66,42 +98,44 @@ const std::vector<std::string> kIncluded = {
     "core/snapshot.hpp",
     "core/units.hpp",
     "core/version.hpp",
-    "core/formats/byte_io.hpp",
-    "core/formats/code_units.hpp",
-    "core/formats/rebound.hpp",
-    "core/formats/ss.hpp",
-    "core/formats/tipsy.hpp",
     "integrator/contact_search.hpp",
     "integrator/contacts.hpp",
     "integrator/diagnostics.hpp",
     "integrator/gravity.hpp",
+    "integrator/gravity_fmm.hpp",
     "integrator/gravity_kernel.hpp",
     "integrator/gravity_lists.hpp",
     "integrator/initial_conditions.hpp",
     "integrator/leapfrog.hpp",
     "integrator/simulation.hpp",
     "integrator/tides.hpp",
+    "render/colour.hpp",
+    "render/gallery.hpp",
+    "render/html.hpp",
+    "render/image.hpp",
+    "render/movie.hpp",
+    "render/raster.hpp",
+    "render/text.hpp",
+    "render/view.hpp",
+    "render/xdmf.hpp",
     "shapes/classify.hpp",
     "shapes/shapes.hpp",
-    "analysis/aggregate_shape.hpp",
-    "analysis/aggregates.hpp",
-    "analysis/catalogue.hpp",
-    "analysis/catalogue_io.hpp",
-    "analysis/hierarchy.hpp",
-    "analysis/orbits.hpp",
-    "analysis/spin.hpp",
     "stats/csv_table.hpp",
-    "stats/process.hpp",
     "stats/report.hpp",
+    "stats/report_sections.hpp",
     "stats/statistics.hpp",
     "stats/suite.hpp",
     "stats/suite_data.hpp",
-    "stats/suite_runner.hpp",
+    "suite/command.hpp",
+    "suite/process.hpp",
+    "suite/scheduler.hpp",
+    "suite/slurm.hpp",
+    "suite/suite_runner.hpp",
 };
 
-// The library folders whose headers are public (a suite/ library is picked up when it lands).
+// The library folders whose headers are public .
 const std::vector<std::string> kLibraryFolders = {"core", "core/formats", "integrator", "shapes",
-                                                  "analysis", "stats", "suite"};
+                                                  "analysis", "stats", "suite", "render"};
 
 }  // namespace
 

@@ -1,5 +1,5 @@
-// A real file written by REBOUND 4.0.0 (../shared/samples, see its README):
-// the Sun and eight planets as point masses. Skipped, visibly, without it.
+// A real file written by REBOUND 4.0.0 (tests/data/samples, see its README):
+// the Sun and eight planets as point masses.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +13,7 @@ using namespace cairn;
 
 namespace {
 
-const std::string kSample = std::string(CAIRN_SHARED_DIR) + "/samples/rebound-4.0.0-solar-system.bin";
+const std::string kSample = std::string(CAIRN_TEST_DATA_DIR) + "/samples/rebound-4.0.0-solar-system.bin";
 constexpr double kFileValueRelTol = 1e-9;     // values stored as written by REBOUND
 constexpr double kJupiterMinAu = 4.9;         // Jupiter's heliocentric distance range
 constexpr double kJupiterMaxAu = 5.5;
@@ -21,7 +21,7 @@ constexpr double kJupiterMaxAu = 5.5;
 }  // namespace
 
 TEST(FormatsInterop, Rebound400SolarSystem) {
-  if (!std::filesystem::exists(kSample)) GTEST_SKIP() << "sample absent: " << kSample;
+  ASSERT_TRUE(std::filesystem::exists(kSample)) << "sample missing from the checkout: " << kSample;
   const LoadedSnapshot s = load_snapshot_any(kSample);
   EXPECT_EQ(s.format, "rebound");
   EXPECT_EQ(s.variant, "sa-v3");

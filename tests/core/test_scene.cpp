@@ -1,5 +1,5 @@
 // Scene parsing: defaults, every key's type and range, unknown keys with a
-// suggestion, and the cross-section rules of DESIGN.md.
+// suggestion, and the cross-section rules of docs/scene.md.
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"

@@ -59,7 +59,7 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 // A minimal writer with the raw HDF5 C API, mimicking what h5py does for a user
-// following DESIGN.md: fixed-length string attributes, int32 version, int64 ids.
+// following docs/snapshot.md: fixed-length string attributes, int32 version, int64 ids.
 struct ForeignWriter {
   hid_t file;
   explicit ForeignWriter(const fs::path& p) {

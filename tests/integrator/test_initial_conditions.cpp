@@ -18,7 +18,7 @@ constexpr double G = units::G_SI;
 
 TEST(InitialConditions, HillRadiusAndCircularFrequencyOfThePaperCloud) {
   const double M = 4.19e18, a = 1.0 * units::AU_m;
-  // From the formulas with the DESIGN.md constants ...
+  // From the formulas with the constants of core/units.hpp ...
   const double r_hill = a * std::cbrt(M / (3.0 * 1.98847e30));
   const double omega_circ = std::sqrt(6.67430e-11 * M / std::pow(0.6 * r_hill, 3));
   EXPECT_DOUBLE_EQ(hill_radius_m(M, a), r_hill);
@@ -33,7 +33,7 @@ TEST(InitialConditions, HillRadiusAndCircularFrequencyOfThePaperCloud) {
                   (orbital_frequency_rad_s(G, a) * std::sqrt(3.0 / 0.216)),
               1.0, 1e-14);
   // Against the IAU heliocentric GM_sun = 1.32712440018e20 m^3/s^2: G M_sun from the
-  // DESIGN.md constants is 4.3e-5 larger, so the frequencies agree to half of that.
+  // core/units.hpp constants is 4.3e-5 larger, so the frequencies agree to half of that.
   constexpr double kGMsunRel = 3e-5;
   EXPECT_NEAR(orbital_frequency_rad_s(G, a) / std::sqrt(1.32712440018e20 / (a * a * a)), 1.0, kGMsunRel);
   // The paper's super-particles: M/N = 4.19e13 kg, r_p ~ 2.15 km (quoted to 3 digits).

@@ -118,10 +118,9 @@ def test_rebound_fixture_as_cairn_convert_reads_it(tmp_path, cli):
 
 
 def test_rebound_sample_written_by_rebound(tmp_path, cli):
-    # A real REBOUND 4.0.0 file from the shared samples folder beside the checkout (label interop).
-    sample = os.path.join(os.environ.get("CAIRN_SHARED_DIR", ""), "samples", "rebound-4.0.0-solar-system.bin")
-    if not os.path.exists(sample):
-        pytest.skip(f"{sample} not present (shared samples folder)")
+    # A real REBOUND 4.0.0 file shipped in tests/data/samples (label interop).
+    sample = os.path.join(os.environ.get("CAIRN_TEST_DATA_DIR", ""), "samples", "rebound-4.0.0-solar-system.bin")
+    assert os.path.exists(sample), f"{sample} missing from the checkout"
     s = cairn.read(sample)
     assert len(s) == 9 and s.n_point_masses == 9
     assert s.mass_kg[0] == pytest.approx(cairn.M_sun_kg, rel=1e-6)
