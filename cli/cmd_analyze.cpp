@@ -12,6 +12,7 @@
 #include "analysis/catalogue_io.hpp"
 #include "analysis/run_folder.hpp"
 #include "cli/commands.hpp"
+#include "render/xdmf.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 
@@ -112,6 +113,13 @@ void run_analyze(const AnalyzeOptions& o) {
                        report("[" + std::to_string(k) + "/" + std::to_string(n) + "] ", file, c);
                      });
   std::cerr << "catalogues written to " << out.string() << "\n";
+  if (o.out.empty()) {  // the XDMF points into RUN_DIR/catalogue/<stem>/ for the aggregate ids
+    try {
+      std::cerr << "ParaView/VisIt time series: " << render::write_xdmf(o.input).path << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "note: no snapshots.xmf written: " << e.what() << "\n";
+    }
+  }
 }
 
 }  // namespace

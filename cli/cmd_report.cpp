@@ -9,6 +9,8 @@
 
 #include "cli/commands.hpp"
 #include "core/error.hpp"
+#include "render/gallery.hpp"
+#include "render/html.hpp"
 #include "shapes/shapes.hpp"
 #include "stats/report.hpp"
 #include "suite/process.hpp"
@@ -25,6 +27,9 @@ struct ReportCommandOptions {
   std::string plot_script;          // default: scripts/plot_figures.py shipped with Cairn
   std::string paper_tables;         // default: data/paper shipped with Cairn
   bool no_plots = false;
+  bool no_gallery = false;
+  std::size_t gallery_count = 3;    // bodies per run in the gallery
+  bool no_html = false;
   int grid_points = 41;             // per axis of each phi_min contour grid
 };
 
@@ -78,6 +83,10 @@ void add_report_command(CLI::App& app) {
   sub->add_option("--plot-script", o->plot_script, "plotting script (default: scripts/plot_figures.py)");
   sub->add_option("--paper-tables", o->paper_tables, "folder of the published tables (default: data/paper)");
   sub->add_flag("--no-plots", o->no_plots, "write every CSV and report.md but no pictures");
+  sub->add_flag("--no-gallery", o->no_gallery, "leave out the gallery of rendered bodies");
+  sub->add_option("--gallery-count", o->gallery_count, "largest bodies per run in the gallery")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  sub->add_flag("--no-html", o->no_html, "write report.md only (no report.html beside it)");
   sub->callback([o] {
     if (!fs::is_directory(o->suite_directory)) throw Error(o->suite_directory + ": no such suite folder");
     stats::ReportOptions options;
@@ -85,7 +94,20 @@ void add_report_command(CLI::App& app) {
     const int n = o->grid_points;
     options.write_phi_grids = [n](const std::string& figures) { write_phi_grids(figures, n); };
     options.make_pictures = [o](const std::string& figures) { return make_pictures(*o, figures); };
+    if (!o->no_gallery && !o->no_plots) {
+      options.make_gallery = [o](const std::string& run, const std::string& out, const std::string& relative) {
+        render::GalleryOptions g;
+        g.n_largest = o->gallery_count;
+        g.size_px = 320;
+        try {
+          return render::gallery_markdown(render::render_run_gallery(run, out, g), relative);
+        } catch (const std::exception& e) {  // one run without a drawable body must not stop the report
+          return std::string("No gallery for this run: ") + e.what() + "\n";
+        }
+      };
+    }
     const auto summary = stats::write_report(o->suite_directory, options);
+    if (!o->no_html) std::cout << "report: " << render::write_html_report(summary.report_path) << "\n";
     std::cout << "report: " << summary.n_analysed << " of " << summary.n_runs << " runs analysed; "
               << summary.files.size() << " files in " << (fs::path(o->suite_directory) / "report").string() << "\n";
     std::cout << "report: " << summary.report_path << "\n";

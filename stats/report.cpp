@@ -1,5 +1,7 @@
 #include "stats/report.hpp"
 
+#include <filesystem>
+
 #include "stats/report_sections.hpp"
 
 namespace cairn::stats {
@@ -10,6 +12,27 @@ using namespace report_detail;
 
 // The report, in order: each section appends to report.md and writes its own files.
 // A new table or figure is one more function here (declared in stats/report_sections.hpp).
+// The largest bodies of every analysed run, from the equator and the pole, with their shape
+// class, beta, gamma, period and phi_min (the paper's gallery of planetesimal shapes).
+void write_gallery(ReportContext& c) {
+  c.md += "\n## Gallery: the largest bodies of each run\n\n";
+  if (!c.o.make_gallery) {
+    c.md += "No gallery: this build draws no pictures of bodies.\n";
+    return;
+  }
+  c.md += "Each body from its equator (left) and its pole (right: down the spin axis); shape class, "
+          "β, γ, rotation period and φ_min from the run's final catalogue.\n\n";
+  for (const RunData* run : c.runs) {
+    const std::string relative = "gallery/" + run->name;
+    const std::filesystem::path out = c.report_dir / relative;
+    std::filesystem::create_directories(out);
+    const std::string block = c.o.make_gallery(run->directory, out.string(), relative);
+    c.md += "### " + run->name + "\n\n" + (block.empty() ? "No planetesimal in the final snapshot.\n" : block) + "\n";
+    for (const auto& entry : std::filesystem::directory_iterator(out))
+      if (entry.is_regular_file()) c.files.push_back(relative + "/" + entry.path().filename().string());
+  }
+}
+
 using Section = void (*)(ReportContext&);
 constexpr Section report_sections[] = {
     write_title,
@@ -36,6 +59,7 @@ constexpr Section report_sections[] = {
     write_runs_csv,
     write_figures_and_pictures,  // after every figure section: draws and lists them
     write_headline_numbers,
+    write_gallery,
     write_runs_markdown,
 };
 

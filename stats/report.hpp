@@ -30,6 +30,12 @@ struct ReportOptions {
   // Draws the PNGs from the figure CSVs; returns "" on success or the problem
   // (report.md then says so). Empty function: no pictures.
   std::function<std::string(const std::string& figures_directory)> make_pictures;
+  // Draws the largest bodies of one run (equator and pole) into out_directory and returns a
+  // Markdown block naming the pictures as relative_directory/FILE, with their captions (cli
+  // passes render's gallery). Empty function: the report says there is no gallery.
+  std::function<std::string(const std::string& run_directory, const std::string& out_directory,
+                            const std::string& relative_directory)>
+      make_gallery;
 };
 
 struct ReportSummary {
