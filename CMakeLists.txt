@@ -25,6 +25,7 @@ add_subdirectory(analysis)
 add_subdirectory(stats)
 add_subdirectory(render)
 add_subdirectory(cli)
+include(cmake/CairnInstall.cmake)
 
 if(CAIRN_BUILD_TESTS)
   enable_testing()

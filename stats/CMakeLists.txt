@@ -2,3 +2,5 @@ file(GLOB CAIRN_STATS_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_library(cairn_stats ${CAIRN_STATS_SOURCES})
 add_library(cairn::stats ALIAS cairn_stats)
 target_link_libraries(cairn_stats PUBLIC cairn::analysis cairn::shapes cairn::core PRIVATE toml11::toml11)
+# find_cairn_resource's last resort: the absolute source tree (__FILE__ is relative under CCACHE_BASEDIR).
+set_source_files_properties(process.cpp PROPERTIES COMPILE_DEFINITIONS CAIRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -88,7 +88,7 @@ std::string find_cairn_resource(const std::string& relative_path) {
     roots.push_back(exe.parent_path() / ".." / "..");
     roots.push_back(exe.parent_path() / ".." / "share" / "cairn");
   }
-  roots.push_back(fs::path(__FILE__).parent_path().parent_path());  // the source tree (stats/..)
+  roots.emplace_back(CAIRN_SOURCE_DIR);  // the source tree, absolute (set in CMake; __FILE__ is relative under ccache)
   for (const auto& root : roots) {
     const fs::path p = root / relative_path;
     if (fs::exists(p, ec)) return fs::weakly_canonical(p, ec).string();
