@@ -139,23 +139,29 @@ void add_analyze_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   o->cap_flag = sub->add_option("--max-multiplicity", o->max_multiplicity,
                                 "largest system allowed (default: no cap)")
-                    ->check(CLI::Range(2, 1 << 30));
+                    ->check(CLI::Range(2, 1 << 30))
+                    ->default_str("no cap");
   sub->add_flag("--no-stability", o->no_stability, "skip the Mardling-Aarseth test when systems grow");
   o->a_sun_flag = sub->add_option("--a-sun-au", o->a_sun_au,
                                   "heliocentric distance (AU) for the Hill radius; overrides /cloud")
-                      ->check(CLI::PositiveNumber);
+                      ->check(CLI::PositiveNumber)
+                      ->default_str("/cloud");
   o->mass_flag = sub->add_option("--cloud-mass-kg", o->cloud_mass_kg,
                                  "cloud mass (kg) for mass fractions; overrides /cloud")
-                     ->check(CLI::PositiveNumber);
+                     ->check(CLI::PositiveNumber)
+                     ->default_str("/cloud");
   o->axis_flag = sub->add_option("--reference-axis", o->reference_axis,
                                  "x,y,z: axis for inclinations (default: /cloud's angular momentum, else +z)");
   sub->add_flag("--final-only", o->final_only, "for a RUN_DIR, analyse only the last snapshot (no growth.csv)");
   o->length_flag = sub->add_option("--length-unit-m", o->length_unit_m, "code length unit of a foreign file")
-                       ->check(CLI::PositiveNumber);
+                       ->check(CLI::PositiveNumber)
+                       ->default_str("the format's");
   o->mass_unit_flag = sub->add_option("--mass-unit-kg", o->mass_unit_kg, "code mass unit of a foreign file")
-                          ->check(CLI::PositiveNumber);
+                          ->check(CLI::PositiveNumber)
+                          ->default_str("the format's");
   o->time_flag = sub->add_option("--time-unit-s", o->time_unit_s, "code time unit of a foreign file")
-                     ->check(CLI::PositiveNumber);
+                     ->check(CLI::PositiveNumber)
+                     ->default_str("from G");
   sub->callback([o] { run_analyze(*o); });
 }
 

@@ -174,11 +174,14 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--column", a->column,
                   "catalogue column for --colour-by column: mass_kg, n_particles, diameter_m, beta, gamma, "
                   "Omega, period_s, phi_min_deg, non_rigidity");
-  a->cmin_flag = sub->add_option("--colour-min", a->colour_min, "lower end of the colour map (default: data)");
-  a->cmax_flag = sub->add_option("--colour-max", a->colour_max, "upper end of the colour map (default: data)");
+  a->cmin_flag = sub->add_option("--colour-min", a->colour_min, "lower end of the colour map (default: data)")
+                     ->default_str("data");
+  a->cmax_flag = sub->add_option("--colour-max", a->colour_max, "upper end of the colour map (default: data)")
+                     ->default_str("data");
   a->half_width_flag = sub->add_option("--half-width-km", a->half_width_km,
                                        "half the visible width (default: fit the particles drawn)")
-                           ->check(CLI::PositiveNumber);
+                           ->check(CLI::PositiveNumber)
+                           ->default_str("fit");
   sub->add_option("--fit-fraction", a->fit_fraction,
                   "fit the sphere about the centre of mass holding this mass fraction (default 1)");
   sub->add_option("--width", a->width, "picture width in pixels (default 1600)")->check(CLI::Range(1, 16384));

@@ -100,7 +100,7 @@ void add_run_command(CLI::App& app) {
       "Run a scene: write DIR/scene.toml, DIR/snap_NNNNNN.h5 (every output_every_s and at the end)\n"
       "and DIR/diagnostics.csv. `cairn run --resume DIR` continues from the newest complete snapshot,\n"
       "bit for bit. SIGINT/SIGTERM write a final snapshot and exit with 128 + the signal number.");
-  sub->add_option("scene", args->scene, "scene file (TOML; see DESIGN.md \"Scene file\")");
+  sub->add_option("scene", args->scene, "scene file (TOML; every key in docs/scene.md)");
   sub->add_option("--out,-o", args->out, "run folder to create (refused if it already holds snapshots)");
   sub->add_option("--resume", args->resume, "continue the run in this folder");
   sub->add_option("--threads,-j", args->threads, "OpenMP threads (results do not depend on it)")

@@ -14,5 +14,6 @@ void add_suite_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_docs_command(CLI::App& app);  // needs the root app: call it on the root
 
 }  // namespace cairn::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cairn::cli::add_report_command(app);
   cairn::cli::add_convert_command(app);
   cairn::cli::add_render_command(app);
+  cairn::cli::add_docs_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,21 @@
+// `cairn docs cli` and `cairn docs scene`: the generated references docs/cli.md and
+// docs/scene.md, printed from the command definitions and the scene parser themselves.
+#include <iostream>
+
+#include "cli/cli_reference.hpp"
+#include "cli/commands.hpp"
+
+namespace cairn::cli {
+
+void add_docs_command(CLI::App& app) {
+  auto* sub = app.add_subcommand(
+      "docs",
+      "Print a generated reference in Markdown: `cairn docs cli` (docs/cli.md, every subcommand and\n"
+      "option) or `cairn docs scene` (docs/scene.md, every scene key). tests/cli/test_docs_e2e.cpp\n"
+      "fails when the committed files differ from this output.");
+  sub->require_subcommand(1);
+  auto* cli = sub->add_subcommand("cli", "the command-line reference (docs/cli.md)");
+  cli->callback([&app] { std::cout << cli_reference_markdown(app); });
+}
+
+}  // namespace cairn::cli
