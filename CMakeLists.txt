@@ -12,6 +12,23 @@ option(CAIRN_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAIRN_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CAIRN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+# The Python module (python/): on by default when pybind11 and the Python headers are
+# found. Its static libraries link into a shared module, so they are built PIC.
+include(python/CairnPython.cmake)
+if(CAIRN_PYTHON_AVAILABLE AND CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
+  # The interpreter is not instrumented: opt in with -DCAIRN_PYTHON=ON (the tests then preload libasan).
+  option(CAIRN_PYTHON "Build the Python module (import cairn)" OFF)
+  message(STATUS "Python module off in sanitizer builds (-DCAIRN_PYTHON=ON to build it anyway)")
+elseif(CAIRN_PYTHON_AVAILABLE)
+  option(CAIRN_PYTHON "Build the Python module (import cairn)" ON)
+else()
+  option(CAIRN_PYTHON "Build the Python module (import cairn; needs pybind11-dev python3-dev)" OFF)
+  message(STATUS "Python module off: pybind11 or the Python headers not found (scripts/setup installs them)")
+endif()
+if(CAIRN_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Reproducible floating point: no contraction into FMA, never fast-math.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
 
@@ -24,6 +41,7 @@ add_subdirectory(shapes)
 add_subdirectory(analysis)
 add_subdirectory(stats)
 add_subdirectory(render)
+add_subdirectory(suite)
 add_subdirectory(cli)
 include(cmake/CairnInstall.cmake)
 
@@ -33,4 +51,8 @@ if(CAIRN_BUILD_TESTS)
 endif()
 if(CAIRN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+# After enable_testing(): python/ adds the pytest suite (tests/python/) to ctest.
+if(CAIRN_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -29,7 +29,7 @@ CloudReference cloud_reference(const SnapshotAnalysisOptions& o, const Snapshot&
 }
 
 Catalogue analyze_snapshot_file(const std::string& file, const SnapshotAnalysisOptions& o, bool notes,
-                                const AnalysisMessage& message) {
+                                const AnalysisMessage& message, std::span<const BindingRecord> previous) {
   auto say = [&](const std::string& line) {
     if (message) message(line);
   };
@@ -46,7 +46,7 @@ Catalogue analyze_snapshot_file(const std::string& file, const SnapshotAnalysisO
   std::optional<std::span<const IndexPair>> contacts;
   if (loaded.contact_pairs) contacts = std::span<const IndexPair>(*loaded.contact_pairs);
   try {
-    return analyze_snapshot(loaded.snapshot, cloud, o.params, contacts);
+    return analyze_snapshot(loaded.snapshot, cloud, o.params, contacts, previous);
   } catch (const FileError&) {
     throw;
   } catch (const Error& e) {
@@ -67,13 +67,21 @@ void analyze_run_folder(const std::string& run_directory, const std::string& out
   std::vector<std::string> files = list_snapshot_series(run_directory);
   if (files.empty())
     throw FileError(run_directory, "", "no snapshots found (expected snap_NNNNNN.h5 or numbered ss outputs)");
-  if (final_only) files = {files.back()};
+  validate(o.params.persistence);
+  const std::size_t K = static_cast<std::size_t>(o.params.persistence.required_snapshots);
+  // final_only: the last K snapshots, so the final one still gets its persistence check.
+  const std::size_t first = final_only && files.size() > K ? files.size() - K : 0;
   const fs::path out(out_directory);
   std::vector<GrowthRow> growth;
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    const Catalogue c = analyze_snapshot_file(files[k], o, k == 0, message);
+  std::vector<BindingRecord> history;  // the last K - 1 snapshots' single-snapshot binding
+  for (std::size_t k = first; k < files.size(); ++k) {
+    const Catalogue c = analyze_snapshot_file(files[k], o, k == first, message, history);
+    history.push_back(binding_record(c));
+    if (history.size() + 1 > K) history.erase(history.begin());
+    const bool last = k + 1 == files.size();
+    if (final_only && !last) continue;
     write_catalogue((out / snapshot_stem(files[k])).string(), c);
-    if (k + 1 == files.size()) write_catalogue(out.string(), c);
+    if (last) write_catalogue(out.string(), c);
     growth.push_back(growth_row(c));
     if (progress) progress(k + 1, files.size(), files[k], c);
   }

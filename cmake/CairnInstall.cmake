@@ -9,7 +9,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(CAIRN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Cairn)
-set(CAIRN_LIBRARY_FOLDERS core integrator shapes analysis stats render)
+set(CAIRN_LIBRARY_FOLDERS core integrator shapes analysis stats suite render)
 
 foreach(folder IN LISTS CAIRN_LIBRARY_FOLDERS)
   if(NOT TARGET cairn_${folder})

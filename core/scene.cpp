@@ -230,7 +230,9 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   SectionReader r(t, "gravity", origin);
   GravityParams g;
   g.theta = r.number("theta", g.theta, 0.0, 1.0);
-  g.use_direct = r.choice("method", "tree", {"tree", "direct"}) == "direct";
+  const std::string method = r.choice("method", "tree", {"tree", "direct", "fmm"});
+  g.use_direct = method == "direct";
+  g.use_fmm = method == "fmm";
   r.finish();
   return g;
 }
@@ -253,6 +255,8 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved);
   c.slip_rule = r.choice("slip_rule", "pkdgrav", {"pkdgrav", "coulomb"}) == "coulomb" ? SlipRule::coulomb
                                                                                       : SlipRule::pkdgrav;
+  c.scheme = r.choice("scheme", "trapezoid", {"trapezoid", "pkdgrav"}) == "pkdgrav" ? ContactScheme::pkdgrav
+                                                                                   : ContactScheme::trapezoid;
   c.overlap_warn_fraction = r.number("overlap_warn_fraction", c.overlap_warn_fraction, 0.0, 1.0, true);
   c.overlap_stop_fraction = r.number("overlap_stop_fraction", c.overlap_stop_fraction, 0.0, 1.0, true);
   r.finish();

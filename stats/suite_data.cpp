@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <sstream>
+
+#include <toml.hpp>
 
 #include "core/error.hpp"
 #include "core/scene.hpp"
@@ -59,6 +62,7 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
   const auto c_omega = find_column(t, "Omega");
   const auto c_phi = find_column(t, "phi_min_deg");
   const auto c_shape = find_column(t, "shape_class");
+  const auto c_mode = find_column(t, "rotation_mode");
   std::vector<AggregateRow> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     AggregateRow a;
@@ -72,6 +76,7 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
     a.Omega = optional_column_value(t, r, c_omega);
     a.phi_min_deg = optional_column_value(t, r, c_phi);
     if (c_shape) a.shape_class = t.rows[r][*c_shape];
+    if (c_mode) a.rotation_mode = t.rows[r][*c_mode];
     out.push_back(a);
   }
   return out;
@@ -82,12 +87,27 @@ std::vector<SystemRow> read_systems(const std::string& path) {
   const auto c_id = require_column(t, "system_id");
   const auto c_members = require_column(t, "member_ids");
   const auto c_frac = require_column(t, "primary_mass_fraction");
+  const auto c_groups = find_column(t, "bouncing_groups");  // ';' between groups, ' ' within
   std::vector<SystemRow> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     SystemRow s;
     s.id = cell_integer(t, r, c_id);
     s.member_ids = parse_member_ids(t, r, c_members);
     s.primary_mass_fraction = cell_double(t, r, c_frac);
+    if (c_groups && !t.rows[r][*c_groups].empty()) {
+      std::stringstream groups(t.rows[r][*c_groups]);
+      std::string group;
+      while (std::getline(groups, group, ';')) {
+        std::stringstream in(group);
+        std::vector<long long> ids;
+        long long id = 0;
+        while (in >> id) ids.push_back(id);
+        if (!in.eof() || ids.empty())
+          throw FileError(t.path, "row " + std::to_string(r + 2) + ", column 'bouncing_groups'",
+                          "'" + group + "' is not a space-separated list of aggregate ids");
+        s.bouncing_groups.push_back(std::move(ids));
+      }
+    }
     out.push_back(s);
   }
   return out;
@@ -147,6 +167,23 @@ RunParameters read_run_parameters(const std::string& scene_path) {
   const CloudParams cloud = scene.cloud.value_or(CloudParams{});
   const ContactParams contacts = scene.contacts.value_or(ContactParams{});
   RunParameters p;
+  // Every leaf value of the scene text, for grouping runs by the keys that differ.
+  std::function<void(const toml::value&, const std::string&)> flatten = [&](const toml::value& v,
+                                                                          const std::string& prefix) {
+    if (v.is_table()) {
+      for (const auto& [k, x] : v.as_table()) flatten(x, prefix.empty() ? k : prefix + "." + k);
+    } else {
+      std::ostringstream text;
+      text << v;
+      std::string t = text.str();
+      while (!t.empty() && (t.back() == '\n' || t.back() == ' ')) t.pop_back();
+      p.scene_values[prefix] = t;
+    }
+  };
+  {
+    std::istringstream in(scene.source_text);
+    flatten(toml::parse(in, scene_path), "");
+  }
   p.f_rotation = cloud.f_rotation;
   p.particle_density_kg_m3 = cloud.particle_density_kg_m3;
   if (scene.cloud) {  // no [cloud]: the particles come from a snapshot (initial = ...)
