@@ -43,6 +43,7 @@ add_subdirectory(stats)
 add_subdirectory(render)
 add_subdirectory(suite)
 add_subdirectory(cli)
+include(cmake/CairnInstall.cmake)
 
 if(CAIRN_BUILD_TESTS)
   enable_testing()
