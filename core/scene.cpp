@@ -11,6 +11,7 @@
 #include <toml.hpp>
 
 #include "core/error.hpp"
+#include "core/resolution.hpp"
 
 namespace cairn {
 
@@ -222,6 +223,9 @@ CloudParams read_cloud(const toml::table& t, const std::string& origin) {
   c.radius_over_rhill = r.number("radius_over_rhill", c.radius_over_rhill, 0.0, 10.0, true);
   c.f_rotation = r.number("f_rotation", c.f_rotation, 0.0, 10.0);
   c.spacing_margin = r.number("spacing_margin", c.spacing_margin, 0.0, 10.0);
+  c.scale_contacts_with_n = r.boolean("scale_contacts_with_n", c.scale_contacts_with_n);
+  c.reference_n_particles = r.number("reference_n_particles", c.reference_n_particles, 1.0, 1.0e12);
+  c.reference_k_n = r.number("reference_k_n", c.reference_k_n, 0.0, inf, true);
   r.finish();
   return c;
 }
@@ -235,7 +239,7 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   return g;
 }
 
-ContactParams read_contacts(const toml::table& t, const std::string& origin) {
+ContactParams read_contacts(const toml::table& t, const std::string& origin, bool k_n_from_cloud = false) {
   SectionReader r(t, "contacts", origin);
   ContactParams c;
   c.k_n = r.optional_number("k_n", 0.0, inf, true);
@@ -258,7 +262,7 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   r.finish();
   if (c.k_n && c.max_overlap)
     throw SceneError(r.where() + " give either k_n or max_overlap (with reference_speed_m_s), not both");
-  if (!c.k_n && !c.max_overlap)
+  if (!c.k_n && !c.max_overlap && !k_n_from_cloud)
     throw SceneError(r.where() + " missing stiffness: give k_n (kg/s^2) or max_overlap with "
                      "reference_speed_m_s");
   if (c.max_overlap && !c.reference_speed_m_s)
@@ -315,13 +319,14 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
       throw SceneError(origin + ": initial = " + show(it->second) + " must be a snapshot file name");
     s.initial = it->second.as_string().str;
   }
+  if (const auto it = top.find("cloud"); it != top.end())
+    s.cloud = read_cloud(section_table(it->second, "cloud", origin), origin);
   if (const auto it = top.find("contacts"); it != top.end())
-    s.contacts = read_contacts(section_table(it->second, "contacts", origin), origin);
+    s.contacts = read_contacts(section_table(it->second, "contacts", origin), origin,
+                               s.cloud && s.cloud->scale_contacts_with_n);
   const auto run = top.find("run");
   if (run == top.end()) throw SceneError(origin + ": missing section [run] (t_end_s, dt_s, ...)");
   s.run = read_run(section_table(run->second, "run", origin), origin, s.contacts.has_value());
-  if (const auto it = top.find("cloud"); it != top.end())
-    s.cloud = read_cloud(section_table(it->second, "cloud", origin), origin);
   if (const auto it = top.find("gravity"); it != top.end())
     s.gravity = read_gravity(section_table(it->second, "gravity", origin), origin);
   if (const auto it = top.find("tides"); it != top.end()) {
@@ -330,6 +335,7 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
   }
   if (!s.initial && !s.cloud)
     throw SceneError(origin + ": no particles: give a [cloud] section or initial = \"snapshot.h5\"");
+  apply_resolution_scaling(s);  // [cloud] scale_contacts_with_n: k_n from N
   return s;
 }
 

@@ -25,6 +25,10 @@ struct CloudParams {
   double radius_over_rhill = 0.6;
   double f_rotation = 0.6;
   double spacing_margin = 0.05;          // centres kept >= (1 + margin)(r_i + r_j) apart
+  // Resolution scaling (core/resolution.hpp): [contacts] k_n derived from n_particles.
+  bool scale_contacts_with_n = false;
+  double reference_n_particles = 1.0e5;  // N at which k_n = reference_k_n (the paper's N)
+  double reference_k_n = 1.0e11;         // kg/s^2 (the paper's k_n)
 };
 
 struct GravityParams {
