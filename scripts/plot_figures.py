@@ -354,6 +354,41 @@ def fig_phi(d):
     return fig
 
 
+def fig_convergence(d):
+    """One panel per headline outcome against the ladder axis (mean +- seed sd per point),
+    one line per suite label, and a last panel with the wall time per run."""
+    rows = read(d, "fig_convergence.csv")
+    outcomes = sorted({r["outcome"] for r in rows})
+    fig, axes = plt.subplots(1, len(outcomes) + 1, figsize=(3.2 * (len(outcomes) + 1), 3.2), squeeze=False)
+    axes = axes[0]
+    if not rows:
+        for ax in axes:
+            no_data(ax, "no ladder in this suite")
+        return fig
+    suites = sorted({(r["suite"], r["axis"]) for r in rows})
+    for ax, outcome in zip(axes, outcomes):
+        for suite, axis in suites:
+            pts = sorted((num(r["x"]), num(r["mean"]), num(r["sd"])) for r in rows
+                         if r["outcome"] == outcome and r["suite"] == suite)
+            ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
+                        yerr=[0.0 if math.isnan(p[2]) else p[2] for p in pts],
+                        marker="o", capsize=3, label="%s (%s)" % (suite, axis))
+        ax.set_xscale("log")
+        ax.set_title(outcome, fontsize=8)
+    wall = axes[-1]
+    for suite, axis in suites:
+        pts = sorted({(num(r["x"]), num(r["wall_s_mean"])) for r in rows if r["suite"] == suite})
+        wall.plot([p[0] for p in pts], [p[1] for p in pts], marker="s", label="%s (%s)" % (suite, axis))
+    wall.set_xscale("log")
+    wall.set_yscale("log")
+    wall.set_title("wall time per run (s)", fontsize=8)
+    wall.legend(fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("ladder value (N, steps/collision or theta)", fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = [
     ("fig_growth_largest", fig_growth),
     ("fig_size_distribution", fig_size),
@@ -371,6 +406,7 @@ FIGURES = [
      lambda d: fig_shape_frequency(d, "fig_shape_frequency_per_contact.csv", ["suite", "f", "eps_n", "mu_s"])),
     ("fig_beta_gamma_by_shape", fig_beta_gamma),
     ("fig_phi_contours", fig_phi),
+    ("fig_convergence", fig_convergence),
 ]
 
 

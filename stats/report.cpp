@@ -18,6 +18,7 @@ constexpr Section report_sections[] = {
     write_table3_binaries,
     write_table4_shapes,
     write_table5_orbit_classes,
+    write_convergence,           // stats/report_convergence.cpp
     write_fig_growth_largest,
     write_fig_size_distribution,
     write_fig_mf_hmf_per_f,

@@ -106,6 +106,7 @@ void write_table2_planetesimals(ReportContext& c);
 void write_table3_binaries(ReportContext& c);
 void write_table4_shapes(ReportContext& c);
 void write_table5_orbit_classes(ReportContext& c);
+void write_convergence(ReportContext& c);  // stats/report_convergence.cpp
 void write_fig_growth_largest(ReportContext& c);
 void write_fig_size_distribution(ReportContext& c);
 void write_fig_mf_hmf_per_f(ReportContext& c);
