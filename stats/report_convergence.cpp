@@ -5,6 +5,7 @@
 // the points justify one.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -21,12 +22,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Markdown cells: 3 significant digits; whole numbers (N, counts of points) in full.
+std::string short_num(double v) {
+  char b[64];
+  if (v == std::floor(v) && std::abs(v) < 1e9)
+    std::snprintf(b, sizeof b, "%.0f", v);
+  else
+    std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
+constexpr double kAbsent = -1.0;
+std::string coordinate(double v) { return v == kAbsent ? std::string() : num(v); }
+
 // The ladder coordinates of one run, from its scene.toml through the scene parser.
 struct LadderPoint {
   std::string suite;
-  double n_particles = NAN;
-  double steps_per_collision = NAN;
-  double theta = NAN;
+  // kAbsent when the scene has no such section (not NaN: the map key needs an ordering).
+  double n_particles = kAbsent;
+  double steps_per_collision = kAbsent;
+  double theta = kAbsent;
   auto tie() const { return std::tie(suite, n_particles, steps_per_collision, theta); }
   bool operator<(const LadderPoint& o) const { return tie() < o.tie(); }
 };
@@ -193,16 +208,6 @@ Extrapolation extrapolate(const std::vector<std::pair<double, PointStat>>& by_n,
   return e;
 }
 
-// Markdown cells: 3 significant digits; whole numbers (N, counts of points) in full.
-std::string short_num(double v) {
-  char b[64];
-  if (v == std::floor(v) && std::abs(v) < 1e9)
-    std::snprintf(b, sizeof b, "%.0f", v);
-  else
-    std::snprintf(b, sizeof b, "%.3g", v);
-  return b;
-}
-
 std::string mean_sd(const PointStat& s) {
   if (!s.mean) return "–";
   std::string out = short_num(*s.mean);
@@ -244,7 +249,7 @@ void write_convergence(ReportContext& c) {
     for (const Axis& a : kAxes) {
       std::set<double> values;
       for (const auto& p : pts)
-        if (!std::isnan(p.*a.member)) values.insert(p.*a.member);
+        if (p.*a.member != kAbsent) values.insert(p.*a.member);
       if (values.size() > 1) varying.push_back(&a);
     }
     if (varying.empty()) continue;
@@ -280,7 +285,8 @@ void write_convergence(ReportContext& c) {
     if (n_ladder)
       for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
         std::vector<std::pair<double, PointStat>> by_n;
-        for (const auto& p : pts) by_n.push_back({p.n_particles, stats[p][k]});
+        for (const auto& p : pts)
+          if (p.n_particles != kAbsent) by_n.push_back({p.n_particles, stats[p][k]});
         std::sort(by_n.begin(), by_n.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
         extrapolations[k] = extrapolate(by_n, n_ref);
         const Extrapolation& e = extrapolations[k];
@@ -298,7 +304,7 @@ void write_convergence(ReportContext& c) {
     for (const auto& p : pts) {
       const auto& runs = points.at(p);
       seeds.insert(runs.size());
-      resolutions.insert(p.n_particles);
+      if (p.n_particles != kAbsent) resolutions.insert(p.n_particles);
       std::string x_label;
       for (const auto* a : varying) x_label += (x_label.empty() ? "" : ", ") + short_num(p.*a->member);
       Row md_row = {x_label, std::to_string(runs.size())};
@@ -306,11 +312,12 @@ void write_convergence(ReportContext& c) {
         const PointStat& s = stats[p][k];
         std::optional<double> distance;
         if (n_ladder && extrapolations[k].value && s.mean) distance = *s.mean - *extrapolations[k].value;
-        table_rows.push_back({suite, axis_name, num(p.n_particles), num(p.steps_per_collision), num(p.theta),
+        table_rows.push_back({suite, axis_name, coordinate(p.n_particles), coordinate(p.steps_per_collision),
+                              coordinate(p.theta),
                               std::to_string(runs.size()), kOutcomes[k].name, std::to_string(s.n), num(s.mean),
                               num(s.sd), num(s.se), num(wall_mean[p]), num(wall_total[p]), num(distance)});
-        figure_rows.push_back({suite, axis_name, num(p.*varying.front()->member), num(p.n_particles),
-                               num(p.steps_per_collision), num(p.theta), std::to_string(runs.size()),
+        figure_rows.push_back({suite, axis_name, num(p.*varying.front()->member), coordinate(p.n_particles),
+                               coordinate(p.steps_per_collision), coordinate(p.theta), std::to_string(runs.size()),
                                kOutcomes[k].name, num(s.mean), num(s.sd), num(wall_mean[p])});
         md_row.push_back(mean_sd(s));
       }
@@ -320,6 +327,7 @@ void write_convergence(ReportContext& c) {
     std::string seed_text, res_text;
     for (std::size_t n : seeds) seed_text += (seed_text.empty() ? "" : "/") + std::to_string(n);
     for (double n : resolutions) res_text += (res_text.empty() ? "" : ", ") + short_num(n);
+    if (res_text.empty()) res_text = "from snapshots (no [cloud])";
     md += "### Suite " + suite + ": " + axis_name + " ladder\n\n";
     md += "Resolution N = " + res_text + "; " + seed_text + " runs (seeds) per point.\n\n";
     md += markdown_table(md_header, md_rows) + "\n";
