@@ -67,6 +67,8 @@ LadderPoint ladder_point(const RunData& r) {
 // Fixed masses in units of the reference resolution's particle (M_cloud / N_ref): the
 // paper's 10- and 100-particle bodies at every N.
 constexpr double kSmallBodyReferenceParticles = 10.0, kLargeBodyReferenceParticles = 100.0;
+// Resolved at every N of data/suites/ladder.toml (5 particles at N = 500, 10 at N = 1000).
+constexpr double kResolvedBodyReferenceParticles = 1000.0;
 double reference_particle_mass_kg(const RunData& r) { return r.cloud_mass_kg / CloudParams{}.reference_n_particles; }
 
 const AggregateRow* largest_aggregate(const RunData& r) {
@@ -108,6 +110,10 @@ const Outcome kOutcomes[] = {
     {"n_above_100_reference_particles", "bodies ≥ 100 m_ref",
      [](const RunData& r) -> std::optional<double> {
        return count_above(r, kLargeBodyReferenceParticles * reference_particle_mass_kg(r));
+     }},
+    {"n_above_1000_reference_particles", "bodies ≥ 1000 m_ref",
+     [](const RunData& r) -> std::optional<double> {
+       return count_above(r, kResolvedBodyReferenceParticles * reference_particle_mass_kg(r));
      }},
     {"binaries_above_10_reference_particles", "binaries, m2 ≥ 10 m_ref",
      [](const RunData& r) -> std::optional<double> {

@@ -91,7 +91,7 @@ TEST(LadderEndToEnd, ConvergenceSectionComesFromTheRuns) {
   EXPECT_NE(md.find("not justified: fewer than 3 resolutions"), std::string::npos);
 
   const CsvFile conv = read_csv_file(out / "report" / "tables" / "convergence.csv");
-  ASSERT_EQ(conv.rows.size(), 2u * 6u);  // 2 points x 6 outcomes
+  ASSERT_EQ(conv.rows.size(), 2u * 7u);  // 2 points x 7 outcomes
   for (const std::string n : {"60", "120"}) {
     // Recomputed from the run folders.
     double largest_sum = 0.0, overlap_sum = 0.0, wall_sum = 0.0;
@@ -107,7 +107,7 @@ TEST(LadderEndToEnd, ConvergenceSectionComesFromTheRuns) {
     std::map<std::string, std::vector<std::string>> row_of;
     for (const auto& row : conv.rows)
       if (row[conv.col("n_particles")] == n) row_of[row[conv.col("outcome")]] = row;
-    ASSERT_EQ(row_of.size(), 6u) << n;
+    ASSERT_EQ(row_of.size(), 7u) << n;
     const auto& largest = row_of["largest_mass_fraction"];
     EXPECT_EQ(largest[conv.col("n_runs")], "2");
     EXPECT_NEAR(std::stod(largest[conv.col("mean")]), largest_sum / 2.0, 1e-12 * largest_sum);
@@ -118,7 +118,7 @@ TEST(LadderEndToEnd, ConvergenceSectionComesFromTheRuns) {
     EXPECT_EQ(largest[conv.col("axis")], "n_particles");
   }
   const CsvFile ext = read_csv_file(out / "report" / "tables" / "convergence_extrapolation.csv");
-  ASSERT_EQ(ext.rows.size(), 6u);
+  ASSERT_EQ(ext.rows.size(), 7u);
   for (const auto& row : ext.rows) {
     EXPECT_EQ(row[ext.col("justified")], "0");
     EXPECT_EQ(row[ext.col("value")], "");

@@ -74,7 +74,7 @@ TEST(ReportConvergence, MeansScatterWallTimeAndTheExtrapolation) {
   cairn::stats::write_report(suite.string(), cairn::stats::ReportOptions{});
   const fs::path rep = suite / "report";
   const CsvFile conv = read_csv_file(rep / "tables" / "convergence.csv");
-  ASSERT_EQ(conv.rows.size(), 2u * 3u * 6u);  // suites N and M, 3 points, 6 outcomes; not suite 1
+  ASSERT_EQ(conv.rows.size(), 2u * 3u * 7u);  // suites N and M, 3 points, 7 outcomes; not suite 1
   for (const auto& row : conv.where("outcome", "largest_mass_fraction")) {
     if (row[conv.col("suite")] != "N") continue;
     const double n = std::stod(row[conv.col("n_particles")]);
