@@ -11,6 +11,7 @@
 #include <toml.hpp>
 
 #include "core/error.hpp"
+#include "core/resolution.hpp"
 
 namespace cairn {
 
@@ -217,6 +218,9 @@ CloudParams read_cloud(const toml::table& t, const std::string& origin) {
   CAIRN_READ_NUMBER(r, c, radius_over_rhill);
   CAIRN_READ_NUMBER(r, c, f_rotation);
   CAIRN_READ_NUMBER(r, c, spacing_margin);
+  c.scale_contacts_with_n = r.boolean("scale_contacts_with_n", c.scale_contacts_with_n);
+  CAIRN_READ_NUMBER(r, c, reference_n_particles);
+  CAIRN_READ_NUMBER(r, c, reference_k_n);
   r.finish();
   return c;
 }
@@ -233,7 +237,7 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin) {
   return g;
 }
 
-ContactParams read_contacts(const toml::table& t, const std::string& origin) {
+ContactParams read_contacts(const toml::table& t, const std::string& origin, bool k_n_from_cloud = false) {
   SectionReader r(t, "contacts", origin);
   ContactParams c;
   c.k_n = r.optional_number("k_n", scene_range::k_n);
@@ -262,7 +266,7 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   r.finish();
   if (c.k_n && c.max_overlap)
     throw SceneError(r.where() + " give either k_n or max_overlap (with reference_speed_m_s), not both");
-  if (!c.k_n && !c.max_overlap)
+  if (!c.k_n && !c.max_overlap && !k_n_from_cloud)
     throw SceneError(r.where() + " missing stiffness: give k_n (kg/s^2) or max_overlap with "
                      "reference_speed_m_s");
   if (c.max_overlap && !c.reference_speed_m_s)
@@ -331,13 +335,14 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
       throw SceneError(origin + ": initial = " + show(it->second) + " must be a snapshot file name");
     s.initial = it->second.as_string().str;
   }
+  if (const auto it = top.find("cloud"); it != top.end())
+    s.cloud = read_cloud(section_table(it->second, "cloud", origin), origin);
   if (const auto it = top.find("contacts"); it != top.end())
-    s.contacts = read_contacts(section_table(it->second, "contacts", origin), origin);
+    s.contacts = read_contacts(section_table(it->second, "contacts", origin), origin,
+                               s.cloud && s.cloud->scale_contacts_with_n);
   const auto run = top.find("run");
   if (run == top.end()) throw SceneError(origin + ": missing section [run] (t_end_s, dt_s, ...)");
   s.run = read_run(section_table(run->second, "run", origin), origin, s.contacts.has_value());
-  if (const auto it = top.find("cloud"); it != top.end())
-    s.cloud = read_cloud(section_table(it->second, "cloud", origin), origin);
   if (const auto it = top.find("gravity"); it != top.end())
     s.gravity = read_gravity(section_table(it->second, "gravity", origin), origin);
   if (const auto it = top.find("tides"); it != top.end()) {
@@ -346,6 +351,7 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
   }
   if (!s.initial && !s.cloud)
     throw SceneError(origin + ": no particles: give a [cloud] section or initial = \"snapshot.h5\"");
+  apply_resolution_scaling(s);  // [cloud] scale_contacts_with_n: k_n from N
   return s;
 }
 

@@ -35,6 +35,7 @@ inline constexpr KeyRange n_particles{1.0, 1.0e8};
 inline constexpr KeyRange mass_kg = positive, particle_density_kg_m3 = positive, a_sun_au = positive;
 inline constexpr KeyRange radius_over_rhill{0.0, 10.0, true};
 inline constexpr KeyRange f_rotation{0.0, 10.0}, spacing_margin{0.0, 10.0};
+inline constexpr KeyRange reference_n_particles{1.0, 1.0e12}, reference_k_n = positive;
 // [gravity]
 inline constexpr KeyRange theta{0.0, 1.0};
 // [contacts]
@@ -64,6 +65,10 @@ struct CloudParams {
   double radius_over_rhill = 0.6;
   double f_rotation = 0.6;
   double spacing_margin = 0.05;          // centres kept >= (1 + margin)(r_i + r_j) apart
+  // Resolution scaling (core/resolution.hpp): [contacts] k_n derived from n_particles.
+  bool scale_contacts_with_n = false;
+  double reference_n_particles = 1.0e5;  // N at which k_n = reference_k_n (the paper's N)
+  double reference_k_n = 1.0e11;         // kg/s^2 (the paper's k_n)
 };
 
 struct GravityParams {
