@@ -31,6 +31,7 @@
 #include "core/hdf5_util.hpp"
 #include "core/neighbours.hpp"
 #include "core/particles.hpp"
+#include "core/resolution.hpp"
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
@@ -94,6 +95,7 @@ const std::vector<std::string> kIncluded = {
     "core/hdf5_util.hpp",
     "core/neighbours.hpp",
     "core/particles.hpp",
+    "core/resolution.hpp",
     "core/scene.hpp",
     "core/snapshot.hpp",
     "core/units.hpp",
