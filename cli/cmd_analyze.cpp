@@ -10,6 +10,7 @@
 
 #include "analysis/catalogue.hpp"
 #include "analysis/catalogue_io.hpp"
+#include "analysis/persistence.hpp"
 #include "analysis/run_folder.hpp"
 #include "cli/commands.hpp"
 #include "render/xdmf.hpp"
@@ -35,6 +36,11 @@ struct AnalyzeOptions {
   double cloud_mass_kg = 0.0;
   std::string reference_axis;
   bool final_only = false;
+  std::string hill_cut = "if-tides";
+  std::string pair_order = "shortest-period";
+  std::string planetesimal_criterion = "particles";
+  double planetesimal_min_mass_kg = kPaperPlanetesimalMinMassKg;
+  int persistence = PersistenceParams{}.required_snapshots;
   double length_unit_m = 0.0, mass_unit_kg = 0.0, time_unit_s = 0.0;
   // Which optional flags were given.
   CLI::Option* a_sun_flag = nullptr;
@@ -74,6 +80,13 @@ SnapshotAnalysisOptions analysis_options(const AnalyzeOptions& o) {
   a.params.bulk_density_kg_m3 = o.bulk_density_kg_m3;
   if (*o.cap_flag) a.params.max_multiplicity = o.max_multiplicity;
   a.params.check_stability = !o.no_stability;
+  a.params.hill_cut = o.hill_cut == "always" ? HillCut::always : o.hill_cut == "never" ? HillCut::never : HillCut::if_tides;
+  a.params.pair_order = o.pair_order == "most-bound" ? PairOrder::most_bound : PairOrder::shortest_period;
+  a.params.planetesimal_criterion = o.planetesimal_criterion == "mass"   ? PlanetesimalCriterion::mass
+                                    : o.planetesimal_criterion == "both" ? PlanetesimalCriterion::both
+                                                                         : PlanetesimalCriterion::particles;
+  a.params.planetesimal_min_mass_kg = o.planetesimal_min_mass_kg;
+  a.params.persistence.required_snapshots = o.persistence;
   if (*o.length_flag) a.load.length_unit_m = o.length_unit_m;
   if (*o.mass_unit_flag) a.load.mass_unit_kg = o.mass_unit_kg;
   if (*o.time_flag) a.load.time_unit_s = o.time_unit_s;
@@ -160,6 +173,21 @@ void add_analyze_command(CLI::App& app) {
                      ->default_str("/cloud");
   o->axis_flag = sub->add_option("--reference-axis", o->reference_axis,
                                  "x,y,z: axis for inclinations (default: /cloud's angular momentum, else +z)");
+  sub->add_option("--hill-cut", o->hill_cut,
+                  "bound pairs need a < f R_Hill: if-tides (only when the snapshot has the solar tide), always, never")
+      ->capture_default_str()->check(CLI::IsMember({"if-tides", "always", "never"}));
+  sub->add_option("--pair-order", o->pair_order,
+                  "hierarchy pairing: shortest-period (keeps moons of binary members) or most-bound")
+      ->capture_default_str()->check(CLI::IsMember({"shortest-period", "most-bound"}));
+  sub->add_option("--planetesimal-criterion", o->planetesimal_criterion,
+                  "particles (>= --min-particles), mass (>= --planetesimal-min-mass-kg) or both")
+      ->capture_default_str()->check(CLI::IsMember({"particles", "mass", "both"}));
+  sub->add_option("--planetesimal-min-mass-kg", o->planetesimal_min_mass_kg,
+                  "mass threshold of the mass criteria (default: 10 paper particles)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--persistence", o->persistence,
+                  "a RUN_DIR pair counts as bound when bound in the last K analysed snapshots (1: single snapshot)")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_flag("--final-only", o->final_only, "for a RUN_DIR, analyse only the last snapshot (no growth.csv)");
   o->length_flag = sub->add_option("--length-unit-m", o->length_unit_m, "code length unit of a foreign file")
                        ->check(CLI::PositiveNumber)

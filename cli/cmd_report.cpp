@@ -30,6 +30,7 @@ struct ReportCommandOptions {
   bool no_gallery = false;
   std::size_t gallery_count = 3;    // bodies per run in the gallery
   bool no_html = false;
+  int ddof = stats::kPaperTableDdof;  // tables 2-3: 0 as the paper, 1 for the sample sd
   int grid_points = 41;             // per axis of each phi_min contour grid
 };
 
@@ -86,10 +87,13 @@ void add_report_command(CLI::App& app) {
   sub->add_flag("--no-gallery", o->no_gallery, "leave out the gallery of rendered bodies");
   sub->add_option("--gallery-count", o->gallery_count, "largest bodies per run in the gallery")
       ->capture_default_str()->check(CLI::Range(1, 100));
+  sub->add_option("--ddof", o->ddof, "tables 2-3 standard errors: 0 (the paper's convention) or 1 (sample sd)")
+      ->capture_default_str()->check(CLI::IsMember({0, 1}));
   sub->add_flag("--no-html", o->no_html, "write report.md only (no report.html beside it)");
   sub->callback([o] {
     if (!fs::is_directory(o->suite_directory)) throw Error(o->suite_directory + ": no such suite folder");
     stats::ReportOptions options;
+    options.standard_error_ddof = o->ddof;
     options.paper_tables_directory = o->paper_tables.empty() ? suite::find_cairn_resource("data/paper") : o->paper_tables;
     const int n = o->grid_points;
     options.write_phi_grids = [n](const std::string& figures) { write_phi_grids(figures, n); };

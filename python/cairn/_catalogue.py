@@ -14,18 +14,19 @@ from . import _cairn
 # Integer columns (int64) and text columns (object arrays of str), per table.
 _INTEGER = {
     "aggregates": {"aggregate_id", "n_particles", "system_id"},
-    "systems": {"system_id", "multiplicity", "primary_id"},
+    "systems": {"system_id", "multiplicity", "primary_id", "n_rejections"},
     "binaries": {"system_id", "primary_id", "secondary_id", "bouncing"},
     "orbits": {"system_id", "level", "primary_id", "secondary_id"},
     "summary": {"step", "n_particles_total", "n_aggregates", "n_planetesimals", "n_systems",
-                "n_multiple_systems", "n_bouncing_pairs", "min_particles"},
+                "n_multiple_systems", "n_bouncing_pairs", "min_particles", "hill_cut_applied"},
 }
 _TEXT = {
     "aggregates": {"rotation_mode", "shape_class", "spin_state"},
-    "systems": {"member_ids", "architecture", "structure"},
+    "systems": {"member_ids", "architecture", "structure", "bouncing_groups", "rejections"},
     "binaries": {"category", "primary_members", "secondary_members", "orbit_flags"},
     "orbits": {"primary_members", "secondary_members", "category", "orbit_flags"},
-    "summary": {"pair_order", "stability_test", "frame", "contacts_source", "code_version"},
+    "summary": {"pair_order", "stability_test", "frame", "contacts_source", "code_version", "hill_cut",
+                "planetesimal_criterion", "persistence"},
 }
 
 

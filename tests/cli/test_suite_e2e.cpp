@@ -22,7 +22,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cli/cli_testing.hpp"
+#include "testing/run_binary.hpp"
 
 extern char** environ;
 
