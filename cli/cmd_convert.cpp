@@ -1,5 +1,6 @@
 // cairn convert IN OUT: any readable snapshot (Cairn HDF5, PKDGRAV ss, tipsy,
-// REBOUND) -> Cairn HDF5, or -> PKDGRAV ss (standard records). Written atomically.
+// REBOUND) -> Cairn HDF5, or -> PKDGRAV ss (standard records). Written atomically,
+// with a provenance record: /provenance in HDF5, the sidecar OUT.provenance.json for ss.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -7,6 +8,8 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/provenance.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/formats.hpp"
 #include "core/formats/code_units.hpp"
@@ -40,6 +43,10 @@ void fill_point_masses(LoadedSnapshot& s, const ConvertArgs& a) {
                     formats::exact_number(*a.point_mass_radius_m) + " m (--point-mass-radius-m)");
 }
 
+UnitFlags flags(const ConvertArgs& a) {
+  return {a.length_unit_m.has_value(), a.mass_unit_kg.has_value(), a.time_unit_s.has_value()};
+}
+
 void write_one(LoadedSnapshot& s, const std::string& out, const std::string& format, const ConvertArgs& a) {
   if (format == "ss") {
     formats::SsWriteOptions w;
@@ -52,12 +59,21 @@ void write_one(LoadedSnapshot& s, const std::string& out, const std::string& for
       w.org_idx.assign(s.original_index.begin(), s.original_index.end());
     }
     formats::write_ss(out, s.snapshot, w);
+    // The units recorded are the ones the ss file is written in.
+    CodeUnits units = formats::ss_write_units(s.snapshot, w);
+    units.length_source = "default: 1 AU (PKDGRAV convention)";
+    units.mass_source = "default: 1 M_sun (PKDGRAV convention)";
+    units.time_source = "derived so that G = 1 in the file's units";
+    ProvenanceRecord p = conversion_provenance(a.in, s, units, flags(a));
+    p.notes.push_back("the units above are those of the ss file written (" + out + ")");
+    write_text_file_atomically(out + ".provenance.json", provenance_json(p));
   } else {
     fill_point_masses(s, a);
     if (s.contact_pairs)
       s.notes.push_back("the " + std::to_string(s.contact_pairs->size()) +
                         " contact pairs of the sidecar are not stored (Cairn files keep persistent contact "
                         "state only); analysis of the ss file itself uses them");
+    s.snapshot.provenance = conversion_provenance(a.in, s, s.code_units, flags(a));
     write_snapshot(out, s.snapshot);
   }
   std::printf("wrote %s (%s, %zu particles, t = %.9g s) from %s (%s %s, snapshot %zu of %zu)\n", out.c_str(),
@@ -100,7 +116,9 @@ void add_convert_command(CLI::App& app) {
       "Simulationarchive, Cairn HDF5; detected by content) -> Cairn HDF5, and Cairn HDF5 ->\n"
       "PKDGRAV ss (standard records, G = 1, AU, M_sun). The output is written atomically.\n"
       "Unit flags give the foreign file's code units (read or written); by default PKDGRAV's\n"
-      "AU and M_sun, with the time unit derived from G.");
+      "AU and M_sun, with the time unit derived from G. The output records its source, format,\n"
+      "unit decisions, this command line and the cairn version: /provenance in a Cairn file, the\n"
+      "sidecar OUT.provenance.json beside an ss file (docs/snapshot.md).");
   auto a = std::make_shared<ConvertArgs>();
   sub->add_option("IN", a->in, "input snapshot file")->required()->check(CLI::ExistingFile);
   sub->add_option("OUT", a->out, "output file (with --all: a folder for snap_NNNNNN.h5 files)")->required();

@@ -124,6 +124,13 @@ std::string inspect_json(const std::string& path, const LoadedSnapshot& loaded, 
   } else {
     j["catalogue"] = nullptr;
   }
+  if (s.provenance)
+    j["converted_from"] = {{"source_path", s.provenance->source_path},
+                           {"source_format", s.provenance->source_format},
+                           {"command_line", s.provenance->command_line},
+                           {"code_version", s.provenance->code_version}};
+  else
+    j["converted_from"] = nullptr;
   std::vector<std::string> notes = loaded.notes;
   if (!m.catalogue_note.empty()) notes.push_back(m.catalogue_note);
   j["notes"] = notes;
@@ -141,6 +148,7 @@ void inspect(const std::string& path, bool as_json) {
   if (s.cloud) groups.push_back("cloud");
   if (s.frame) groups.push_back("frame");
   if (s.scene) groups.push_back("scene");
+  if (s.provenance) groups.push_back("provenance");
 
   if (as_json) {
     std::cout << inspect_json(path, loaded, m, groups);
@@ -171,6 +179,9 @@ void inspect(const std::string& path, bool as_json) {
     std::printf("aggregates        %lld (%lld planetesimals), %lld systems (%lld multiple), largest %.6g of the cloud\n",
                 c.n_aggregates, c.n_planetesimals, c.n_systems, c.n_multiple_systems, c.largest_mass_fraction);
   }
+  if (s.provenance)
+    std::printf("converted from    %s (%s) by: %s\n", s.provenance->source_path.c_str(),
+                s.provenance->source_format.c_str(), s.provenance->command_line.c_str());
   if (!loaded.has_velocity) std::printf("velocities        absent in the file (shown as zero)\n");
   if (!loaded.has_spin) std::printf("spins             absent in the file (shown as zero)\n");
   for (const auto& n : loaded.notes) std::printf("note              %s\n", n.c_str());

@@ -6,10 +6,12 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/provenance.hpp"
 #include "core/error.hpp"
 #include "core/version.hpp"
 
 int main(int argc, char** argv) {
+  cairn::cli::set_command_line(argc, argv);
   CLI::App app{
       "Cairn: simulate the collapse of pebble clouds into planetesimals with a tree-gravity\n"
       "soft-sphere DEM, and turn snapshots into catalogues, statistics and the paper's tables.\n\n"

@@ -30,6 +30,9 @@ struct CodeUnits {
   double mass_kg = 1.0;
   double time_s = 1.0;
   double G_code = 1.0;                    // G in the file's units (REBOUND stores it; ss: 1)
+  // Where each unit came from: "user override", the format's convention or the file's
+  // own unit, or for time "derived: ..." from G (set by formats::resolve_units).
+  std::string length_source, mass_source, time_source;
 };
 
 struct LoadedSnapshot {

@@ -1,5 +1,6 @@
 #include "core/snapshot.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +33,56 @@ void check_contacts_consistent(const ContactHistory& c, const std::string& file)
   if (c.id_b.size() != m || c.shear_m.size() != m || c.normal_prev.size() != m ||
       c.roll_rad.size() != m || c.twist_rad.size() != m)
     throw FileError(file, "/contacts", "contact arrays have different lengths");
+}
+
+// /provenance: scalar attributes; notes joined one per line; absent units are not written.
+void write_provenance(hid_t root, const ProvenanceRecord& p, const std::string& file) {
+  h5::Handle g = h5::create_group(root, "provenance", file);
+  h5::write_attr(g.get(), "command_line", p.command_line);
+  h5::write_attr(g.get(), "code_version", p.code_version);
+  h5::write_attr(g.get(), "source_path", p.source_path);
+  h5::write_attr(g.get(), "source_format", p.source_format);
+  h5::write_attr(g.get(), "source_variant", p.source_variant);
+  h5::write_attr(g.get(), "source_snapshot_index", p.source_snapshot_index);
+  h5::write_attr(g.get(), "source_n_snapshots", p.source_n_snapshots);
+  const std::pair<const char*, const std::optional<double>*> units[] = {
+      {"length_unit_m", &p.length_unit_m}, {"mass_unit_kg", &p.mass_unit_kg},
+      {"time_unit_s", &p.time_unit_s}, {"G_code", &p.G_code}};
+  for (const auto& [name, value] : units)
+    if (*value) h5::write_attr(g.get(), name, **value);
+  const std::pair<const char*, const std::string*> sources[] = {{"length_unit_source", &p.length_unit_source},
+                                                                {"mass_unit_source", &p.mass_unit_source},
+                                                                {"time_unit_source", &p.time_unit_source}};
+  for (const auto& [name, value] : sources)
+    if (!value->empty()) h5::write_attr(g.get(), name, *value);
+  std::string notes;
+  for (const auto& n : p.notes) notes += (notes.empty() ? "" : "\n") + n;
+  h5::write_attr(g.get(), "notes", notes);
+}
+
+ProvenanceRecord read_provenance(hid_t g) {
+  ProvenanceRecord p;
+  p.command_line = h5::read_attr_string(g, "command_line").value_or("");
+  p.code_version = h5::read_attr_string(g, "code_version").value_or("");
+  p.source_path = h5::read_attr_string(g, "source_path").value_or("");
+  p.source_format = h5::read_attr_string(g, "source_format").value_or("");
+  p.source_variant = h5::read_attr_string(g, "source_variant").value_or("");
+  p.source_snapshot_index = static_cast<std::uint64_t>(h5::read_attr_int(g, "source_snapshot_index").value_or(0));
+  p.source_n_snapshots = static_cast<std::uint64_t>(h5::read_attr_int(g, "source_n_snapshots").value_or(1));
+  p.length_unit_m = h5::read_attr_double(g, "length_unit_m");
+  p.mass_unit_kg = h5::read_attr_double(g, "mass_unit_kg");
+  p.time_unit_s = h5::read_attr_double(g, "time_unit_s");
+  p.G_code = h5::read_attr_double(g, "G_code");
+  p.length_unit_source = h5::read_attr_string(g, "length_unit_source").value_or("");
+  p.mass_unit_source = h5::read_attr_string(g, "mass_unit_source").value_or("");
+  p.time_unit_source = h5::read_attr_string(g, "time_unit_source").value_or("");
+  const std::string notes = h5::read_attr_string(g, "notes").value_or("");
+  for (std::size_t begin = 0; begin < notes.size();) {
+    const std::size_t end = std::min(notes.find('\n', begin), notes.size());
+    p.notes.push_back(notes.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return p;
 }
 
 void write_snapshot_file(const std::string& tmp, const std::string& final_path, const Snapshot& s) {
@@ -97,6 +148,7 @@ void write_snapshot_file(const std::string& tmp, const std::string& final_path, 
     h5::write_attr(g.get(), "seed", s.scene->seed);
     h5::write_attr(g.get(), "code_version", s.scene->code_version);
   }
+  if (s.provenance) write_provenance(root, *s.provenance, final_path);
   if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0) throw FileError(final_path, "", "flush failed (disk full?)");
 }
 
@@ -211,6 +263,7 @@ Snapshot read_snapshot(const std::string& path) {
     if (!w) throw FileError(path, "/frame", "missing attribute orbital_frequency_rad_s");
     s.frame = FrameInfo{*w};
   }
+  if (auto pg = h5::open_group_if_exists(root, "provenance")) s.provenance = read_provenance(pg->get());
   if (auto sg = h5::open_group_if_exists(root, "scene")) {
     SceneRecord r;
     r.toml = h5::read_attr_string(sg->get(), "toml").value_or("");

@@ -9,6 +9,8 @@
 //                          angular_momentum_direction[3]
 //   /frame       optional  attrs type="hill", orbital_frequency_rad_s (tides on)
 //   /scene       optional  attrs toml, seed, code_version
+//   /provenance  optional  attrs command_line, code_version, source_* and the unit decisions
+//                          (files written by `cairn convert`)
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -60,6 +62,21 @@ struct SceneRecord {
   std::string code_version;  // version_line() of the writer
 };
 
+// Where a converted file came from and every decision taken to convert it.
+struct ProvenanceRecord {
+  std::string command_line;                 // the command that wrote the file
+  std::string code_version;                 // version_line() of the writer
+  std::string source_path;                  // the input file, absolute
+  std::string source_format;                // e.g. "pkdgrav-ss", "tipsy", "rebound", "cairn-hdf5"
+  std::string source_variant;               // e.g. "standard-be"
+  std::uint64_t source_snapshot_index = 0;  // which snapshot of the source file (0-based)
+  std::uint64_t source_n_snapshots = 1;     // snapshots the source file holds
+  // The source's code units (x_SI = x_code * unit), for formats in code units.
+  std::optional<double> length_unit_m, mass_unit_kg, time_unit_s, G_code;
+  std::string length_unit_source, mass_unit_source, time_unit_source;  // "--length-unit-m", "default: ..."
+  std::vector<std::string> notes;           // every assumption the reader and converter made
+};
+
 struct Snapshot {
   double time_s = 0.0;
   std::uint64_t step = 0;
@@ -70,6 +87,7 @@ struct Snapshot {
   std::optional<CloudInfo> cloud;
   std::optional<FrameInfo> frame;
   std::optional<SceneRecord> scene;
+  std::optional<ProvenanceRecord> provenance;
 };
 
 // Writes to `path` atomically (a temporary name in the same folder, then rename):

@@ -58,6 +58,11 @@ ResolvedUnits resolve_units(double G_code, double default_length_m, const std::s
     r.time_derived = true;
     r.G_SI = units::G_SI;
   }
+  r.units.length_source = options.length_unit_m ? std::string("user override") : length_source;
+  r.units.mass_source = options.mass_unit_kg ? std::string("user override") : mass_source;
+  r.units.time_source = r.time_derived ? "derived: sqrt(G_code L^3 / (G M)) with G = " + exact_number(units::G_SI) +
+                                             " m^3 kg^-1 s^-2"
+                                       : std::string("user override");
   std::string note = "units: G = " + exact_number(G_code) + " in file units; length unit " +
                      exact_number(L) + " m (" +
                      (options.length_unit_m ? std::string("user override") : length_source) +
