@@ -4,6 +4,7 @@
 
 #include "cli/cli_reference.hpp"
 #include "cli/commands.hpp"
+#include "cli/scene_reference.hpp"
 
 namespace cairn::cli {
 
@@ -16,6 +17,8 @@ void add_docs_command(CLI::App& app) {
   sub->require_subcommand(1);
   auto* cli = sub->add_subcommand("cli", "the command-line reference (docs/cli.md)");
   cli->callback([&app] { std::cout << cli_reference_markdown(app); });
+  auto* scene = sub->add_subcommand("scene", "the scene-file reference (docs/scene.md), from the scene parser");
+  scene->callback([] { std::cout << scene_reference_markdown(); });
 }
 
 }  // namespace cairn::cli

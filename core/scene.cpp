@@ -58,38 +58,46 @@ std::string show(const toml::value& v) {
   return "(value)";
 }
 
+// What a key is for, written beside its read: the unit ("" when dimensionless), one line
+// of text, and a default text when the default is not a plain value (e.g. "t_end_s").
+struct KeyDoc {
+  const char* unit = "";
+  const char* text = "";
+  const char* default_text = nullptr;
+};
+
 // Reads the keys of one TOML table against a declared schema; every key read
-// is remembered so that finish() can reject the unknown ones.
+// is remembered so that finish() can reject the unknown ones. In describe mode
+// (a non-null `describe`) every read also records the key's type, default, range and
+// doc, which is how docs/scene.md is generated (describe_scene).
 class SectionReader {
  public:
-  SectionReader(const toml::table& table, std::string section, std::string origin)
-      : table_(table), section_(std::move(section)), origin_(std::move(origin)) {}
+  SectionReader(const toml::table& table, std::string section, std::string origin,
+                std::vector<SceneKeyInfo>* describe = nullptr)
+      : table_(table), section_(std::move(section)), origin_(std::move(origin)), describe_(describe) {}
 
-  double number(const std::string& key, double fallback, const KeyRange& range) {
-    return optional_number(key, range).value_or(fallback);
+  bool describing() const { return describe_ != nullptr; }
+
+  double number(const std::string& key, double fallback, const KeyRange& range, const KeyDoc& doc) {
+    record(key, "number", doc, format_number(fallback), range.describe(key), false);
+    return read_number(key, range).value_or(fallback);
   }
 
-  std::optional<double> optional_number(const std::string& key, const KeyRange& range) {
-    const toml::value* v = find(key);
-    if (!v) return std::nullopt;
-    double x = 0.0;
-    if (v->is_floating())
-      x = v->as_floating();
-    else if (v->is_integer())
-      x = static_cast<double>(v->as_integer());
-    else
-      fail(key, *v, "has the wrong type: expected a number");
-    check_range(key, *v, x, range);
-    return x;
+  std::optional<double> optional_number(const std::string& key, const KeyRange& range, const KeyDoc& doc) {
+    record(key, "number", doc, "", range.describe(key), false);
+    return read_number(key, range);
   }
 
-  double required_number(const std::string& key, const KeyRange& range) {
-    const auto x = optional_number(key, range);
+  double required_number(const std::string& key, const KeyRange& range, const KeyDoc& doc) {
+    record(key, "number", doc, "", range.describe(key), true);
+    const auto x = read_number(key, range);
+    if (!x && describing()) return range.lo;  // describe mode reads an empty table
     if (!x) throw SceneError(where() + " missing required key \"" + key + "\"");
     return *x;
   }
 
-  std::uint64_t integer(const std::string& key, std::uint64_t fallback, const KeyRange& range) {
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback, const KeyRange& range, const KeyDoc& doc) {
+    record(key, "integer", doc, std::to_string(fallback), range.describe(key), false);
     const toml::value* v = find(key);
     if (!v) return fallback;
     double x = 0.0;
@@ -105,34 +113,32 @@ class SectionReader {
     return static_cast<std::uint64_t>(x);
   }
 
-  bool boolean(const std::string& key, bool fallback) {
+  bool boolean(const std::string& key, bool fallback, const KeyDoc& doc) {
+    record(key, "boolean", doc, fallback ? "true" : "false", "true, false", false);
     const toml::value* v = find(key);
     if (!v) return fallback;
     if (!v->is_boolean()) fail(key, *v, "has the wrong type: expected true or false");
     return v->as_boolean();
   }
 
-  std::optional<std::string> string(const std::string& key) {
-    const toml::value* v = find(key);
-    if (!v) return std::nullopt;
-    if (!v->is_string()) fail(key, *v, "has the wrong type: expected a string");
-    return v->as_string().str;
-  }
-
   std::string choice(const std::string& key, const std::string& fallback,
-                     const std::vector<std::string>& options) {
+                     const std::vector<std::string>& options, const KeyDoc& doc) {
+    std::string allowed;
+    for (const auto& o : options) allowed += (allowed.empty() ? "\"" : ", \"") + o + "\"";
+    record(key, "string", doc, "\"" + fallback + "\"", allowed, false);
     const auto s = string(key);
     if (!s) return fallback;
-    if (std::find(options.begin(), options.end(), *s) == options.end()) {
-      std::string allowed;
-      for (const auto& o : options) allowed += (allowed.empty() ? "\"" : ", \"") + o + "\"";
+    if (std::find(options.begin(), options.end(), *s) == options.end())
       throw SceneError(where() + " " + key + " = \"" + *s + "\" is not allowed (allowed: " + allowed + ")");
-    }
     return *s;
   }
 
-  // Marks a key as known without reading it (handled by the caller).
-  const toml::value* raw(const std::string& key) { return find(key); }
+  // Marks a key as known without reading it (handled by the caller, which describes it).
+  const toml::value* raw(const std::string& key, const std::string& type, const std::string& default_value,
+                         const std::string& allowed, const KeyDoc& doc) {
+    record(key, type, doc, default_value, allowed, false);
+    return find(key);
+  }
 
   void finish() const {
     std::vector<std::string> keys;
@@ -152,6 +158,34 @@ class SectionReader {
   }
 
  private:
+  void record(const std::string& key, const std::string& type, const KeyDoc& doc, const std::string& default_value,
+              const std::string& allowed, bool required) {
+    if (!describe_) return;
+    describe_->push_back({key, type, doc.unit, doc.default_text ? std::string(doc.default_text) : default_value,
+                          allowed, doc.text, required});
+  }
+
+  std::optional<std::string> string(const std::string& key) {
+    const toml::value* v = find(key);
+    if (!v) return std::nullopt;
+    if (!v->is_string()) fail(key, *v, "has the wrong type: expected a string");
+    return v->as_string().str;
+  }
+
+  std::optional<double> read_number(const std::string& key, const KeyRange& range) {
+    const toml::value* v = find(key);
+    if (!v) return std::nullopt;
+    double x = 0.0;
+    if (v->is_floating())
+      x = v->as_floating();
+    else if (v->is_integer())
+      x = static_cast<double>(v->as_integer());
+    else
+      fail(key, *v, "has the wrong type: expected a number");
+    check_range(key, *v, x, range);
+    return x;
+  }
+
   const toml::value* find(const std::string& key) {
     known_.insert(key);
     const auto it = table_.find(key);
@@ -171,6 +205,7 @@ class SectionReader {
   std::string section_;
   std::string origin_;
   std::set<std::string> known_;
+  std::vector<SceneKeyInfo>* describe_;
 };
 
 const toml::table& section_table(const toml::value& v, const std::string& name, const std::string& origin) {
@@ -178,11 +213,18 @@ const toml::table& section_table(const toml::value& v, const std::string& name, 
   return v.as_table();
 }
 
-RunParams read_run(const toml::table& t, const std::string& origin, bool has_contacts) {
-  SectionReader r(t, "run", origin);
+RunParams read_run(const toml::table& t, const std::string& origin, bool has_contacts,
+                   std::vector<SceneKeyInfo>* describe = nullptr) {
+  SectionReader r(t, "run", origin, describe);
   RunParams run;
-  run.t_end_s = r.required_number("t_end_s", scene_range::t_end_s);
-  if (const toml::value* dt = r.raw("dt_s")) {
+  run.t_end_s = r.required_number("t_end_s", scene_range::t_end_s,
+                                  {"s", "end time; the run takes ceil(t_end_s / dt) whole steps, so its last snapshot "
+                                        "is at the first step at or after t_end_s"});
+  const toml::value* dt = r.raw("dt_s", "number or \"auto\"", "\"auto\" with [contacts], else required",
+                                scene_range::dt_s.describe("dt_s") + ", or \"auto\"",
+                                {"s", "time step; \"auto\" = the contact collision time of the lightest pair / "
+                                      "steps_per_collision (needs [contacts])"});
+  if (dt) {
     if (dt->is_string()) {
       if (dt->as_string().str != "auto")
         throw SceneError(r.where() + " dt_s = " + show(*dt) + " is not allowed (a number > 0 or \"auto\")");
@@ -190,76 +232,98 @@ RunParams read_run(const toml::table& t, const std::string& origin, bool has_con
         throw SceneError(r.where() + " dt_s = \"auto\" needs a [contacts] section: the step comes from "
                          "the contact collision time; give dt_s in seconds instead");
     } else {
-      run.dt_s = r.optional_number("dt_s", scene_range::dt_s);
+      run.dt_s = r.optional_number("dt_s", scene_range::dt_s, {});
     }
   } else if (!has_contacts) {
     throw SceneError(r.where() + " missing required key \"dt_s\" (\"auto\" needs a [contacts] section)");
   }
-  run.output_every_s = r.number("output_every_s", run.t_end_s, scene_range::output_every_s);
-  run.seed = r.integer("seed", run.seed, scene_range::seed);
+  run.output_every_s = r.number("output_every_s", run.t_end_s, scene_range::output_every_s,
+                                {"s", "snapshot interval, rounded to a whole number of steps; snapshots are also "
+                                      "written at the start and at the end", "t_end_s"});
+  run.seed = r.integer("seed", run.seed, scene_range::seed,
+                       {"", "seed of the initial conditions' random numbers: a run is a pure function of its scene"});
   run.diagnostics_every_steps =
-      r.integer("diagnostics_every_steps", run.diagnostics_every_steps, scene_range::diagnostics_every_steps);
+      r.integer("diagnostics_every_steps", run.diagnostics_every_steps, scene_range::diagnostics_every_steps,
+                {"steps", "steps between rows of diagnostics.csv (energies, momenta, contacts, overlaps)"});
   r.finish();
   return run;
 }
 
-// obj.key = r.number("key", obj.key, scene_range::key): the field, the key and its range
-// share one name, the field's initialiser is the default.
-#define CAIRN_READ_NUMBER(reader, obj, key) (obj).key = (reader).number(#key, (obj).key, scene_range::key)
+// obj.key = r.number("key", obj.key, scene_range::key, KeyDoc{...}): the field, the key and
+// its range share one name, the field's initialiser is the default.
+#define CAIRN_READ_NUMBER(reader, obj, key, ...) \
+  (obj).key = (reader).number(#key, (obj).key, scene_range::key, KeyDoc{__VA_ARGS__})
 
-CloudParams read_cloud(const toml::table& t, const std::string& origin) {
-  SectionReader r(t, "cloud", origin);
+CloudParams read_cloud(const toml::table& t, const std::string& origin, std::vector<SceneKeyInfo>* describe = nullptr) {
+  SectionReader r(t, "cloud", origin, describe);
   CloudParams c;
-  c.n_particles = r.integer("n_particles", c.n_particles, scene_range::n_particles);
-  CAIRN_READ_NUMBER(r, c, mass_kg);
-  CAIRN_READ_NUMBER(r, c, particle_density_kg_m3);
-  CAIRN_READ_NUMBER(r, c, a_sun_au);
-  CAIRN_READ_NUMBER(r, c, radius_over_rhill);
-  CAIRN_READ_NUMBER(r, c, f_rotation);
-  CAIRN_READ_NUMBER(r, c, spacing_margin);
+  c.n_particles = r.integer("n_particles", c.n_particles, scene_range::n_particles,
+                            {"", "number of equal spheres (mass mass_kg / n_particles each)"});
+  CAIRN_READ_NUMBER(r, c, mass_kg, "kg", "total mass of the cloud");
+  CAIRN_READ_NUMBER(r, c, particle_density_kg_m3, "kg/m^3",
+                    "material density of each sphere: sets the radius from its mass");
+  CAIRN_READ_NUMBER(r, c, a_sun_au, "AU", "heliocentric distance: sets the Hill radius R_Hill = a (M / 3 M_sun)^(1/3)");
+  CAIRN_READ_NUMBER(r, c, radius_over_rhill, "", "cloud radius in Hill radii");
+  CAIRN_READ_NUMBER(r, c, f_rotation, "",
+                    "solid-body rotation about +z, Omega = f_rotation sqrt(G M / R_cloud^3) (the circular rate "
+                    "at the cloud's edge)");
+  CAIRN_READ_NUMBER(r, c, spacing_margin, "",
+                    "sphere centres are placed at least (1 + spacing_margin)(r_i + r_j) apart");
   r.finish();
   return c;
 }
 
-GravityParams read_gravity(const toml::table& t, const std::string& origin) {
-  SectionReader r(t, "gravity", origin);
+GravityParams read_gravity(const toml::table& t, const std::string& origin,
+                           std::vector<SceneKeyInfo>* describe = nullptr) {
+  SectionReader r(t, "gravity", origin, describe);
   GravityParams g;
-  CAIRN_READ_NUMBER(r, g, theta);
+  CAIRN_READ_NUMBER(r, g, theta, "", "tree opening angle (integrator/GRAVITY.md); 0 opens every node (exact)");
   const std::string method =
-      r.choice("method", g.use_fmm ? "fmm" : (g.use_direct ? "direct" : "tree"), {"tree", "direct", "fmm"});
+      r.choice("method", g.use_fmm ? "fmm" : (g.use_direct ? "direct" : "tree"), {"tree", "direct", "fmm"},
+               {"", "\"tree\" (Barnes-Hut), \"direct\" (O(N^2) sum, for tests and small N) or \"fmm\" (dual "
+                    "tree, momentum exact); integrator/GRAVITY.md"});
   g.use_direct = method == "direct";
   g.use_fmm = method == "fmm";
   r.finish();
   return g;
 }
 
-ContactParams read_contacts(const toml::table& t, const std::string& origin) {
-  SectionReader r(t, "contacts", origin);
+ContactParams read_contacts(const toml::table& t, const std::string& origin,
+                            std::vector<SceneKeyInfo>* describe = nullptr) {
+  SectionReader r(t, "contacts", origin, describe);
   ContactParams c;
-  c.k_n = r.optional_number("k_n", scene_range::k_n);
-  c.max_overlap = r.optional_number("max_overlap", scene_range::max_overlap);
-  c.reference_speed_m_s = r.optional_number("reference_speed_m_s", scene_range::reference_speed_m_s);
-  CAIRN_READ_NUMBER(r, c, eps_n);
-  CAIRN_READ_NUMBER(r, c, eps_t);
-  CAIRN_READ_NUMBER(r, c, mu_s);
-  CAIRN_READ_NUMBER(r, c, mu_r);
-  CAIRN_READ_NUMBER(r, c, mu_t);
-  CAIRN_READ_NUMBER(r, c, beta);
-  CAIRN_READ_NUMBER(r, c, k_t_over_k_n);
-  CAIRN_READ_NUMBER(r, c, steps_per_collision);
-  CAIRN_READ_NUMBER(r, c, min_steps_per_collision);
-  c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved);
-  c.slip_rule = r.choice("slip_rule", c.slip_rule == SlipRule::coulomb ? "coulomb" : "pkdgrav",
-                       {"pkdgrav", "coulomb"}) == "coulomb"
-                  ? SlipRule::coulomb
-                  : SlipRule::pkdgrav;
-  c.scheme = r.choice("scheme", c.scheme == ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid",
-                      {"trapezoid", "pkdgrav"}) == "pkdgrav"
+  c.k_n = r.optional_number("k_n", scene_range::k_n, {"kg/s^2", "normal spring constant"});
+  c.max_overlap = r.optional_number("max_overlap", scene_range::max_overlap,
+                                    {"", "instead of k_n: the largest overlap / radius of a head-on impact at "
+                                         "reference_speed_m_s, from which k_n is derived"});
+  c.reference_speed_m_s = r.optional_number("reference_speed_m_s", scene_range::reference_speed_m_s,
+                                            {"m/s", "the impact speed max_overlap refers to"});
+  CAIRN_READ_NUMBER(r, c, eps_n, "", "normal coefficient of restitution");
+  CAIRN_READ_NUMBER(r, c, eps_t, "", "tangential coefficient of restitution (1 = no tangential damping)");
+  CAIRN_READ_NUMBER(r, c, mu_s, "", "static (sliding) friction coefficient; 0 = no tangential force");
+  CAIRN_READ_NUMBER(r, c, mu_r, "", "rolling friction coefficient");
+  CAIRN_READ_NUMBER(r, c, mu_t, "", "twisting friction coefficient");
+  CAIRN_READ_NUMBER(r, c, beta, "", "rolling and twisting lever as a fraction of the reduced radius, L = beta R*");
+  CAIRN_READ_NUMBER(r, c, k_t_over_k_n, "", "tangential spring constant / k_n");
+  CAIRN_READ_NUMBER(r, c, steps_per_collision, "", "dt_s = \"auto\" resolves the collision time in this many steps");
+  CAIRN_READ_NUMBER(r, c, min_steps_per_collision, "",
+                    "fewest steps per collision accepted (a smaller collision time / dt is an error)");
+  c.accept_unresolved = r.boolean("accept_unresolved", c.accept_unresolved,
+                                  {"", "run anyway when collision time / dt < min_steps_per_collision"});
+  c.slip_rule = r.choice("slip_rule", c.slip_rule == SlipRule::coulomb ? "coulomb" : "pkdgrav", {"pkdgrav", "coulomb"},
+                         {"", "sliding: \"pkdgrav\" (spring reset, PKDGRAV's rule) or \"coulomb\" (force held at "
+                              "mu_s N); integrator/SSDEM.md"}) == "coulomb"
+                    ? SlipRule::coulomb
+                    : SlipRule::pkdgrav;
+  c.scheme = r.choice("scheme", c.scheme == ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid", {"trapezoid", "pkdgrav"},
+                      {"", "integration of springs and dashpots: \"trapezoid\" (half-step velocities) or "
+                           "\"pkdgrav\" (predicted velocities, as PKDGRAV); integrator/SSDEM.md sec. 5"}) == "pkdgrav"
                  ? ContactScheme::pkdgrav
                  : ContactScheme::trapezoid;
-  CAIRN_READ_NUMBER(r, c, overlap_warn_fraction);
-  CAIRN_READ_NUMBER(r, c, overlap_stop_fraction);
+  CAIRN_READ_NUMBER(r, c, overlap_warn_fraction, "", "warn when an overlap exceeds this fraction of the smaller radius");
+  CAIRN_READ_NUMBER(r, c, overlap_stop_fraction, "", "stop the run when an overlap exceeds this fraction");
   r.finish();
+  if (r.describing()) return c;  // the rules below are stated in the section's description
   if (c.k_n && c.max_overlap)
     throw SceneError(r.where() + " give either k_n or max_overlap (with reference_speed_m_s), not both");
   if (!c.k_n && !c.max_overlap)
@@ -275,10 +339,12 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin) {
   return c;
 }
 
-TidesParams read_tides(const toml::table& t, const std::string& origin) {
-  SectionReader r(t, "tides", origin);
+TidesParams read_tides(const toml::table& t, const std::string& origin, std::vector<SceneKeyInfo>* describe = nullptr) {
+  SectionReader r(t, "tides", origin, describe);
   TidesParams p;
-  p.enabled = r.boolean("enabled", p.enabled);
+  p.enabled = r.boolean("enabled", p.enabled,
+                        {"", "Hill's equations: the frame rotates with the orbit at a_sun_au, with the solar tide "
+                             "and Coriolis terms; snapshots carry /frame"});
   r.finish();
   return p;
 }
@@ -347,6 +413,36 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
   if (!s.initial && !s.cloud)
     throw SceneError(origin + ": no particles: give a [cloud] section or initial = \"snapshot.h5\"");
   return s;
+}
+
+std::vector<SceneSectionInfo> describe_scene() {
+  const toml::table empty;
+  const std::string origin = "(describe)";
+  std::vector<SceneSectionInfo> out;
+  out.push_back({"", "Keys outside any section.",
+                 {{"initial", "string", "", "", "a snapshot file",
+                   "start from this snapshot (any format `cairn inspect` reads; a relative name is looked for "
+                   "beside the scene file first) instead of a generated [cloud]",
+                   false}}});
+  out.push_back({"run", "Required: the time span, the step and the outputs.", {}});
+  read_run(empty, origin, true, &out.back().keys);
+  out.push_back({"cloud",
+                 "The generated initial cloud (the paper's Sec. 2.3): N equal spheres at uniform number density "
+                 "inside R_cloud = radius_over_rhill R_Hill, in solid-body rotation about +z, centre of mass at "
+                 "rest at the origin. A scene needs [cloud] or initial.",
+                 {}});
+  read_cloud(empty, origin, &out.back().keys);
+  out.push_back({"gravity", "Self-gravity. Without this section there is none.", {}});
+  read_gravity(empty, origin, &out.back().keys);
+  out.push_back({"contacts",
+                 "Soft-sphere contacts (integrator/SSDEM.md). Without this section spheres pass through each "
+                 "other. Give k_n, or max_overlap with reference_speed_m_s (not both; reference_speed_m_s only "
+                 "with max_overlap); overlap_warn_fraction must not exceed overlap_stop_fraction.",
+                 {}});
+  read_contacts(empty, origin, &out.back().keys);
+  out.push_back({"tides", "The solar tide. Without this section, or with enabled = false, there is none.", {}});
+  read_tides(empty, origin, &out.back().keys);
+  return out;
 }
 
 Scene parse_scene_file(const std::string& path) {

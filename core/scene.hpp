@@ -1,5 +1,6 @@
 #pragma once
-// Scene file (TOML) mapped one to one onto structs (every key: docs/scene.md).
+// Scene file (TOML) mapped one to one onto structs (every key: docs/scene.md, generated
+// from describe_scene()).
 // A section that is absent switches that physics off (the optional is empty).
 // Every key is checked for type and range; unknown keys are errors with a
 // "did you mean" suggestion.
@@ -7,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace cairn {
 
@@ -118,6 +120,26 @@ Scene parse_scene_text(const std::string& toml_text, const std::string& origin);
 // Reads and parses a scene file (e.g. a run folder's scene.toml): the way every
 // consumer gets a scene's values and defaults. Throws SceneError.
 Scene parse_scene_file(const std::string& path);
+
+// One key as the parser reads it: docs/scene.md is generated from these (`cairn docs scene`).
+struct SceneKeyInfo {
+  std::string key;
+  std::string type;           // "number", "integer", "boolean", "string", "number or \"auto\""
+  std::string unit;           // "" when dimensionless
+  std::string default_value;  // as written in TOML; "" when absent means "not given"
+  std::string allowed;        // the range or the choices the parser checks
+  std::string description;    // one line
+  bool required = false;
+};
+struct SceneSectionInfo {
+  std::string name;           // "" for the keys outside any section
+  std::string description;    // what the section does and the rules across its keys
+  std::vector<SceneKeyInfo> keys;
+};
+// Every section and key in the parser's reading order, recorded by running each section
+// reader on an empty table in describe mode: the defaults, ranges and one-line docs are
+// the ones the parser itself uses.
+std::vector<SceneSectionInfo> describe_scene();
 
 // The scene compiled into the binary: the main job's default run.
 const char* default_scene_text();

@@ -2,13 +2,17 @@
 // when docs/cli.md (or docs/scene.md) is stale, and prints the command that regenerates it.
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/error.hpp"
+#include "core/scene.hpp"
 #include "testing/run_binary.hpp"
 
 namespace fs = std::filesystem;
@@ -117,4 +121,46 @@ TEST(DocsE2E, CliReferenceGivesTypesDefaultsAndRequiredArguments) {
   EXPECT_NE(analyze.find("| `--a-sun-au` | FLOAT:POSITIVE | `/cloud` |"), std::string::npos) << analyze;
   EXPECT_EQ(r.out.find("DESIGN.md"), std::string::npos);
   EXPECT_EQ(r.out.find("../shared"), std::string::npos);
+}
+
+TEST(DocsE2E, CommittedSceneReferenceIsWhatTheBinaryGenerates) {
+  expect_committed_equals_generated("scene.md", "scene");
+}
+
+// Independent of the generator: every key of the reference is accepted by the parser with
+// its documented default (a plain value), and a key the reference does not list is refused.
+TEST(DocsE2E, EverySceneKeyInTheReferenceParsesWithItsDefault) {
+  const auto r = run_cairn("docs scene");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string base = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\n";
+  std::string section;
+  std::size_t n_checked = 0;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("## `[", 0) == 0) section = line.substr(5, line.find(']') - 5);
+    if (line.rfind("| `", 0) != 0 || section.empty()) continue;
+    const std::string key = line.substr(3, line.find('`', 3) - 3);
+    // Columns: key | type | unit | default | allowed | what it does.
+    std::vector<std::string> cells;
+    std::size_t at = 1;
+    for (std::size_t bar; (bar = line.find(" | ", at)) != std::string::npos; at = bar + 3) cells.push_back(line.substr(at, bar - at));
+    ASSERT_GE(cells.size(), 4u) << line;
+    const std::string def = cells[3];
+    if (def.size() < 2 || def.front() != '`') continue;  // required or no plain default
+    const std::string value = def.substr(1, def.size() - 2);
+    if (value == "t_end_s") continue;  // output_every_s defaults to another key
+    std::map<std::string, std::string> body = {{"run", "t_end_s = 10.0\ndt_s = 1.0\n"}, {"cloud", ""}};
+    if (section == "contacts") body["contacts"] = key == "k_n" ? "" : "k_n = 1e9\n";
+    body[section] += key + " = " + value + "\n";
+    std::string scene;
+    for (const auto& [name, text] : body) scene += "[" + name + "]\n" + text;
+    try {
+      (void)cairn::parse_scene_text(scene, "reference");
+      ++n_checked;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "[" << section << "] " << key << " = " << value << " from docs/scene.md: " << e.what();
+    }
+  }
+  EXPECT_GE(n_checked, 20u);
+  EXPECT_THROW(cairn::parse_scene_text(base + "not_a_key = 1\n", "reference"), cairn::SceneError);
 }
