@@ -43,7 +43,9 @@ fs::path build_dir() { return fs::path(CAIRN_BINARY).parent_path().parent_path()
 // Installs into dir/prefix; returns the prefix (fails the test on error).
 fs::path install_into(const fs::path& dir) {
   const fs::path prefix = dir / "prefix";
-  const int rc = sh("cmake --install " + quote(build_dir()) + " --prefix " + quote(prefix), dir / "install.log");
+  // The "cairn" component: what the cairn target needs (not the Python module, built separately).
+  const int rc = sh("cmake --install " + quote(build_dir()) + " --prefix " + quote(prefix) + " --component cairn",
+                    dir / "install.log");
   EXPECT_EQ(rc, 0) << slurp(dir / "install.log");
   return prefix;
 }
