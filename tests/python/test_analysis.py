@@ -16,13 +16,38 @@ def last_snapshot(run_dir):
     return cairn.list_snapshots(str(run_dir))[-1]
 
 
+# The convex-hull columns are computed by CGAL, whose hull of a sampled aggregate differs in the
+# last bits from one process to the next (a known reproducibility bug, stated in
+# analysis/ANALYSIS.md); they are compared to 1e-9 and every other column bit for bit.
+HULL_COLUMNS = ("hull_volume_m3", "packing_fraction")
+
+
+def split_hull(text):
+    """(CSV text without the hull columns, the hull columns as float arrays)."""
+    rows = [line.split(",") for line in text.splitlines()]
+    keep = [i for i, name in enumerate(rows[0]) if name not in HULL_COLUMNS]
+    hull = [i for i, name in enumerate(rows[0]) if name in HULL_COLUMNS]
+    rest = "\n".join(",".join(r[i] for i in keep) for r in rows)
+    values = np.array([[float(r[i]) if r[i] else np.nan for i in hull] for r in rows[1:]])
+    return rest, values
+
+
+def assert_same_csv(a, b, what):
+    ra, ha = split_hull(a)
+    rb, hb = split_hull(b)
+    assert ra == rb, what
+    np.testing.assert_allclose(ha, hb, rtol=1e-9, equal_nan=True, err_msg=what)
+
+
 def assert_columns_identical(a, b):
     """Same columns, same dtypes, every value bit for bit (NaN where NaN)."""
     assert list(a) == list(b)
     for name in a:
         x, y = a[name], b[name]
         assert x.dtype == y.dtype, name
-        if x.dtype == np.float64:
+        if name in HULL_COLUMNS:
+            np.testing.assert_allclose(x, y, rtol=1e-9, equal_nan=True, err_msg=name)
+        elif x.dtype == np.float64:
             assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), name
         else:
             assert list(x) == list(y), name
@@ -44,11 +69,11 @@ def test_analyze_equals_the_cli_catalogue_exactly(small_run, cli, tmp_path):
     assert len(cat.orbits["system_id"]) >= 1
     for table in TABLES:
         cli_text = read_text(out / f"{table}.csv")
-        assert cat.csv(table) == cli_text, table
+        assert_same_csv(cat.csv(table), cli_text, table)
         # The column arrays are the CLI file's numbers, bit for bit.
         assert_columns_identical(cat.table(table), _catalogue.parse_table(table, cli_text))
     # A path is read with cairn.read first.
-    assert cairn.analyze(snap_path).csv("aggregates") == cat.csv("aggregates")
+    assert_same_csv(cairn.analyze(snap_path).csv("aggregates"), cat.csv("aggregates"), "aggregates")
 
 
 def test_catalogue_write_gives_the_cli_files(small_run, cli, tmp_path):
@@ -56,7 +81,7 @@ def test_catalogue_write_gives_the_cli_files(small_run, cli, tmp_path):
     cli("analyze", snap_path, "--out", tmp_path / "cli")
     cairn.analyze(snap_path).write(tmp_path / "py")
     for table in TABLES:
-        assert read_text(tmp_path / "py" / f"{table}.csv") == read_text(tmp_path / "cli" / f"{table}.csv")
+        assert_same_csv(read_text(tmp_path / "py" / f"{table}.csv"), read_text(tmp_path / "cli" / f"{table}.csv"), table)
     h5py = pytest.importorskip("h5py")
     with h5py.File(tmp_path / "py" / "catalogue.h5") as a, h5py.File(tmp_path / "cli" / "catalogue.h5") as b:
         for name in ["particles/id", "particles/aggregate_id", "aggregates/mass", "aggregates/system_id"]:
