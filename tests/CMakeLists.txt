@@ -1,6 +1,6 @@
 # One GoogleTest executable per test file: tests/<folder>/test_<name>.cpp becomes
 # test_<folder>_<name>, labelled with its folder (plus "interop" for files that
-# read the real files of other codes in tests/data/samples, "e2e" for end-to-end runs of the cairn binary and "slurm"
+# read the real files of other codes in tests/data/samples, "reliability" for files named test_reliability_* (faults: full disk, locks, signals, bad input), "e2e" for end-to-end runs of the cairn binary and "slurm"
 # for those that need the test cluster of scripts/slurm-cluster).
 set(CAIRN_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")  # fixtures shipped with the repository
 
@@ -27,6 +27,9 @@ function(cairn_add_test_folder folder)
     endif()
     if(name MATCHES "slurm")
       list(APPEND labels slurm)
+    endif()
+    if(name MATCHES "reliability")
+      list(APPEND labels reliability)
     endif()
     if(name MATCHES "e2e")
       list(APPEND labels e2e)
