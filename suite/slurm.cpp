@@ -95,14 +95,32 @@ std::string report_script(const fs::path& root, const std::string& cairn_binary,
   std::string s;
   s += "#!/bin/bash\n";
   s += "# The report of the suite (written by cairn suite --emit-slurm). It starts once every array\n";
-  s += "# task has ended (a requeued task has not), and writes the report only when every run is\n";
+  s += "# task has ended (and waits again while a task is being requeued), and writes the report only when every run is\n";
   s += "# finished; otherwise it names the runs that are not and exits 1.\n";
   s += "#SBATCH --job-name=cairn-report\n#SBATCH --cpus-per-task=1\n";
   s += placement_lines(o);
   s += "#SBATCH --output=" + (slurm / "logs" / "report_%j.log").string() + "\n";
   s += "set -uo pipefail\n";
   s += "SUITE=" + shell_quote(root.string()) + "\nCAIRN=" + shell_quote(cairn_binary) + "\n";
+  s += "ARRAY=${1:-}  # the run array's job id (submit.sh passes it)\n";
+  s += "WAITS=${2:-0}  # how often this report has already waited for a requeued task\n";
   s += "if ! \"$CAIRN\" suite \"$SUITE\" --status --check; then\n";
+  // Slurm counts a task that is being requeued as ended for a moment, so `afterany` may
+  // start this job between a task's requeue and its next attempt. A task whose last outcome
+  // line says "requeued" has not ended: wait for the array again (30 s later at the
+  // earliest, and 10 times at most, so that a task Slurm lost cannot make it loop).
+  s += "  in_play=\"\"\n";
+  s += "  for log in \"$SUITE\"/slurm/logs/run_\"${ARRAY:-none}\"_*.log; do\n";
+  s += "    case \"$log\" in *_attempt*.log) continue ;; esac\n";
+  s += "    [ -f \"$log\" ] || continue\n";
+  s += "    last=$(grep -E ': (attempt [0-9]+ on |finished$|stopped |scontrol requeue )' \"$log\" | tail -n 1)\n";
+  s += "    case \"$last\" in *'; requeued') in_play=\"$in_play ${log##*/}\" ;; esac\n";
+  s += "  done\n";
+  s += "  if [ -n \"$in_play\" ] && [ \"$WAITS\" -lt 10 ]; then\n";
+  s += "    next=$(sbatch --parsable --begin=now+30 --dependency=afterany:\"$ARRAY\" \"$SUITE/slurm/report.sh\" "
+       "\"$ARRAY\" $((WAITS + 1))) || { echo \"report: could not resubmit; run: bash $SUITE/slurm/submit.sh\"; exit 1; }\n";
+  s += "    echo \"report: tasks requeued, not yet restarted (${in_play# }); the report waits for them as job ${next%%;*}\"\n";
+  s += "    exit 0\n  fi\n";
   s += "  echo \"report: not written; once the cause is fixed, resubmit with: bash $SUITE/slurm/submit.sh\"\n";
   s += "  exit 1\nfi\n";
   s += "exec \"$CAIRN\" report \"$SUITE\"\n";
@@ -118,7 +136,7 @@ std::string submit_script(const fs::path& root) {
   s += "set -euo pipefail\n";
   s += "cd " + shell_quote(slurm.string()) + "\n";
   s += "ARRAY=$(sbatch --parsable run_array.sh)\nARRAY=${ARRAY%%;*}\n";
-  s += "REPORT=$(sbatch --parsable --dependency=afterany:$ARRAY report.sh)\nREPORT=${REPORT%%;*}\n";
+  s += "REPORT=$(sbatch --parsable --dependency=afterany:$ARRAY report.sh \"$ARRAY\")\nREPORT=${REPORT%%;*}\n";
   s += "echo \"submitted run array $ARRAY and report job $REPORT\"\n";
   s += "echo \"watch it with: cairn suite " + root.string() + " --status\"\n";
   return s;

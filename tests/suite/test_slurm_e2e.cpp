@@ -226,12 +226,17 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
 
   // Wait for the queue to drain. Slurm holds a requeued job for a fixed 2 minutes before
   // it may start again; the test lets it start at once (scontrol update StartTime=now),
-  // which changes nothing but the wait.
+  // which changes nothing but the wait. A task being requeued is missing from squeue for a
+  // moment (and the report job may run then and wait again, see report.sh): the queue counts
+  // as drained only when it has stayed empty for 10 polls in a row.
   bool drained = false;
+  int empty_polls = 0;
   const auto start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - start < std::chrono::minutes(8)) {
     const Shell queue = sh(conf + "squeue -h -o '%i %T %r'");
-    if (queue.exit_code == 0 && queue.out.find_first_not_of(" \n") == std::string::npos) {
+    const bool empty = queue.exit_code == 0 && queue.out.find_first_not_of(" \n") == std::string::npos;
+    empty_polls = empty ? empty_polls + 1 : 0;
+    if (empty_polls >= 10) {
       drained = true;
       break;
     }
@@ -301,6 +306,16 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
   for (std::string line; std::getline(rl, line);)
     if (!line.empty() && line[0] != '#') ++rows;
   EXPECT_EQ(rows, 1u + runs.size()) << runs_csv;  // header + one row per run
+
+  // On failure, what slurmctld said about the jobs (the cluster folder is removed below).
+  if (::testing::Test::HasFailure()) {
+    std::istringstream log(slurp(cluster_dir / "log" / "slurmctld.log"));
+    std::string job_lines;
+    for (std::string line; std::getline(log, line);)
+      if (line.find("JobId=") != std::string::npos) job_lines += line + "\n";
+    ADD_FAILURE() << "slurmctld.log, job lines:\n" << job_lines << "report log:\n"
+                  << slurp(logs / ("report_" + report_id + ".log"));
+  }
 
   // Down: no daemon, no job process and no file left.
   const Shell down = sh(cluster + " down");
