@@ -1,11 +1,15 @@
 #include "core/atomic_file.hpp"
 
 #include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <regex>
 #include <system_error>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include "core/error.hpp"
@@ -20,7 +24,49 @@ std::string temporary_name(const std::string& final_path) {
                            std::to_string(counter++);
   return (p.parent_path() / name).string();
 }
+
+// A file-size limit (ulimit -f) raises SIGXFSZ, whose default action kills the process
+// without a word; ignored, the write fails with EFBIG and is reported like a full disk.
+void ignore_default_sigxfsz() {
+  struct sigaction old {};
+  if (sigaction(SIGXFSZ, nullptr, &old) == 0 && old.sa_handler == SIG_DFL) {
+    struct sigaction sa {};
+    sa.sa_handler = SIG_IGN;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGXFSZ, &sa, nullptr);
+  }
+}
+
+[[noreturn]] void fail_write(const std::string& path, const std::string& final_path, int fd, int err) {
+  if (fd >= 0) ::close(fd);
+  ::unlink(path.c_str());
+  throw Error("cannot write " + final_path + ": " + std::strerror(err) + " (disk full?)");
+}
 }  // namespace
+
+void write_bytes_to_file(const std::string& path, const std::string& final_path, const void* data,
+                         std::size_t size) {
+  ignore_default_sigxfsz();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw Error("cannot write " + final_path + ": " + std::strerror(err));
+  }
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, p + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail_write(path, final_path, fd, n < 0 ? errno : ENOSPC);
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) fail_write(path, final_path, -1, errno);
+}
+
+bool is_atomic_temporary_name(const std::string& name) {
+  static const std::regex pattern(R"(\..+\.tmp\.[0-9]+\.[0-9]+)");
+  return std::regex_match(name, pattern);
+}
 
 void write_file_atomically(const std::string& final_path,
                            const std::function<void(const std::string& tmp_path)>& write) {
@@ -35,18 +81,16 @@ void write_file_atomically(const std::string& final_path,
   std::error_code ec;
   std::filesystem::rename(tmp, final_path, ec);
   if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw FileError(final_path, "", "cannot rename the temporary file into place: " + ec.message());
+    const std::string reason = ec.message();  // before the clean-up can overwrite it
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw FileError(final_path, "", "cannot rename the temporary file into place: " + reason);
   }
 }
 
 void write_text_file_atomically(const std::string& final_path, const std::string& text) {
   write_file_atomically(final_path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileError(final_path, "", "cannot open for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) throw FileError(final_path, "", "write failed (disk full?)");
+    write_bytes_to_file(tmp, final_path, text.data(), text.size());
   });
 }
 

@@ -12,6 +12,7 @@
 #include <regex>
 
 #include "core/error.hpp"
+#include "core/file_checks.hpp"
 #include "core/formats/byte_io.hpp"
 #include "core/formats/code_units.hpp"
 #include "core/formats/rebound.hpp"
@@ -239,6 +240,7 @@ std::vector<LoadedSnapshot> load_any(const std::string& path, const LoadOptions&
   std::error_code ec;
   if (!fs::exists(path, ec)) throw FileError(path, "", "no such file");
   if (fs::is_directory(path, ec)) throw FileError(path, "", "is a folder, not a snapshot file");
+  require_regular_file(path);
   if (has_hdf5_signature(path)) return {load_cairn(path)};
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   if (looks_like_rebound(bytes)) {
@@ -277,6 +279,7 @@ std::vector<LoadedSnapshot> load_snapshot_series_any(const std::string& path, co
 std::size_t count_snapshots_any(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw FileError(path, "", "no such file");
+  require_regular_file(path);
   if (has_hdf5_signature(path)) return 1;
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   if (looks_like_rebound(bytes)) return index_rebound(bytes, path).snapshots.size();

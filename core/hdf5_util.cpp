@@ -1,8 +1,13 @@
 #include "core/hdf5_util.hpp"
 
 #include <array>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_checks.hpp"
 
 namespace cairn::h5 {
 
@@ -34,11 +39,84 @@ Handle create_file(const std::string& path) {
   return Handle(f, H5Fclose);
 }
 
+std::optional<std::string> truncation_problem(const std::string& path) {
+  // Superblock layout (HDF5 file format spec, section II.A): signature at 0, 512, 1024, ...;
+  // versions 0/1 give the offset size at byte 13 and the addresses (base, free space, EOF,
+  // driver) from byte 24 (v0) or 28 (v1); versions 2/3 the offset size at byte 9 and the
+  // addresses (base, extension, EOF, root) from byte 12. The EOF address is relative to base.
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  unsigned char sb[64];
+  for (std::uint64_t off = 0; off + 8 <= size && off <= (std::uint64_t{1} << 40); off = off == 0 ? 512 : off * 2) {
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(off));
+    std::memset(sb, 0, sizeof sb);
+    in.read(reinterpret_cast<char*>(sb), sizeof sb);
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (got < 8 || std::memcmp(sb, kSignature, 8) != 0) continue;
+    const int version = sb[8];
+    std::size_t offsets = 0, addr = 0;
+    if (version == 0 || version == 1) {
+      offsets = sb[13];
+      addr = version == 0 ? 24 : 28;
+    } else if (version == 2 || version == 3) {
+      offsets = sb[9];
+      addr = 12;
+    } else {
+      return std::nullopt;
+    }
+    if (offsets != 8 && offsets != 4) return std::nullopt;
+    const auto word = [&](std::size_t at) {
+      std::uint64_t v = 0;
+      for (std::size_t b = 0; b < offsets; ++b) v |= static_cast<std::uint64_t>(sb[at + b]) << (8 * b);
+      return v;
+    };
+    if (addr + 3 * offsets > got) return "truncated: the file has " + std::to_string(size) + " bytes, too few for its HDF5 superblock";
+    const std::uint64_t undefined = offsets == 8 ? ~std::uint64_t{0} : 0xffffffffu;
+    const std::uint64_t base = word(addr), eof = word(addr + 2 * offsets);
+    if (base == undefined || eof == undefined) return std::nullopt;
+    const std::uint64_t end = (base == 0 ? off : base) + eof;
+    if (end > size)
+      return "truncated: the file has " + std::to_string(size) + " bytes, its HDF5 superblock declares " +
+             std::to_string(end) + " (an interrupted copy or write?)";
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 Handle open_file_readonly(const std::string& path) {
+  require_regular_file(path);
+  if (const auto problem = truncation_problem(path)) throw FileError(path, "", *problem);
   QuietErrors quiet;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw FileError(path, "", "cannot open as HDF5 (corrupt or truncated?)");
   return Handle(f, H5Fclose);
+}
+
+void write_file_image(const std::string& path, const std::string& final_path,
+                      const std::function<void(hid_t root)>& fill) {
+  std::vector<unsigned char> image;
+  {
+    QuietErrors quiet;
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    // 1 MiB growth steps; backing_store = false: nothing is written to `path` by HDF5.
+    if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, false) < 0 ||
+        H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
+      throw FileError(final_path, "", "HDF5: cannot set up an in-memory file");
+    Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    if (!f.valid()) throw FileError(final_path, "", "HDF5: cannot create the file (in memory)");
+    fill(f.get());
+    if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) throw FileError(final_path, "", "HDF5: flush failed");
+    const ssize_t n = H5Fget_file_image(f.get(), nullptr, 0);
+    if (n <= 0) throw FileError(final_path, "", "HDF5: cannot take the file image");
+    image.resize(static_cast<std::size_t>(n));
+    if (H5Fget_file_image(f.get(), image.data(), image.size()) != n)
+      throw FileError(final_path, "", "HDF5: cannot take the file image");
+  }
+  write_bytes_to_file(path, final_path, image.data(), image.size());
 }
 
 Handle create_group(hid_t parent, const std::string& name, const std::string& file) {
@@ -164,6 +242,15 @@ std::optional<Vec3> read_attr_vec3(hid_t obj, const std::string& name) {
   return v;
 }
 
+std::optional<std::string> read_units(hid_t parent, const std::string& name) {
+  QuietErrors quiet;
+  if (!exists(parent, name)) return std::nullopt;
+  const hid_t ds = H5Oopen(parent, name.c_str(), H5P_DEFAULT);
+  if (ds < 0) return std::nullopt;
+  Handle obj(ds, H5Oclose);
+  return read_attr_string(obj.get(), "units");
+}
+
 namespace {
 
 void write_raw(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, int rank,
@@ -211,11 +298,28 @@ std::string shape_text(const Shape& s) {
 }
 
 void check_length(const Shape& s, const std::string& file, const std::string& path,
-                  long long expected_n) {
+                  long long expected_n, const std::string& n_from) {
   if (expected_n >= 0 && s.dims[0] != static_cast<hsize_t>(expected_n))
     throw FileError(file, path,
-                    "has " + std::to_string(s.dims[0]) + " entries but N = " +
-                        std::to_string(expected_n) + " (from /particles/id)");
+                    "has " + std::to_string(s.dims[0]) + " entries but " + n_from + " has " +
+                        std::to_string(expected_n));
+}
+
+// A declared shape whose data cannot be in the file (sparse or corrupt headers) is
+// refused before allocating: the stored size of a contiguous, uncompressed dataset is
+// at most the file size.
+void check_fits_in_file(hid_t ds, const Shape& s, const std::string& file, const std::string& path) {
+  const double elements = static_cast<double>(s.dims[0]) * (s.rank == 2 ? static_cast<double>(s.dims[1]) : 1.0);
+  const double bytes = elements * static_cast<double>(s.size);
+  std::error_code ec;
+  const auto file_size = std::filesystem::file_size(file, ec);
+  if (ec) return;  // not a plain file name (in-memory files): nothing to compare
+  Handle dcpl(H5Dget_create_plist(ds), H5Pclose);
+  const bool filtered = dcpl.valid() && H5Pget_nfilters(dcpl.get()) > 0;
+  if (!filtered && bytes > static_cast<double>(file_size) * 1.0001 + 4096.0)
+    throw FileError(file, path,
+                    "declares " + shape_text(s) + " entries (" + std::to_string(static_cast<long long>(bytes)) +
+                        " bytes), more than the file's " + std::to_string(file_size) + " bytes (corrupt or truncated)");
 }
 
 void read_all(hid_t ds, hid_t mem_type, void* out, std::size_t n, const std::string& file,
@@ -251,12 +355,14 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<Vec3
 }
 
 std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& file,
-                                 const std::string& path, long long expected_n) {
+                                 const std::string& path, long long expected_n,
+                                 const std::string& n_from) {
   Shape s;
   Handle ds = open_checked(parent, name, file, path, s);
   if (s.rank != 1) throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N]");
   if (s.cls != H5T_FLOAT) throw FileError(file, path, "must hold floating-point numbers");
-  check_length(s, file, path, expected_n);
+  check_length(s, file, path, expected_n, n_from);
+  check_fits_in_file(ds.get(), s, file, path);
   std::vector<double> v(s.dims[0]);
   read_all(ds.get(), H5T_NATIVE_DOUBLE, v.data(), v.size(), file, path);
   return v;
@@ -264,12 +370,13 @@ std::vector<double> read_doubles(hid_t parent, const std::string& name, const st
 
 std::vector<std::uint64_t> read_uint64s(hid_t parent, const std::string& name,
                                         const std::string& file, const std::string& path,
-                                        long long expected_n) {
+                                        long long expected_n, const std::string& n_from) {
   Shape s;
   Handle ds = open_checked(parent, name, file, path, s);
   if (s.rank != 1) throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N]");
   if (s.cls != H5T_INTEGER) throw FileError(file, path, "must hold integers");
-  check_length(s, file, path, expected_n);
+  check_length(s, file, path, expected_n, n_from);
+  check_fits_in_file(ds.get(), s, file, path);
   std::vector<std::uint64_t> v(s.dims[0]);
   if (s.is_signed) {
     std::vector<std::int64_t> tmp(s.dims[0]);
@@ -286,13 +393,14 @@ std::vector<std::uint64_t> read_uint64s(hid_t parent, const std::string& name,
 }
 
 std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, const std::string& file,
-                             const std::string& path, long long expected_n) {
+                             const std::string& path, long long expected_n, const std::string& n_from) {
   Shape s;
   Handle ds = open_checked(parent, name, file, path, s);
   if (s.rank != 2 || s.dims[1] != 3)
     throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N,3]");
   if (s.cls != H5T_FLOAT) throw FileError(file, path, "must hold floating-point numbers");
-  check_length(s, file, path, expected_n);
+  check_length(s, file, path, expected_n, n_from);
+  check_fits_in_file(ds.get(), s, file, path);
   std::vector<Vec3> v(s.dims[0]);
   read_all(ds.get(), H5T_NATIVE_DOUBLE, v.data(), v.size(), file, path);
   return v;

@@ -2,6 +2,7 @@
 // Small RAII and read/write helpers over the HDF5 C API, shared by the snapshot
 // and catalogue writers. Errors become FileError naming the file and object.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,7 +44,22 @@ class QuietErrors {
 };
 
 Handle create_file(const std::string& path);             // truncates
-Handle open_file_readonly(const std::string& path);      // throws FileError
+// Throws FileError: "truncated: ..." when the file is shorter than its superblock
+// declares, else "cannot open as HDF5".
+Handle open_file_readonly(const std::string& path);
+
+// Builds an HDF5 file in memory (core driver, no backing store), calls fill(root) on
+// it and writes its image to `path` in one checked write (core/atomic_file.hpp,
+// write_bytes_to_file). HDF5 itself never writes to the disk, so a full disk is one
+// clear line ("cannot write FINAL: ... (disk full?)"), every HDF5 object is closed on
+// every path and no half-closed file stays open in the library until exit. HDF5's own
+// error printing is off meanwhile. Use it through write_file_atomically for a final name.
+void write_file_image(const std::string& path, const std::string& final_path,
+                      const std::function<void(hid_t root)>& fill);
+
+// When `path` starts with an HDF5 superblock whose end-of-file address lies past the
+// file's size: "truncated: the file has X bytes, its HDF5 superblock declares Y".
+std::optional<std::string> truncation_problem(const std::string& path);
 Handle create_group(hid_t parent, const std::string& name, const std::string& file);
 std::optional<Handle> open_group_if_exists(hid_t parent, const std::string& name);
 bool exists(hid_t parent, const std::string& name);
@@ -70,14 +86,21 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<std:
 void write_dataset(hid_t parent, const std::string& name, const std::vector<Vec3>& v,
                    const std::string& units, const std::string& file);
 
+// The dataset's `units` attribute (absent: nullopt).
+std::optional<std::string> read_units(hid_t parent, const std::string& name);
+
 // Readers check presence, rank, shape ([n] or [n,3]) and type class. `path` is
-// the dataset's full name for messages. expected_n < 0 accepts any length.
+// the dataset's full name for messages. expected_n < 0 accepts any length;
+// `n_from` names the dataset that gave expected_n (in the length-mismatch message).
 std::vector<double> read_doubles(hid_t parent, const std::string& name, const std::string& file,
-                                 const std::string& path, long long expected_n);
+                                 const std::string& path, long long expected_n,
+                                 const std::string& n_from = "/particles/id");
 std::vector<std::uint64_t> read_uint64s(hid_t parent, const std::string& name,
                                         const std::string& file, const std::string& path,
-                                        long long expected_n);
+                                        long long expected_n,
+                                        const std::string& n_from = "/particles/id");
 std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, const std::string& file,
-                             const std::string& path, long long expected_n);
+                             const std::string& path, long long expected_n,
+                             const std::string& n_from = "/particles/id");
 
 }  // namespace cairn::h5

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -52,7 +53,13 @@ std::string format_number(double v) {
 std::string show(const toml::value& v) {
   if (v.is_string()) return "\"" + v.as_string().str + "\"";
   if (v.is_floating()) return format_number(v.as_floating());
-  if (v.is_integer()) return std::to_string(v.as_integer());
+  if (v.is_integer()) {
+    // toml11 saturates an integer literal past 64 bits at INT64_MAX / INT64_MIN: never echo that.
+    const auto i = v.as_integer();
+    if (i == std::numeric_limits<std::int64_t>::max() || i == std::numeric_limits<std::int64_t>::min())
+      return "(an integer beyond the 64-bit range)";
+    return std::to_string(i);
+  }
   if (v.is_boolean()) return v.as_boolean() ? "true" : "false";
   if (v.is_table()) return "{...}";
   if (v.is_array()) return "[...]";
@@ -109,6 +116,9 @@ class SectionReader {
       x = v->as_floating();
     else
       fail(key, *v, "has the wrong type: expected an integer");
+    if (v->is_integer() && (v->as_integer() == std::numeric_limits<std::int64_t>::max() ||
+                            v->as_integer() == std::numeric_limits<std::int64_t>::min()))
+      fail(key, *v, "is out of range (allowed " + range.describe(key) + ")");
     check_range(key, *v, x, range);
     if (v->is_integer()) return static_cast<std::uint64_t>(v->as_integer());
     return static_cast<std::uint64_t>(x);
@@ -219,8 +229,8 @@ RunParams read_run(const toml::table& t, const std::string& origin, bool has_con
   SectionReader r(t, "run", origin, describe);
   RunParams run;
   run.t_end_s = r.required_number("t_end_s", scene_range::t_end_s,
-                                  {"s", "end time; the run takes ceil(t_end_s / dt) whole steps, so its last snapshot "
-                                        "is at the first step at or after t_end_s"});
+                                  {"s", "end time, reached exactly: the run takes ceil(t_end_s / dt) steps, the last "
+                                        "one shortened so that it ends at t_end_s, where the final snapshot is written"});
   const toml::value* dt = r.raw("dt_s", "number or \"auto\"", "\"auto\" with [contacts], else required",
                                 scene_range::dt_s.describe("dt_s") + ", or \"auto\"",
                                 {"s", "time step; \"auto\" = the contact collision time of the lightest pair / "
@@ -240,7 +250,8 @@ RunParams read_run(const toml::table& t, const std::string& origin, bool has_con
   }
   run.output_every_s = r.number("output_every_s", run.t_end_s, scene_range::output_every_s,
                                 {"s", "snapshot interval, rounded to a whole number of steps; snapshots are also "
-                                      "written at the start and at the end", "t_end_s"});
+                                      "written at the start and at the end (a regular one less than half an "
+                                      "interval before the end is left out: one last snapshot)", "t_end_s"});
   run.seed = r.integer("seed", run.seed, scene_range::seed,
                        {"", "seed of the initial conditions' random numbers: a run is a pure function of its scene"});
   run.diagnostics_every_steps =

@@ -1,6 +1,7 @@
 #include "core/snapshot.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,15 +86,9 @@ ProvenanceRecord read_provenance(hid_t g) {
   return p;
 }
 
-void write_snapshot_file(const std::string& tmp, const std::string& final_path, const Snapshot& s) {
+void fill_snapshot(hid_t root, const std::string& final_path, const Snapshot& s) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
-  if (p.mass_kg.size() != n || p.radius_m.size() != n || p.position_m.size() != n ||
-      p.velocity_m_s.size() != n || p.spin_rad_s.size() != n)
-    throw FileError(final_path, "/particles", "particle arrays have different lengths");
-
-  h5::Handle f = h5::create_file(tmp);
-  const hid_t root = f.get();
   h5::write_attr(root, "format", std::string(kSnapshotFormat));
   h5::write_attr(root, "format_version", static_cast<std::int64_t>(kSnapshotFormatVersion));
   h5::write_attr(root, "time_s", s.time_s);
@@ -147,9 +142,107 @@ void write_snapshot_file(const std::string& tmp, const std::string& final_path, 
     h5::write_attr(g.get(), "toml", s.scene->toml);
     h5::write_attr(g.get(), "seed", s.scene->seed);
     h5::write_attr(g.get(), "code_version", s.scene->code_version);
+    if (!s.scene->command_line.empty()) h5::write_attr(g.get(), "command_line", s.scene->command_line);
   }
   if (s.provenance) write_provenance(root, *s.provenance, final_path);
-  if (H5Fflush(root, H5F_SCOPE_GLOBAL) < 0) throw FileError(final_path, "", "flush failed (disk full?)");
+}
+
+void write_snapshot_file(const std::string& tmp, const std::string& final_path, const Snapshot& s) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  if (p.mass_kg.size() != n || p.radius_m.size() != n || p.position_m.size() != n ||
+      p.velocity_m_s.size() != n || p.spin_rad_s.size() != n)
+    throw FileError(final_path, "/particles", "particle arrays have different lengths");
+  h5::write_file_image(tmp, final_path, [&](hid_t root) { fill_snapshot(root, final_path, s); });
+}
+
+// The schema's unit of each dataset and the units a reader converts from (x_SI = x * factor).
+struct UnitChoice {
+  const char* name;
+  double factor;
+};
+
+double unit_factor(const std::string& file, const std::string& path, const std::optional<std::string>& found,
+                   const std::string& expected) {
+  if (!found || *found == expected) return 1.0;  // absent: SI, as the schema says
+  static const std::vector<std::pair<std::string, std::vector<UnitChoice>>> known = {
+      {"m", {{"km", 1.0e3}, {"cm", 1.0e-2}, {"mm", 1.0e-3}, {"AU", units::AU_m}, {"au", units::AU_m}}},
+      {"kg", {{"g", 1.0e-3}, {"t", 1.0e3}}},
+      {"m/s", {{"km/s", 1.0e3}, {"cm/s", 1.0e-2}, {"m s^-1", 1.0}, {"m s-1", 1.0}}},
+      {"m/s^2", {{"km/s^2", 1.0e3}, {"cm/s^2", 1.0e-2}, {"m s^-2", 1.0}}},
+      {"rad/s", {{"rad s^-1", 1.0}, {"1/s", 1.0}, {"s^-1", 1.0}}},
+      {"rad/s^2", {{"rad s^-2", 1.0}, {"1/s^2", 1.0}, {"s^-2", 1.0}}},
+      {"rad", {}},
+      {"1", {{"", 1.0}, {"dimensionless", 1.0}, {"none", 1.0}}},
+  };
+  for (const auto& [unit, choices] : known) {
+    if (unit != expected) continue;
+    for (const auto& c : choices)
+      if (*found == c.name) return c.factor;
+  }
+  throw FileError(file, path, "has units \"" + *found + "\", which cannot be converted to the schema's \"" +
+                                  expected + "\"");
+}
+
+template <class T>
+void scale_in_place(std::vector<T>& v, double factor) {
+  if (factor == 1.0) return;
+  for (auto& x : v) x *= factor;
+}
+
+// Reads a dataset and converts it to the schema's unit (see unit_factor).
+std::vector<double> read_doubles_in(hid_t g, const std::string& name, const std::string& file, const std::string& path,
+                                    long long n, const std::string& unit, const std::string& n_from = "/particles/id") {
+  auto v = h5::read_doubles(g, name, file, path, n, n_from);
+  scale_in_place(v, unit_factor(file, path, h5::read_units(g, name), unit));
+  return v;
+}
+std::vector<Vec3> read_vec3s_in(hid_t g, const std::string& name, const std::string& file, const std::string& path,
+                                long long n, const std::string& unit, const std::string& n_from = "/particles/id") {
+  auto v = h5::read_vec3s(g, name, file, path, n, n_from);
+  scale_in_place(v, unit_factor(file, path, h5::read_units(g, name), unit));
+  return v;
+}
+std::vector<std::uint64_t> read_ids(hid_t g, const std::string& name, const std::string& file, const std::string& path,
+                                    long long n, const std::string& n_from = "/particles/id") {
+  auto v = h5::read_uint64s(g, name, file, path, n, n_from);
+  unit_factor(file, path, h5::read_units(g, name), "1");
+  return v;
+}
+
+void check_finite3(const std::vector<Vec3>& v, const std::string& file, const std::string& path) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!v[i].allFinite()) throw FileError(file, path, "entry " + std::to_string(i) + " is not finite");
+}
+
+// Every contact names two particles of the file, ordered id_a < id_b, once; values finite.
+void check_contacts(const ContactHistory& h, const Particles& p, const std::string& file) {
+  std::vector<std::uint64_t> ids = p.id;
+  std::sort(ids.begin(), ids.end());
+  const auto known = [&](std::uint64_t id) { return std::binary_search(ids.begin(), ids.end(), id); };
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    if (!known(h.id_a[k]))
+      throw FileError(file, "/contacts/id_a", "entry " + std::to_string(k) + " names particle id " +
+                                                  std::to_string(h.id_a[k]) + ", which is not in /particles/id");
+    if (!known(h.id_b[k]))
+      throw FileError(file, "/contacts/id_b", "entry " + std::to_string(k) + " names particle id " +
+                                                  std::to_string(h.id_b[k]) + ", which is not in /particles/id");
+    if (!(h.id_a[k] < h.id_b[k]))
+      throw FileError(file, "/contacts/id_b", "entry " + std::to_string(k) + ": id_a = " + std::to_string(h.id_a[k]) +
+                                                  " must be less than id_b = " + std::to_string(h.id_b[k]));
+  }
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> pairs(h.size());
+  for (std::size_t k = 0; k < h.size(); ++k) pairs[k] = {h.id_a[k], h.id_b[k]};
+  std::sort(pairs.begin(), pairs.end());
+  const auto dup = std::adjacent_find(pairs.begin(), pairs.end());
+  if (dup != pairs.end())
+    throw FileError(file, "/contacts/id_a", "the pair (" + std::to_string(dup->first) + ", " +
+                                                std::to_string(dup->second) + ") appears twice");
+  check_finite3(h.shear_m, file, "/contacts/shear");
+  check_finite3(h.normal_prev, file, "/contacts/normal_prev");
+  check_finite3(h.roll_rad, file, "/contacts/roll");
+  for (std::size_t k = 0; k < h.twist_rad.size(); ++k)
+    if (!std::isfinite(h.twist_rad[k])) throw FileError(file, "/contacts/twist", "entry " + std::to_string(k) + " is not finite");
 }
 
 }  // namespace
@@ -174,6 +267,7 @@ Snapshot read_snapshot(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "", "no such file");
   if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path, "", "not a regular file");
+  if (const auto problem = h5::truncation_problem(path)) throw FileError(path, "", *problem);
   {
     h5::QuietErrors quiet;
     if (H5Fis_hdf5(path.c_str()) <= 0) throw FileError(path, "", "not an HDF5 file");
@@ -199,60 +293,73 @@ Snapshot read_snapshot(const std::string& path) {
   Snapshot s;
   const auto time = h5::read_attr_double(root, "time_s");
   if (!time) throw FileError(path, "/", "missing `time_s` attribute");
+  if (!std::isfinite(*time)) throw FileError(path, "/time_s", "is not finite");
   s.time_s = *time;
   const auto step = h5::read_attr_int(root, "step");
   if (!step || *step < 0) throw FileError(path, "/", "missing or negative `step` attribute");
   s.step = static_cast<std::uint64_t>(*step);
   const auto G = h5::read_attr_double(root, "G");
   if (!G) throw FileError(path, "/", "missing `G` attribute");
+  if (!std::isfinite(*G) || !(*G > 0.0))
+    throw FileError(path, "/G", "must be a positive finite number (G = " + std::to_string(*G) + ")");
   s.G = *G;
 
   auto particles = h5::open_group_if_exists(root, "particles");
   if (!particles) throw FileError(path, "/particles", "missing group");
   const hid_t g = particles->get();
   Particles& p = s.particles;
-  p.id = h5::read_uint64s(g, "id", path, "/particles/id", -1);
+  p.id = read_ids(g, "id", path, "/particles/id", -1);
+  if (p.id.empty()) throw FileError(path, "/particles/id", "holds no particles (N = 0)");
   const auto n = static_cast<long long>(p.id.size());
-  p.mass_kg = h5::read_doubles(g, "mass", path, "/particles/mass", n);
-  p.radius_m = h5::read_doubles(g, "radius", path, "/particles/radius", n);
-  p.position_m = h5::read_vec3s(g, "position", path, "/particles/position", n);
-  p.velocity_m_s = h5::read_vec3s(g, "velocity", path, "/particles/velocity", n);
-  p.spin_rad_s = h5::read_vec3s(g, "spin", path, "/particles/spin", n);
+  p.mass_kg = read_doubles_in(g, "mass", path, "/particles/mass", n, "kg");
+  p.radius_m = read_doubles_in(g, "radius", path, "/particles/radius", n, "m");
+  p.position_m = read_vec3s_in(g, "position", path, "/particles/position", n, "m");
+  p.velocity_m_s = read_vec3s_in(g, "velocity", path, "/particles/velocity", n, "m/s");
+  p.spin_rad_s = read_vec3s_in(g, "spin", path, "/particles/spin", n, "rad/s");
   check_particles(p, path);
 
   if (auto c = h5::open_group_if_exists(root, "contacts")) {
     ContactHistory h;
-    h.id_a = h5::read_uint64s(c->get(), "id_a", path, "/contacts/id_a", -1);
+    h.id_a = read_ids(c->get(), "id_a", path, "/contacts/id_a", -1);
     const auto m = static_cast<long long>(h.id_a.size());
-    h.id_b = h5::read_uint64s(c->get(), "id_b", path, "/contacts/id_b", m);
-    h.shear_m = h5::read_vec3s(c->get(), "shear", path, "/contacts/shear", m);
-    h.normal_prev = h5::read_vec3s(c->get(), "normal_prev", path, "/contacts/normal_prev", m);
-    h.roll_rad = h5::read_vec3s(c->get(), "roll", path, "/contacts/roll", m);
-    h.twist_rad = h5::read_doubles(c->get(), "twist", path, "/contacts/twist", m);
+    const std::string from = "/contacts/id_a";
+    h.id_b = read_ids(c->get(), "id_b", path, "/contacts/id_b", m, from);
+    h.shear_m = read_vec3s_in(c->get(), "shear", path, "/contacts/shear", m, "m", from);
+    h.normal_prev = read_vec3s_in(c->get(), "normal_prev", path, "/contacts/normal_prev", m, "1", from);
+    h.roll_rad = read_vec3s_in(c->get(), "roll", path, "/contacts/roll", m, "rad", from);
+    h.twist_rad = read_doubles_in(c->get(), "twist", path, "/contacts/twist", m, "rad", from);
+    check_contacts(h, p, path);
     s.contacts = std::move(h);
   }
   if (auto ig = h5::open_group_if_exists(root, "integrator")) {
     IntegratorState is;
-    is.acceleration_m_s2 = h5::read_vec3s(ig->get(), "acceleration", path, "/integrator/acceleration", n);
-    is.angular_acceleration_rad_s2 = h5::read_vec3s(ig->get(), "angular_acceleration", path,
-                                                    "/integrator/angular_acceleration", n);
+    is.acceleration_m_s2 = read_vec3s_in(ig->get(), "acceleration", path, "/integrator/acceleration", n, "m/s^2");
+    is.angular_acceleration_rad_s2 = read_vec3s_in(ig->get(), "angular_acceleration", path,
+                                                   "/integrator/angular_acceleration", n, "rad/s^2");
+    check_finite3(is.acceleration_m_s2, path, "/integrator/acceleration");
+    check_finite3(is.angular_acceleration_rad_s2, path, "/integrator/angular_acceleration");
     s.integrator = std::move(is);
   }
   if (auto cg = h5::open_group_if_exists(root, "cloud")) {
     CloudInfo ci;
-    auto need = [&](const char* key) {
+    auto need = [&](const char* key, bool positive) {
       const auto v = h5::read_attr_double(cg->get(), key);
       if (!v) throw FileError(path, std::string("/cloud"), std::string("missing attribute ") + key);
+      if (!std::isfinite(*v) || (positive ? !(*v > 0.0) : *v < 0.0))
+        throw FileError(path, std::string("/cloud/") + key,
+                        "is out of range: " + std::to_string(*v) + (positive ? " (must be > 0)" : " (must be >= 0)"));
       return *v;
     };
-    ci.mass_kg = need("mass_kg");
-    ci.radius_m = need("radius_m");
-    ci.a_sun_m = need("a_sun_m");
-    ci.f_rotation = need("f_rotation");
+    ci.mass_kg = need("mass_kg", true);
+    ci.radius_m = need("radius_m", true);
+    ci.a_sun_m = need("a_sun_m", false);
+    ci.f_rotation = need("f_rotation", false);
     if (const auto dir = h5::read_attr_vec3(cg->get(), "angular_momentum_direction"))
       ci.angular_momentum_direction = *dir;
     else
       throw FileError(path, "/cloud", "missing attribute angular_momentum_direction [3]");
+    if (!ci.angular_momentum_direction.allFinite())
+      throw FileError(path, "/cloud/angular_momentum_direction", "is not finite");
     s.cloud = ci;
   }
   if (auto fg = h5::open_group_if_exists(root, "frame")) {
@@ -261,14 +368,25 @@ Snapshot read_snapshot(const std::string& path) {
       throw FileError(path, "/frame", "unknown frame type (expected type = \"hill\")");
     const auto w = h5::read_attr_double(fg->get(), "orbital_frequency_rad_s");
     if (!w) throw FileError(path, "/frame", "missing attribute orbital_frequency_rad_s");
+    if (!std::isfinite(*w)) throw FileError(path, "/frame/orbital_frequency_rad_s", "is not finite");
     s.frame = FrameInfo{*w};
   }
   if (auto pg = h5::open_group_if_exists(root, "provenance")) s.provenance = read_provenance(pg->get());
-  if (auto sg = h5::open_group_if_exists(root, "scene")) {
+  if (h5::exists(root, "scene")) {
+    auto sg = h5::open_group_if_exists(root, "scene");
+    if (!sg) throw FileError(path, "/scene", "is not a readable group");
     SceneRecord r;
-    r.toml = h5::read_attr_string(sg->get(), "toml").value_or("");
-    if (const auto seed = h5::read_attr_int(sg->get(), "seed")) r.seed = static_cast<std::uint64_t>(*seed);
+    const auto toml = h5::read_attr_string(sg->get(), "toml");
+    if (!toml) throw FileError(path, "/scene", "missing or non-string attribute `toml` (corrupt /scene group)");
+    r.toml = *toml;
+    if (const auto seed = h5::read_attr_int(sg->get(), "seed")) {
+      if (*seed < 0) throw FileError(path, "/scene/seed", "is negative");
+      r.seed = static_cast<std::uint64_t>(*seed);
+    } else {
+      throw FileError(path, "/scene", "missing or non-integer attribute `seed` (corrupt /scene group)");
+    }
     r.code_version = h5::read_attr_string(sg->get(), "code_version").value_or("");
+    r.command_line = h5::read_attr_string(sg->get(), "command_line").value_or("");
     s.scene = std::move(r);
   }
   return s;

@@ -8,7 +8,7 @@
 //   /cloud       optional  attrs mass_kg, radius_m, a_sun_m, f_rotation,
 //                          angular_momentum_direction[3]
 //   /frame       optional  attrs type="hill", orbital_frequency_rad_s (tides on)
-//   /scene       optional  attrs toml, seed, code_version
+//   /scene       optional  attrs toml, seed, code_version, command_line
 //   /provenance  optional  attrs command_line, code_version, source_* and the unit decisions
 //                          (files written by `cairn convert`)
 #include <cstdint>
@@ -60,6 +60,7 @@ struct SceneRecord {
   std::string toml;          // full scene text as run
   std::uint64_t seed = 0;
   std::string code_version;  // version_line() of the writer
+  std::string command_line;  // the command that wrote the file (empty when not recorded)
 };
 
 // Where a converted file came from and every decision taken to convert it.

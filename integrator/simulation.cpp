@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -20,6 +21,8 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_checks.hpp"
+#include "core/folder_lock.hpp"
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
@@ -41,6 +44,7 @@ double seconds_since(Clock::time_point t0) {
 
 constexpr const char* kDiagnosticsFile = "diagnostics.csv";
 constexpr const char* kSceneFile = "scene.toml";
+constexpr const char* kProvenanceFile = "provenance.txt";
 // Overlap warnings: at most one line per this many steps (the count in between is reported).
 constexpr std::uint64_t kOverlapWarningEverySteps = 1000;
 // diagnostics.csv is rewritten (atomically) at every snapshot and at most this often otherwise.
@@ -121,10 +125,10 @@ void check_forces(const Particles& p, const GravityOptions& gravity_options, std
       << ", 99th percentile = " << *result.check_forces_p99 << "\n";
 }
 
-Snapshot make_snapshot(const RunState& state, const Particles& p, std::uint64_t step, double dt_s,
-                       const Stepper& stepper) {
+Snapshot make_snapshot(const RunState& state, const Particles& p, std::uint64_t step, double time_s,
+                       const Stepper& stepper, const std::string& command_line) {
   Snapshot snap;
-  snap.time_s = static_cast<double>(step) * dt_s;
+  snap.time_s = time_s;
   snap.step = step;
   snap.G = units::G_SI;
   snap.particles = p;
@@ -133,7 +137,7 @@ Snapshot make_snapshot(const RunState& state, const Particles& p, std::uint64_t 
   snap.cloud = state.cloud;
   if (stepper.options().hill_frequency_rad_s)
     snap.frame = FrameInfo{*stepper.options().hill_frequency_rad_s};
-  snap.scene = SceneRecord{state.scene.source_text, state.scene.run.seed, version_line()};
+  snap.scene = SceneRecord{state.scene.source_text, state.scene.run.seed, version_line(), command_line};
   return snap;
 }
 
@@ -158,6 +162,8 @@ double run_timestep_s(const Scene& scene, const Particles& p, std::optional<Cont
 struct RunPlan {
   StepperOptions stepper_options;
   double dt_s = 0.0;
+  double t_end_s = 0.0;
+  double last_dt_s = 0.0;           // the last step, shortened to land on t_end_s
   std::uint64_t end_step = 0;
   std::uint64_t output_every = 0;   // snapshot interval (steps)
   std::uint64_t diag_every = 1;     // diagnostics interval (steps)
@@ -165,7 +171,13 @@ struct RunPlan {
   bool is_diag_step(std::uint64_t s) const {
     return s % diag_every == 0 || s % output_every == 0 || s == end_step;
   }
-  bool is_snapshot_step(std::uint64_t s) const { return s % output_every == 0 || s == end_step; }
+  // Every output_every steps and at the end, but a regular snapshot less than half an
+  // interval before the end is left out: the final one stands for it (one last snapshot).
+  bool is_snapshot_step(std::uint64_t s) const {
+    if (s == end_step) return true;
+    return s % output_every == 0 && (end_step - s) * 2 >= output_every;
+  }
+  double time_of(std::uint64_t s) const { return time_at_step(s, t_end_s, dt_s); }
 };
 
 RunPlan plan_run(const RunState& state) {
@@ -185,6 +197,10 @@ RunPlan plan_run(const RunState& state) {
   }
   plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
   plan.end_step = end_step_for(scene.run.t_end_s, plan.dt_s);
+  plan.t_end_s = scene.run.t_end_s;
+  // Last step h' = t_end - (end_step - 1) h, in (0, h]; h itself when they agree to round-off.
+  plan.last_dt_s = plan.t_end_s - static_cast<double>(plan.end_step - 1) * plan.dt_s;
+  if (!(plan.last_dt_s > 0.0) || std::abs(plan.last_dt_s - plan.dt_s) <= 1e-9 * plan.dt_s) plan.last_dt_s = plan.dt_s;
   plan.output_every = output_every_steps_for(scene.run.output_every_s, plan.dt_s);
   plan.diag_every = scene.run.diagnostics_every_steps;  // >= 1: scene_range::diagnostics_every_steps
   CAIRN_ASSERT(plan.diag_every >= 1 && plan.dt_s > 0.0);
@@ -253,9 +269,9 @@ class Recorder {
       : state_(state), out_dir_(out_dir), t_start_(t_start), result_(result) {
     if (state_.csv_text.empty()) state_.csv_text = diagnostics_csv_header() + "\n";
   }
-  void add_row(std::uint64_t step, double dt_s, const Stepper& stepper, std::span<const double> potential) {
+  void add_row(std::uint64_t step, double time_s, const Stepper& stepper, std::span<const double> potential) {
     Diagnostics d = compute_diagnostics(state_.particles, potential, stepper.options().hill_frequency_rad_s);
-    d.time_s = static_cast<double>(step) * dt_s;
+    d.time_s = time_s;
     d.step = step;
     d.wall_s = state_.wall_offset_s + seconds_since(t_start_);
     if (stepper.contacts()) {
@@ -273,10 +289,10 @@ class Recorder {
     io_s_ += seconds_since(t0);
   }
   bool csv_is_stale() const { return seconds_since(last_flush_) > kDiagnosticsFlushInterval_s; }
-  void write_snap(std::uint64_t step, double dt_s, const Stepper& stepper) {
+  void write_snap(std::uint64_t step, double time_s, const Stepper& stepper, const std::string& command_line) {
     const auto t0 = Clock::now();
     const std::string path = join_path(out_dir_, snapshot_file_name(step));
-    write_snapshot(path, make_snapshot(state_, state_.particles, step, dt_s, stepper));
+    write_snapshot(path, make_snapshot(state_, state_.particles, step, time_s, stepper, command_line));
     io_s_ += seconds_since(t0);
     result_.final_snapshot = path;
     ++result_.n_snapshots_written;
@@ -351,26 +367,39 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
                         const RunOptions& options, std::ostream& log, const std::string& out_dir,
                         Clock::time_point t_start, RunResult& result) {
   Particles& p = state.particles;
-  const double dt = plan.dt_s;
   ProgressPrinter printer(options, log);
   const std::function<void(const RunProgress&)> progress =
       options.on_progress ? options.on_progress : std::function<void(const RunProgress&)>(std::ref(printer));
   OverlapWarner overlaps(plan.stepper_options);
   const std::uint64_t first_step = state.step;
   std::uint64_t step = state.step;
+  const std::string& cmd = options.command_line;
+  // The shortened last step: a stepper with h' that starts from the accelerations and the
+  // contact history of the main one, exactly as a resume from step end_step - 1 would.
+  std::optional<Stepper> last;
+  Stepper* active = &stepper;
   try {
     while (step < plan.end_step) {
       const std::uint64_t next = step + 1;
       const bool diag_next = plan.is_diag_step(next);
-      stepper.advance(p, step, diag_next);
+      if (next == plan.end_step && plan.last_dt_s != plan.dt_s) {
+        StepperOptions so = plan.stepper_options;
+        so.dt_s = plan.last_dt_s;
+        last.emplace(so);
+        if (stepper.contacts() && last->contacts()) last->contacts()->set_history(stepper.contacts()->history());
+        last->set_accelerations(stepper.integrator_state(), p.size());
+        active = &*last;
+      }
+      active->advance(p, step, diag_next);
       step = next;
-      overlaps.check(stepper, step, printer, log);
+      overlaps.check(*active, step, printer, log);
+      const double t = plan.time_of(step);
 
       const bool snap_due = plan.is_snapshot_step(step);
-      if (diag_next) recorder.add_row(step, dt, stepper, stepper.potential_J_kg());
+      if (diag_next) recorder.add_row(step, t, *active, active->potential_J_kg());
       if (snap_due) {
         recorder.flush_csv();  // the row of a snapshot step is on disk before the snapshot itself
-        recorder.write_snap(step, dt, stepper);
+        recorder.write_snap(step, t, *active, cmd);
       } else if (diag_next && recorder.csv_is_stale()) {
         recorder.flush_csv();
       }
@@ -378,18 +407,16 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
       if (step < plan.end_step && options.should_stop && options.should_stop(step)) {
         printer.break_line();
         if (!snap_due) {
-          if (!diag_next) recorder.add_row(step, dt, stepper, potential_now(p, plan.stepper_options));
+          if (!diag_next) recorder.add_row(step, t, *active, potential_now(p, plan.stepper_options));
           recorder.flush_csv();
-          recorder.write_snap(step, dt, stepper);
+          recorder.write_snap(step, t, *active, cmd);
         }
         result.interrupted = true;
-        log << "interrupted at step " << step << " (t = " << static_cast<double>(step) * dt
-            << " s): wrote " << result.final_snapshot << "; continue with: cairn run --resume "
-            << out_dir << "\n";
+        log << "interrupted at step " << step << " (t = " << t << " s): wrote " << result.final_snapshot
+            << "; continue with: cairn run --resume " << out_dir << "\n";
         break;
       }
-      progress(RunProgress{step, first_step, plan.end_step, static_cast<double>(step) * dt,
-                           seconds_since(t_start), snap_due});
+      progress(RunProgress{step, first_step, plan.end_step, t, seconds_since(t_start), snap_due});
     }
   } catch (const std::exception&) {
     // E.g. an overlap past overlap_stop_fraction: keep the diagnostics up to here (the
@@ -422,11 +449,10 @@ void summarize_run(const RunState& state, const RunPlan& plan, const Stepper& st
   if (state.first_row && recorder.last_row())
     result.errors = conservation_errors(*state.first_row, *recorder.last_row());
 
-  const double dt = plan.dt_s;
   std::ostringstream s;
   s << std::setprecision(3);
   s << (result.interrupted ? "stopped" : "finished") << " at step " << result.final_step << " (t = "
-    << static_cast<double>(result.final_step) * dt << " s); last snapshot " << result.final_snapshot << "\n";
+    << plan.time_of(result.final_step) << " s); last snapshot " << result.final_snapshot << "\n";
   if (result.errors) {
     s << "conservation since step " << state.first_row->step << ": |dE|/|E0| = " << result.errors->energy
       << ", |dP|/sum(m|v|) = " << result.errors->momentum << ", |dL|/|L0| = "
@@ -468,18 +494,75 @@ RunResult run_loop(RunState& state, const std::string& out_dir, const RunOptions
   start_stepper(state, stepper);
 
   Recorder recorder(state, out_dir, t_start, result);
+  const double t0 = plan.time_of(state.step);
   if (!state.have_row_at_start) {
-    if (state.integrator) recorder.add_row(state.step, plan.dt_s, stepper, potential_now(state.particles, plan.stepper_options));
-    else recorder.add_row(state.step, plan.dt_s, stepper, stepper.potential_J_kg());
+    if (state.integrator) recorder.add_row(state.step, t0, stepper, potential_now(state.particles, plan.stepper_options));
+    else recorder.add_row(state.step, t0, stepper, stepper.potential_J_kg());
   }
   if (state.step == 0 && !state.integrator) {
     // The initial state is itself a snapshot: analysis and restarts can start from it.
     recorder.flush_csv();
-    recorder.write_snap(0, plan.dt_s, stepper);
+    recorder.write_snap(0, t0, stepper, options.command_line);
   }
   result.final_step = step_loop(state, plan, stepper, recorder, options, log, out_dir, t_start, result);
   summarize_run(state, plan, stepper, recorder, t_start, log, result);
   return result;
+}
+
+// Removes the temporary files (".NAME.tmp.PID.K") a writer killed mid-write left in dir.
+// Only called with the folder's lock held, so no live writer owns them.
+void remove_stale_temporaries(const std::string& dir, std::ostream& log) {
+  std::error_code ec;
+  std::size_t removed = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!is_atomic_temporary_name(name)) continue;
+    std::error_code rm;
+    if (fs::remove(entry.path(), rm)) ++removed;
+  }
+  if (removed > 0) log << "note: removed " << removed << " temporary file(s) a stopped writer left in " << dir << "\n";
+}
+
+std::string utc_now_text() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// DIR/provenance.txt gains one line per invocation (rewritten atomically).
+void record_provenance(const std::string& out_dir, std::uint64_t from_step, const RunOptions& options, bool fresh) {
+  const std::string path = join_path(out_dir, kProvenanceFile);
+  std::string text;
+  if (!fresh) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream old;
+    old << in.rdbuf();
+    text = old.str();
+  }
+  if (text.empty())
+    text = "# Provenance of this run folder (scene.toml, diagnostics.csv, snap_*.h5): one line per invocation,\n"
+           "# UTC start | first step | cairn version and commit | command line\n";
+  text += utc_now_text() + " | step " + std::to_string(from_step) + " | " + version_line() + " | " +
+          (options.command_line.empty() ? std::string("(library call)") : options.command_line) + "\n";
+  write_text_file_atomically(path, text);
+}
+
+// Peak memory of a run per particle, generous: particles (96 B), stepper arrays (~150 B),
+// snapshot copy and its HDF5 image (~250 B), tree/contact lists and set-up temporaries.
+constexpr double kRunBytesPerParticle = 1024.0;
+
+void check_memory(std::uint64_t n, const std::string& origin) {
+  const auto available = available_memory_bytes();
+  const double need = estimated_run_memory_bytes(static_cast<double>(n));
+  if (available && need > *available) {
+    std::ostringstream msg;
+    msg << std::setprecision(3) << origin << ": [cloud] n_particles = " << n << " needs about " << need / 1e9
+        << " GB, more than the " << *available / 1e9 << " GB this machine has available (MemAvailable, /proc/meminfo)";
+    throw SceneError(msg.str());
+  }
 }
 
 std::string resolve_initial_path(const Scene& scene) {
@@ -498,6 +581,13 @@ std::uint64_t end_step_for(double t_end_s, double dt_s) {
   const double n = std::ceil(steps * (1.0 - 1e-12));
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(n));
 }
+
+double time_at_step(std::uint64_t step, double t_end_s, double dt_s) {
+  if (step >= end_step_for(t_end_s, dt_s)) return t_end_s;
+  return static_cast<double>(step) * dt_s;
+}
+
+double estimated_run_memory_bytes(double n_particles) { return n_particles * kRunBytesPerParticle; }
 
 std::uint64_t output_every_steps_for(double output_every_s, double dt_s) {
   if (!(output_every_s > 0.0)) return std::numeric_limits<std::uint64_t>::max();
@@ -521,20 +611,29 @@ std::vector<std::pair<std::uint64_t, std::string>> list_run_snapshots(const std:
 
 RunResult run_simulation(const Scene& scene, const std::string& out_dir, const RunOptions& options) {
   std::ostream& log = options.log ? *options.log : std::cerr;
-  // Refuse to mix two runs in one folder.
-  const auto existing = list_run_snapshots(out_dir);
-  if (!existing.empty()) {
-    if (!options.force)
-      throw Error(out_dir + ": already holds " + std::to_string(existing.size()) +
-                  " snapshot(s) of a run; continue it with `cairn run --resume " + out_dir +
-                  "` or start over with --force");
-    for (const auto& [step, path] : existing) fs::remove(path);
-    fs::remove(join_path(out_dir, kDiagnosticsFile));
-    log << "--force: removed " << existing.size() << " old snapshot(s) from " << out_dir << "\n";
-  }
+  if (!scene.initial && scene.cloud) check_memory(scene.cloud->n_particles, scene.origin);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) throw FileError(out_dir, "", "cannot create the run folder: " + ec.message());
+  const FolderLock lock(out_dir, "cairn run");
+  // Refuse to mix two runs in one folder.
+  const auto existing = list_run_snapshots(out_dir);
+  const bool old_csv = fs::exists(join_path(out_dir, kDiagnosticsFile));
+  const bool old_scene = fs::exists(join_path(out_dir, kSceneFile));
+  if (!existing.empty() || old_csv || old_scene) {
+    if (!options.force) {
+      if (!existing.empty())
+        throw Error(out_dir + ": already holds " + std::to_string(existing.size()) +
+                    " snapshot(s) of a run; continue it with `cairn run --resume " + out_dir +
+                    "` or start over with --force");
+      throw Error(out_dir + ": already holds " + (old_csv ? std::string(kDiagnosticsFile) : std::string(kSceneFile)) +
+                  " of an earlier run (no snapshots); start over with --force (it replaces them)");
+    }
+    for (const auto& [step, path] : existing) fs::remove(path);
+    fs::remove(join_path(out_dir, kDiagnosticsFile), ec);
+    if (!existing.empty()) log << "--force: removed " << existing.size() << " old snapshot(s) from " << out_dir << "\n";
+  }
+  remove_stale_temporaries(out_dir, log);
 
   RunState state;
   state.scene = scene;
@@ -568,7 +667,15 @@ RunResult run_simulation(const Scene& scene, const std::string& out_dir, const R
   }
   // Contact springs cannot start pre-loaded: refuse initial overlaps (contacts.hpp).
   if (scene.contacts) check_no_overlaps(state.particles, scene.initial ? resolve_initial_path(scene) : scene.origin);
+  if (options.should_stop && options.should_stop(0)) {
+    RunResult stopped;
+    stopped.interrupted = true;
+    log << "interrupted during set-up: nothing written to " << out_dir << "\n";
+    return stopped;
+  }
+  if (options.on_setup_done) options.on_setup_done();
   const auto t0 = Clock::now();
+  record_provenance(out_dir, 0, options, true);
   write_text_file_atomically(join_path(out_dir, kSceneFile), scene.source_text);
   const double scene_io_s = seconds_since(t0);
   RunResult result = run_loop(state, out_dir, options);
@@ -581,6 +688,8 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
   const std::string scene_path = join_path(out_dir, kSceneFile);
   if (!fs::exists(scene_path))
     throw FileError(scene_path, "", "not found: is " + out_dir + " a run folder written by `cairn run`?");
+  const FolderLock lock(out_dir, "cairn run --resume");
+  remove_stale_temporaries(out_dir, log);
   RunState state;
   state.scene = parse_scene_file(scene_path);
 
@@ -614,19 +723,37 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
   if (state.scene.contacts && !state.contacts)
     log << "warning: " << snap_path << " has no /contacts history; contact springs restart from zero\n";
 
-  // Keep the diagnostics rows up to the snapshot (later ones are recomputed).
+  // Time must stay continuous: the snapshot's time is step * dt with the dt of scene.toml.
+  const double dt = run_timestep_s(state.scene, state.particles, nullptr);
+  const std::uint64_t end_step = end_step_for(state.scene.run.t_end_s, dt);
+  if (state.step < end_step && snap->time_s != time_at_step(state.step, state.scene.run.t_end_s, dt)) {
+    std::ostringstream msg;
+    msg << std::setprecision(17) << scene_path << ": the step dt = " << dt << " s gives t = "
+        << time_at_step(state.step, state.scene.run.t_end_s, dt) << " s at step " << state.step << ", but " << snap_path
+        << " is at t = " << snap->time_s
+        << " s: dt_s (or what sets it) changed since the run started, and time would not be continuous; "
+           "restore the scene or start a new run from this snapshot with initial = \"" << snap_path << "\"";
+    throw Error(msg.str());
+  }
+
+  // Keep the diagnostics rows up to the snapshot (later ones are recomputed). A row that
+  // does not parse is refused, naming its line: dropping it (and every row after it)
+  // silently would lose history.
   const std::string csv_path = join_path(out_dir, kDiagnosticsFile);
   if (std::ifstream in{csv_path}) {
     std::string line;
     std::getline(in, line);  // header
     state.csv_text = diagnostics_csv_header() + "\n";
+    std::size_t line_no = 1;
     while (std::getline(in, line)) {
+      ++line_no;
       if (line.empty()) continue;
       Diagnostics d;
       try {
         d = parse_diagnostics_csv_row(line);
-      } catch (const Error&) {
-        break;  // a torn last line cannot happen with atomic writes; stop at anything odd
+      } catch (const Error& e) {
+        throw FileError(csv_path, "line " + std::to_string(line_no),
+                        std::string(e.what()) + "; repair or delete that line (or the file) and resume again");
       }
       if (d.step > state.step) break;
       state.csv_text += line + "\n";
@@ -637,18 +764,19 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
   }
 
   // Finished already? (dt as run_loop derives it.)
-  const double dt = run_timestep_s(state.scene, state.particles, nullptr);
-  if (state.step >= end_step_for(state.scene.run.t_end_s, dt)) {
+  if (state.step >= end_step) {
     RunResult peek;
     peek.already_finished = true;
     peek.dt_s = dt;
     peek.start_step = peek.final_step = state.step;
-    peek.end_step = end_step_for(state.scene.run.t_end_s, dt);
+    peek.end_step = end_step;
     peek.final_snapshot = snap_path;
     log << out_dir << ": the run is already finished (step " << state.step << ", t = " << snap->time_s
         << " s >= t_end = " << state.scene.run.t_end_s << " s); last snapshot " << snap_path << "\n";
     return peek;
   }
+  if (options.on_setup_done) options.on_setup_done();
+  record_provenance(out_dir, state.step, options, false);
   log << "resuming " << out_dir << " from " << snap_path << " (step " << state.step << ", t = "
       << snap->time_s << " s)\n";
   return run_loop(state, out_dir, options);

@@ -5,7 +5,11 @@
 //   DIR/snap_NNNNNN.h5    every output_every_s and at the end; each carries /integrator
 //                         (a_n, dw_n) and /contacts, so a resume continues bit for bit
 //   DIR/diagnostics.csv   every diagnostics_every_steps steps and at each snapshot
-// Every file is written to a temporary name and renamed.
+//   DIR/provenance.txt    one line per invocation: UTC time, first step, cairn version and
+//                         commit, command line (snapshots carry /scene command_line too)
+//   DIR/.cairn.lock       held while a run writes (core/folder_lock.hpp): one writer per folder
+// Every file is written to a temporary name and renamed. The last step is shortened so
+// that the run ends exactly at t_end_s, with one final snapshot there.
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
@@ -51,6 +55,12 @@ struct RunOptions {
   // Polled after every step (e.g. a signal flag); true stops the run after writing a
   // final snapshot of the current step.
   std::function<bool(std::uint64_t step)> should_stop;
+  // Called once the set-up (cloud generation, checks) is done, just before the first file
+  // of the run is written: e.g. to switch a signal handler from "exit now" to "stop after
+  // this step".
+  std::function<void()> on_setup_done;
+  // Recorded in DIR/provenance.txt and each snapshot's /scene (empty: "(library call)").
+  std::string command_line;
 };
 
 // Wall time per phase of one invocation (s).
@@ -80,13 +90,18 @@ struct RunResult {
   std::optional<double> check_forces_median, check_forces_p99;  // |da|/|a|
 };
 
-// Starts a run of `scene` in out_dir (created if needed). Throws Error when out_dir
-// already holds snapshots and !options.force; with force they are removed first.
+// Starts a run of `scene` in out_dir (created if needed). Throws Error when another
+// process writes in out_dir (its lock is held), when out_dir already holds snapshots,
+// diagnostics.csv or scene.toml and !options.force (with force they are removed first),
+// and when the particles would not fit in the machine's available memory.
 RunResult run_simulation(const Scene& scene, const std::string& out_dir, const RunOptions& options);
 
 // Continues the run in out_dir from its newest snapshot that reads back (corrupt or
 // partial ones are skipped with a warning), using out_dir/scene.toml. A run that has
-// already reached t_end_s returns already_finished.
+// already reached t_end_s returns already_finished. Temporary files a crashed writer left
+// are removed. Throws Error when the step in scene.toml no longer gives the snapshot's
+// time (dt_s changed: time would not be continuous) and when a diagnostics.csv row up to
+// the snapshot does not parse (naming the line), rather than dropping rows.
 RunResult resume_simulation(const std::string& out_dir, const RunOptions& options);
 
 // Snapshot files snap_NNNNNN.h5 in dir, as (step, path), sorted by step.
@@ -95,6 +110,13 @@ std::vector<std::pair<std::uint64_t, std::string>> list_run_snapshots(const std:
 // Number of steps to reach t_end_s with step dt_s (ceil, tolerant of round-off), and
 // the snapshot interval in steps (nearest, at least one).
 std::uint64_t end_step_for(double t_end_s, double dt_s);
+// Simulated time at `step`: step * dt_s, and exactly t_end_s at the end step (the last
+// step is shortened to t_end_s - (end_step - 1) dt_s).
+double time_at_step(std::uint64_t step, double t_end_s, double dt_s);
+
+// A rough upper estimate of the memory a run of n particles needs (bytes); a fresh run
+// refuses a cloud whose estimate exceeds core/file_checks.hpp available_memory_bytes().
+double estimated_run_memory_bytes(double n_particles);
 std::uint64_t output_every_steps_for(double output_every_s, double dt_s);
 
 }  // namespace cairn

@@ -1,11 +1,18 @@
 #include "core/formats/byte_io.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <limits>
+
+#include "core/file_checks.hpp"
 
 namespace cairn::formats {
 
 std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
+  require_regular_file(path);  // a FIFO would block
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec) require_fits_in_memory(path, static_cast<double>(size), "reading the whole file (" + std::to_string(size) + " bytes)");
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FileError(path, "", "cannot open for reading");
   const std::streamoff end = in.tellg();

@@ -22,6 +22,8 @@
 #include "core/astro.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_checks.hpp"
+#include "core/folder_lock.hpp"
 #include "core/formats.hpp"
 #include "core/formats/byte_io.hpp"
 #include "core/formats/code_units.hpp"
@@ -86,6 +88,8 @@ const std::vector<std::string> kIncluded = {
     "core/astro.hpp",
     "core/atomic_file.hpp",
     "core/error.hpp",
+    "core/file_checks.hpp",
+    "core/folder_lock.hpp",
     "core/formats.hpp",
     "core/formats/byte_io.hpp",
     "core/formats/code_units.hpp",

@@ -45,7 +45,7 @@ Snapshot random_snapshot(std::size_t n, unsigned seed) {
   s.integrator = is;
   s.cloud = CloudInfo{4.19e18, 1.2e7, 1.495978707e11, 0.6, Vec3::UnitZ()};
   s.frame = FrameInfo{1.99e-7};
-  s.scene = SceneRecord{"[run]\nt_end_s = 1.0\n", 77, "cairn test"};
+  s.scene = SceneRecord{"[run]\nt_end_s = 1.0\n", 77, "cairn test", ""};
   return s;
 }
 
