@@ -129,7 +129,7 @@ void add_run_command(CLI::App& app) {
       "128 + the signal number (during the set-up, before any file is written, they exit at once).\n"
       "One writer per folder: a second run into a folder in use is refused (DIR/.cairn.lock).");
   sub->add_option("scene", args->scene, "scene file (TOML; every key in docs/scene.md)");
-  sub->add_option("--out,-o", args->out, "run folder to create (refused if it already holds snapshots, diagnostics.csv or scene.toml)");
+  sub->add_option("--out,-o", args->out, "run folder to create (refused if it holds an earlier run: snapshots, diagnostics.csv or another scene.toml)");
   sub->add_option("--resume", args->resume, "continue the run in this folder");
   sub->add_option("--threads,-j", args->threads, "OpenMP threads (results do not depend on it)")
       ->check(CLI::NonNegativeNumber);

@@ -40,7 +40,7 @@ void ignore_default_sigxfsz() {
 [[noreturn]] void fail_write(const std::string& path, const std::string& final_path, int fd, int err) {
   if (fd >= 0) ::close(fd);
   ::unlink(path.c_str());
-  throw Error("cannot write " + final_path + ": " + std::strerror(err) + " (disk full?)");
+  throw FileError(final_path, "", std::string("cannot write: ") + std::strerror(err) + " (disk full?)");
 }
 }  // namespace
 
@@ -50,7 +50,7 @@ void write_bytes_to_file(const std::string& path, const std::string& final_path,
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     const int err = errno;
-    throw Error("cannot write " + final_path + ": " + std::strerror(err));
+    throw FileError(final_path, "", std::string("cannot write: ") + std::strerror(err));
   }
   const auto* p = static_cast<const unsigned char*>(data);
   std::size_t done = 0;

@@ -16,7 +16,7 @@ void write_file_atomically(const std::string& final_path,
 void write_text_file_atomically(const std::string& final_path, const std::string& text);
 
 // Writes `size` bytes to `path` (created or truncated) with checked POSIX calls; on any
-// failure removes `path` and throws Error "cannot write FINAL: <reason> (disk full?)",
+// failure removes `path` and throws FileError "FINAL: cannot write: <reason> (disk full?)",
 // FINAL being `final_path` (the name the user knows). SIGXFSZ (a file-size limit) is
 // set to ignored when it has its default action at a call, so an exceeded limit is this
 // error (EFBIG) and not a silent kill; a handler the program installed is left alone.

@@ -301,8 +301,8 @@ void check_length(const Shape& s, const std::string& file, const std::string& pa
                   long long expected_n, const std::string& n_from) {
   if (expected_n >= 0 && s.dims[0] != static_cast<hsize_t>(expected_n))
     throw FileError(file, path,
-                    "has " + std::to_string(s.dims[0]) + " entries but " + n_from + " has " +
-                        std::to_string(expected_n));
+                    "has " + std::to_string(s.dims[0]) + " entries but N = " + std::to_string(expected_n) +
+                        " (from " + n_from + ")");
 }
 
 // A declared shape whose data cannot be in the file (sparse or corrupt headers) is

@@ -51,7 +51,7 @@ Handle open_file_readonly(const std::string& path);
 // Builds an HDF5 file in memory (core driver, no backing store), calls fill(root) on
 // it and writes its image to `path` in one checked write (core/atomic_file.hpp,
 // write_bytes_to_file). HDF5 itself never writes to the disk, so a full disk is one
-// clear line ("cannot write FINAL: ... (disk full?)"), every HDF5 object is closed on
+// clear line ("FINAL: cannot write: ... (disk full?)"), every HDF5 object is closed on
 // every path and no half-closed file stays open in the library until exit. HDF5's own
 // error printing is off meanwhile. Use it through write_file_atomically for a final name.
 void write_file_image(const std::string& path, const std::string& final_path,

@@ -30,7 +30,8 @@ add_library(cairn_fuzz_readers STATIC
   ${CAIRN_FUZZ_ROOT}/core/formats/tipsy.cpp
   ${CAIRN_FUZZ_ROOT}/core/formats/rebound.cpp
   ${CAIRN_FUZZ_ROOT}/core/particles.cpp
-  ${CAIRN_FUZZ_ROOT}/core/atomic_file.cpp)
+  ${CAIRN_FUZZ_ROOT}/core/atomic_file.cpp
+  ${CAIRN_FUZZ_ROOT}/core/file_checks.cpp)
 target_include_directories(cairn_fuzz_readers PUBLIC ${CAIRN_FUZZ_ROOT})
 target_link_libraries(cairn_fuzz_readers PUBLIC Eigen3::Eigen)
 target_compile_options(cairn_fuzz_readers PUBLIC -g -O1 ${CAIRN_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)

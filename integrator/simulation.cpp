@@ -523,6 +523,35 @@ void remove_stale_temporaries(const std::string& dir, std::ostream& log) {
   if (removed > 0) log << "note: removed " << removed << " temporary file(s) a stopped writer left in " << dir << "\n";
 }
 
+// diagnostics.csv with more than a start of this run would have written (its header and
+// rows of step 0, as a start that failed before snapshot 0 leaves): an earlier run's history.
+bool holds_earlier_diagnostics(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  if (line != diagnostics_csv_header()) return true;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      if (parse_diagnostics_csv_row(line).step != 0) return true;
+    } catch (const Error&) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// scene.toml with a text other than the scene about to run (`cairn suite` writes the
+// run's own scene there first, and runs it from there).
+bool holds_other_scene(const std::string& path, const std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str() != text;
+}
+
 std::string utc_now_text() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -550,9 +579,10 @@ void record_provenance(const std::string& out_dir, std::uint64_t from_step, cons
   write_text_file_atomically(path, text);
 }
 
-// Peak memory of a run per particle, generous: particles (96 B), stepper arrays (~150 B),
-// snapshot copy and its HDF5 image (~250 B), tree/contact lists and set-up temporaries.
-constexpr double kRunBytesPerParticle = 1024.0;
+// Peak memory of a run per particle: measured peak RSS 150 MB for N = 1e5 with tree gravity,
+// contacts and tides (1.5 kB per particle: particles, stepper arrays, tree, contact lists,
+// snapshot copy and its in-memory HDF5 image); 2 kB leaves a margin.
+constexpr double kRunBytesPerParticle = 2048.0;
 
 void check_memory(std::uint64_t n, const std::string& origin) {
   const auto available = available_memory_bytes();
@@ -616,18 +646,20 @@ RunResult run_simulation(const Scene& scene, const std::string& out_dir, const R
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) throw FileError(out_dir, "", "cannot create the run folder: " + ec.message());
   const FolderLock lock(out_dir, "cairn run");
-  // Refuse to mix two runs in one folder.
+  // Refuse to mix two runs in one folder, or to replace an earlier run's files.
   const auto existing = list_run_snapshots(out_dir);
-  const bool old_csv = fs::exists(join_path(out_dir, kDiagnosticsFile));
-  const bool old_scene = fs::exists(join_path(out_dir, kSceneFile));
+  const bool old_csv = holds_earlier_diagnostics(join_path(out_dir, kDiagnosticsFile));
+  const bool old_scene = holds_other_scene(join_path(out_dir, kSceneFile), scene.source_text);
   if (!existing.empty() || old_csv || old_scene) {
     if (!options.force) {
       if (!existing.empty())
         throw Error(out_dir + ": already holds " + std::to_string(existing.size()) +
                     " snapshot(s) of a run; continue it with `cairn run --resume " + out_dir +
                     "` or start over with --force");
-      throw Error(out_dir + ": already holds " + (old_csv ? std::string(kDiagnosticsFile) : std::string(kSceneFile)) +
-                  " of an earlier run (no snapshots); start over with --force (it replaces them)");
+      throw Error(out_dir + ": already holds " +
+                  (old_csv ? std::string(kDiagnosticsFile) + " of an earlier run"
+                           : std::string(kSceneFile) + " with another scene") +
+                  " (no snapshots); start over with --force (it replaces them)");
     }
     for (const auto& [step, path] : existing) fs::remove(path);
     fs::remove(join_path(out_dir, kDiagnosticsFile), ec);

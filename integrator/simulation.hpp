@@ -91,8 +91,9 @@ struct RunResult {
 };
 
 // Starts a run of `scene` in out_dir (created if needed). Throws Error when another
-// process writes in out_dir (its lock is held), when out_dir already holds snapshots,
-// diagnostics.csv or scene.toml and !options.force (with force they are removed first),
+// process writes in out_dir (its lock is held), when out_dir already holds snapshots, an
+// earlier run's diagnostics.csv (rows past step 0) or a scene.toml with another text and
+// !options.force (with force they are removed or replaced),
 // and when the particles would not fit in the machine's available memory.
 RunResult run_simulation(const Scene& scene, const std::string& out_dir, const RunOptions& options);
 

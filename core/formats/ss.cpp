@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "core/atomic_file.hpp"
@@ -290,13 +289,8 @@ std::vector<std::uint8_t> encode_ss(const Snapshot& snap, const SsWriteOptions& 
 
 void write_ss(const std::string& path, const Snapshot& snap, const SsWriteOptions& options) {
   const std::vector<std::uint8_t> bytes = encode_ss(snap, options, path);
-  write_file_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileError(tmp, "", "cannot open for writing");
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) throw FileError(tmp, "", "write failed");
-  });
+  // One checked write: a full disk is "cannot write PATH: ... (disk full?)", temporary removed.
+  write_file_atomically(path, [&](const std::string& tmp) { write_bytes_to_file(tmp, path, bytes.data(), bytes.size()); });
 }
 
 }  // namespace cairn::formats

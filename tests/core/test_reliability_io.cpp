@@ -92,7 +92,7 @@ TEST(AtomicWriteReliability, FileSizeLimitIsAClearErrorAndCleansUp) {
   EXPECT_EQ(WEXITSTATUS(status), 7);
   std::ifstream in(msg_file);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_THAT(text, HasSubstr("cannot write " + target + ": File too large (disk full?)"));
+  EXPECT_THAT(text, HasSubstr(target + ": cannot write: File too large (disk full?)"));
   EXPECT_FALSE(fs::exists(target));
   EXPECT_FALSE(has_temporaries(tmp.path()));
 }

@@ -163,7 +163,7 @@ TEST_F(SnapshotReadReliability, ContactIdsMustNameParticlesInOrder) {
 TEST_F(SnapshotReadReliability, ContactLengthMismatchIsBlamedOnTheContactArrays) {
   edit_file(path, [](hid_t root) { replace_dataset(root, "contacts", "twist", 3, 0, 0.0); });
   const std::string e = read_error();
-  EXPECT_THAT(e, HasSubstr("/contacts/twist: has 3 entries but /contacts/id_a has 2"));
+  EXPECT_THAT(e, HasSubstr("/contacts/twist: has 3 entries but N = 2 (from /contacts/id_a)"));
   EXPECT_THAT(e, Not(HasSubstr("/particles/id")));
 }
 

@@ -175,8 +175,12 @@ TEST(Snapshot, EmptyAndOptionalGroupsAbsent) {
   const fs::path d = tmp.path();
   Snapshot s;
   write_snapshot((d / "e.h5").string(), s);
-  const Snapshot r = read_snapshot((d / "e.h5").string());
-  EXPECT_EQ(r.particles.size(), 0u);
+  // N = 0 is written but refused at read (issue 20): no command may run on nothing.
+  EXPECT_THROW(read_snapshot((d / "e.h5").string()), FileError);
+  s.particles.push_back(1, 1.0, 1.0, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
+  write_snapshot((d / "one.h5").string(), s);
+  const Snapshot r = read_snapshot((d / "one.h5").string());
+  EXPECT_EQ(r.particles.size(), 1u);
   EXPECT_FALSE(r.contacts || r.integrator || r.cloud || r.frame || r.scene);
 }
 

@@ -148,11 +148,17 @@ TEST(RunReliability, RunRefusesAFolderWithAnEarlierRunsFilesWithoutForce) {
     std::ofstream(dir + "/" + name) << "precious\n";
     const std::string e = error_of([&] { run_simulation(scene, dir, quiet()); });
     EXPECT_THAT(e, HasSubstr(dir + ": already holds " + name)) << name;
+    EXPECT_THAT(e, HasSubstr("--force")) << name;
     EXPECT_EQ(read_text(dir + "/" + name), "precious\n");
     RunOptions force = quiet();
     force.force = true;
     EXPECT_EQ(run_simulation(scene, dir, force).final_step, 2u);
   }
+  // The same scene text already in scene.toml (as `cairn suite` lays a run out) is no conflict.
+  const std::string laid_out = tmp.file("suite_run");
+  fs::create_directories(laid_out);
+  std::ofstream(laid_out + "/scene.toml") << scene.source_text;
+  EXPECT_EQ(run_simulation(scene, laid_out, quiet()).final_step, 2u);
 }
 
 TEST(RunReliability, ResumeRemovesStaleTemporaries) {

@@ -122,8 +122,8 @@ cairn::testing::CommandResult run_with_file_limit(int blocks, bool ignore_xfsz, 
 void expect_one_clear_disk_full_line(const cairn::testing::CommandResult& r, const std::string& dir,
                                      const std::string& reason) {
   EXPECT_EQ(r.exit_code, 1) << r.err;  // not 139 (segfault) nor 153 (SIGXFSZ)
-  EXPECT_THAT(r.err, HasSubstr("cairn: cannot write " + dir + "/")) << r.err;
-  EXPECT_THAT(r.err, HasSubstr(reason + " (disk full?)")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cairn: " + dir + "/")) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(": cannot write: " + reason + " (disk full?)")) << r.err;
   EXPECT_THAT(r.err, Not(HasSubstr("HDF5-DIAG")));
   EXPECT_THAT(r.err, Not(HasSubstr("#000")));
   EXPECT_LE(count_lines(r.err), 4) << r.err;  // the set-up lines and the one error
@@ -212,7 +212,7 @@ TEST(RunReliabilityE2E, SigtermDuringCloudSetUpIsHonoured) {
   cairn::testing::TempDir tmp("rel_e2e_setup");
   const std::string scene = tmp.file("big.toml");
   // Several seconds of cloud generation before the first step.
-  std::ofstream(scene) << "[run]\nt_end_s = 10.0\ndt_s = 1.0\nseed = 1\n[cloud]\nn_particles = 4000000\n"
+  std::ofstream(scene) << "[run]\nt_end_s = 10.0\ndt_s = 1.0\nseed = 1\n[cloud]\nn_particles = 1000000\n"
                           "[gravity]\ntheta = 0.5\n";
   const std::string dir = tmp.file("run");
   const pid_t pid = spawn_cairn({"run", scene, "--out", dir, "--progress", "plain"}, tmp.file("err"));
