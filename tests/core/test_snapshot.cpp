@@ -45,7 +45,7 @@ Snapshot random_snapshot(std::size_t n, unsigned seed) {
   s.integrator = is;
   s.cloud = CloudInfo{4.19e18, 1.2e7, 1.495978707e11, 0.6, Vec3::UnitZ()};
   s.frame = FrameInfo{1.99e-7};
-  s.scene = SceneRecord{"[run]\nt_end_s = 1.0\n", 77, "cairn test"};
+  s.scene = SceneRecord{"[run]\nt_end_s = 1.0\n", 77, "cairn test", ""};
   return s;
 }
 
@@ -175,8 +175,12 @@ TEST(Snapshot, EmptyAndOptionalGroupsAbsent) {
   const fs::path d = tmp.path();
   Snapshot s;
   write_snapshot((d / "e.h5").string(), s);
-  const Snapshot r = read_snapshot((d / "e.h5").string());
-  EXPECT_EQ(r.particles.size(), 0u);
+  // N = 0 is written but refused at read (issue 20): no command may run on nothing.
+  EXPECT_THROW(read_snapshot((d / "e.h5").string()), FileError);
+  s.particles.push_back(1, 1.0, 1.0, Vec3::Zero(), Vec3::Zero(), Vec3::Zero());
+  write_snapshot((d / "one.h5").string(), s);
+  const Snapshot r = read_snapshot((d / "one.h5").string());
+  EXPECT_EQ(r.particles.size(), 1u);
   EXPECT_FALSE(r.contacts || r.integrator || r.cloud || r.frame || r.scene);
 }
 
