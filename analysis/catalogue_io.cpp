@@ -1,10 +1,15 @@
 #include "analysis/catalogue_io.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <utility>
+
+#include <unistd.h>
 
 #include "analysis/csv_writer.hpp"
 #include "core/atomic_file.hpp"
@@ -211,8 +216,46 @@ std::string growth_csv(const std::vector<GrowthRow>& rows) {
 
 namespace {
 
-void write_catalogue_h5(const std::string& path, const std::string& final_path, const Catalogue& c) {
-  h5::Handle file = h5::create_file(path);
+// The catalogue's HDF5 file is built in memory (HDF5's core driver without a backing
+// store) and its image written to disk by write_text_file_atomically, which checks every
+// write. HDF5 itself never writes to the disk, so a full disk cannot leave a half-closed
+// file inside the library (whose exit handler then crashes), and a failed write never
+// renames a broken catalogue.h5 into place.
+class MemoryH5File {
+ public:
+  explicit MemoryH5File(const std::string& final_path) : final_path_(final_path) {
+    h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0) < 0 ||
+        H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0)
+      throw FileError(final_path, "", "HDF5: cannot set up an in-memory file");
+    id_ = H5Fcreate((final_path + ".in-memory").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+    if (id_ < 0) throw FileError(final_path, "", "HDF5: cannot create the in-memory file");
+  }
+  MemoryH5File(const MemoryH5File&) = delete;
+  MemoryH5File& operator=(const MemoryH5File&) = delete;
+  ~MemoryH5File() {
+    if (id_ >= 0) H5Fclose(id_);  // strong close: every object still open in the file goes too
+  }
+  hid_t get() const { return id_; }
+  // The bytes of the finished file.
+  std::string image() const {
+    if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0) throw FileError(final_path_, "", "HDF5: flush of the in-memory file failed");
+    const ssize_t n = H5Fget_file_image(id_, nullptr, 0);
+    if (n <= 0) throw FileError(final_path_, "", "HDF5: cannot get the file image");
+    std::string bytes(static_cast<std::size_t>(n), '\0');
+    if (H5Fget_file_image(id_, bytes.data(), bytes.size()) != n)
+      throw FileError(final_path_, "", "HDF5: cannot get the file image");
+    return bytes;
+  }
+
+ private:
+  std::string final_path_;
+  hid_t id_ = -1;
+};
+
+std::string catalogue_h5_image(const std::string& final_path, const Catalogue& c) {
+  h5::QuietErrors quiet;  // failures become one FileError, not HDF5's error stack
+  MemoryH5File file(final_path);
   const hid_t root = file.get();
   h5::write_attr(root, "format", std::string(kCatalogueFormat));
   h5::write_attr(root, "format_version", static_cast<std::int64_t>(kCatalogueFormatVersion));
@@ -240,6 +283,53 @@ void write_catalogue_h5(const std::string& path, const std::string& final_path, 
     for (const AggregateRecord& a : c.planetesimals) sys[a.aggregate_id] = a.system_id;
     h5::write_dataset(g.get(), "system_id", sys, "1", final_path);
   }
+  return file.image();
+}
+
+}  // namespace
+
+namespace {
+
+// Writes every file to a temporary name beside it, checking each write, and renames
+// them into place only when all were written: a failed write (full disk, quota) leaves
+// the folder's previous files as they were and no temporary behind.
+void write_files_together(const std::filesystem::path& dir,
+                          const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> temporaries;
+  auto remove_temporaries = [&] {
+    std::error_code ignored;
+    for (const auto& t : temporaries) std::filesystem::remove(t, ignored);
+  };
+  for (const auto& [name, bytes] : files) {
+    const std::string final_path = (dir / name).string();
+    const std::string tmp = (dir / ("." + name + ".tmp." + std::to_string(::getpid()))).string();
+    temporaries.push_back(tmp);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) {
+      const std::string why = std::strerror(errno);
+      remove_temporaries();
+      throw FileError(final_path, "", "cannot open for writing: " + why);
+    }
+    errno = 0;
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    const bool flushed = std::fflush(f) == 0;
+    const int saved_errno = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!(written && flushed && closed)) {
+      const int e = saved_errno != 0 ? saved_errno : errno;
+      const std::string why = e != 0 ? std::strerror(e) : "short write";
+      remove_temporaries();
+      throw FileError(final_path, "", "write failed (disk full?): " + why);
+    }
+  }
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    std::error_code ec;
+    std::filesystem::rename(temporaries[k], dir / files[k].first, ec);
+    if (ec) {
+      remove_temporaries();
+      throw FileError((dir / files[k].first).string(), "", "cannot rename the temporary file into place: " + ec.message());
+    }
+  }
 }
 
 }  // namespace
@@ -249,13 +339,12 @@ void write_catalogue(const std::string& dir, const Catalogue& c) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw FileError(dir, "", "cannot create the catalogue folder: " + ec.message());
   const std::filesystem::path d(dir);
-  write_text_file_atomically((d / "aggregates.csv").string(), aggregates_csv(c));
-  write_text_file_atomically((d / "systems.csv").string(), systems_csv(c));
-  write_text_file_atomically((d / "binaries.csv").string(), binaries_csv(c));
-  write_text_file_atomically((d / "orbits.csv").string(), orbits_csv(c));
-  write_text_file_atomically((d / "summary.csv").string(), summary_csv(c));
-  const std::string h5_path = (d / "catalogue.h5").string();
-  write_file_atomically(h5_path, [&](const std::string& tmp) { write_catalogue_h5(tmp, h5_path, c); });
+  write_files_together(d, {{"aggregates.csv", aggregates_csv(c)},
+                           {"systems.csv", systems_csv(c)},
+                           {"binaries.csv", binaries_csv(c)},
+                           {"orbits.csv", orbits_csv(c)},
+                           {"summary.csv", summary_csv(c)},
+                           {"catalogue.h5", catalogue_h5_image((d / "catalogue.h5").string(), c)}});
 }
 
 }  // namespace cairn

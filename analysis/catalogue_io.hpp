@@ -1,6 +1,7 @@
 #pragma once
 // Writes a Catalogue as CSV tables and an HDF5 file, each atomically
-// (core/atomic_file.hpp). Columns: the contract columns first (analysis/ANALYSIS.md "Files"), then extras
+// (all six written to temporaries first, renamed into place only when every write
+// succeeded). Columns: the contract columns first (analysis/ANALYSIS.md "Files"), then extras
 // (ANALYSIS.md C). Non-finite or undefined numbers are written as empty cells.
 #include <string>
 #include <vector>

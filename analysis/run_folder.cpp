@@ -1,6 +1,7 @@
 #include "analysis/run_folder.hpp"
 
 #include <filesystem>
+#include <optional>
 
 #include "analysis/catalogue_io.hpp"
 #include "core/atomic_file.hpp"
@@ -74,17 +75,53 @@ void analyze_run_folder(const std::string& run_directory, const std::string& out
   const fs::path out(out_directory);
   std::vector<GrowthRow> growth;
   std::vector<BindingRecord> history;  // the last K - 1 snapshots' single-snapshot binding
-  for (std::size_t k = first; k < files.size(); ++k) {
-    const Catalogue c = analyze_snapshot_file(files[k], o, k == first, message, history);
+  // A snapshot that cannot be read (truncated by a crash or a full disk, corrupt) is
+  // skipped with a warning naming it; the others are catalogued and the final catalogue is
+  // the last readable snapshot's. Only when none can be read is it an error.
+  std::vector<std::string> skipped;
+  std::vector<std::string> errors(files.size());
+  std::size_t last_readable = files.size();
+  for (std::size_t k = files.size(); k-- > first;) {
+    try {  // find the last readable snapshot first: it is the one written to OUT/ too
+      load_snapshot_any(files[k], o.load);
+      last_readable = k;
+      break;
+    } catch (const FileError& e) {
+      errors[k] = e.what();
+    }
+  }
+  if (last_readable == files.size())
+    throw FileError(run_directory, "", "no snapshot of the run can be read; the last one: " + errors.back());
+  bool first_analysed = true;
+  for (std::size_t k = first; k <= last_readable; ++k) {
+    std::optional<Catalogue> read;
+    try {
+      read = analyze_snapshot_file(files[k], o, first_analysed, message, history);
+    } catch (const FileError& e) {
+      if (message) message(std::string("warning: skipped ") + files[k] + " (cannot be read: " + e.what() + ")");
+      skipped.push_back(files[k]);
+      continue;
+    }
+    first_analysed = false;
+    const Catalogue& c = *read;
     history.push_back(binding_record(c));
     if (history.size() + 1 > K) history.erase(history.begin());
-    const bool last = k + 1 == files.size();
+    const bool last = k == last_readable;
     if (final_only && !last) continue;
     write_catalogue((out / snapshot_stem(files[k])).string(), c);
     if (last) write_catalogue(out.string(), c);
     growth.push_back(growth_row(c));
     if (progress) progress(k + 1, files.size(), files[k], c);
   }
+  for (std::size_t k = last_readable + 1; k < files.size(); ++k) {
+    if (message)
+      message(std::string("warning: skipped ") + files[k] + " (cannot be read: " + errors[k] +
+              "); the final catalogue is that of " + files[last_readable]);
+    skipped.push_back(files[k]);
+  }
+  if (!skipped.empty() && message)
+    message("warning: " + std::to_string(skipped.size()) + " of " + std::to_string(files.size() - first) +
+            " snapshots skipped as unreadable (named above)");
   if (!final_only) write_text_file_atomically((out / "growth.csv").string(), growth_csv(growth));
 }
 

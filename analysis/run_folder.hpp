@@ -49,7 +49,11 @@ using RunFolderProgress =
 // when final_only, into out_directory as described above. Each snapshot is checked
 // against the ones before it: a pair counts as bound when bound in the last K =
 // o.params.persistence.required_snapshots analysed snapshots (final_only analyses the
-// last K and writes only the final one). Throws FileError when the folder holds no snapshot.
+// last K and writes only the final one). A snapshot that cannot be read (FileError:
+// truncated, corrupt) is skipped with a "warning: skipped FILE (cannot be read: ...)"
+// message and left out of growth.csv and of the persistence history; the final catalogue
+// is the last readable snapshot's. Throws FileError when the folder holds no snapshot or
+// none of them can be read.
 void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
                         const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
                         const RunFolderProgress& progress);

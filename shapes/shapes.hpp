@@ -57,7 +57,11 @@ struct EllipsoidStress {
   double sigma_a = 0.0, sigma_b = 0.0, sigma_c = 0.0;
   std::optional<double> phi_min_deg;  // empty: some principal stress is tensile (cannot be supported)
 };
-// Throws cairn::Error unless 0 <= beta <= gamma < 1 and Omega >= 0.
+// Largest Omega ellipsoid_stress accepts: Omega^2 stays far from overflowing a double
+// (real bodies have Omega < ~1; `cairn shape --omega 1e308` would otherwise print inf).
+inline constexpr double kMaxScaledSpin = 1.0e150;
+// Throws cairn::Error unless 0 <= beta <= gamma < 1 and 0 <= Omega <= kMaxScaledSpin; every
+// value returned is finite.
 EllipsoidStress ellipsoid_stress(double beta, double gamma, double Omega);
 
 // Convex hull of the aggregate's spheres (see DERIVATION.md for how spheres are
@@ -107,7 +111,7 @@ std::string phi_grid_omega_beta_csv(double gamma, int n_omega, int n_beta);
 
 // `cairn shape` output: a text block, or one JSON object with exactly the keys
 // E_a, E_b, E_c, sigma_a, sigma_b, sigma_c, phi_min_deg (null when unsupported; JSON
-// never holds inf or NaN: a non-finite number is written as null).
+// never holds inf or NaN: a non-finite value is a cairn::Error, never written).
 std::string format_ellipsoid_stress_text(double beta, double gamma, double Omega,
                                          const EllipsoidStress& s);
 std::string format_ellipsoid_stress_json(const EllipsoidStress& s);

@@ -58,9 +58,10 @@ double scaled_spin(double spin_rad_s, double bulk_density_kg_m3) {
 EllipsoidStress ellipsoid_stress(double beta, double gamma, double Omega) {
   // Written so that NaN fails every comparison and is rejected too.
   const bool ok = std::isfinite(beta) && std::isfinite(gamma) && std::isfinite(Omega) && beta >= 0.0 &&
-                  beta <= gamma && gamma < 1.0 && Omega >= 0.0;
+                  beta <= gamma && gamma < 1.0 && Omega >= 0.0 && Omega <= kMaxScaledSpin;
   if (!ok) {
-    throw Error("ellipsoid_stress: need 0 <= beta <= gamma < 1 and Omega >= 0 (finite); got beta=" +
+    throw Error("ellipsoid_stress: need 0 <= beta <= gamma < 1 and 0 <= Omega <= " + num(kMaxScaledSpin) +
+                " (finite; larger Omega overflows the stresses); got beta=" +
                 num(beta) + ", gamma=" + num(gamma) + ", Omega=" + num(Omega));
   }
   const double q = 1.0 - beta;   // b/a
@@ -122,14 +123,20 @@ std::string format_ellipsoid_stress_text(double beta, double gamma, double Omega
 }
 
 std::string format_ellipsoid_stress_json(const EllipsoidStress& s) {
-  nlohmann::ordered_json j;  // key order as documented; a non-finite number is written as null
-  j["E_a"] = s.E_a;
-  j["E_b"] = s.E_b;
-  j["E_c"] = s.E_c;
-  j["sigma_a"] = s.sigma_a;
-  j["sigma_b"] = s.sigma_b;
-  j["sigma_c"] = s.sigma_c;
-  j["phi_min_deg"] = s.phi_min_deg ? nlohmann::ordered_json(*s.phi_min_deg) : nlohmann::ordered_json(nullptr);
+  // JSON has no inf or NaN: ellipsoid_stress keeps every value finite (it refuses an Omega
+  // that would overflow), and a non-finite value here is refused rather than written.
+  auto finite = [](const char* key, double x) {
+    if (!std::isfinite(x)) throw Error(std::string("cairn shape --json: ") + key + " is not finite");
+    return nlohmann::ordered_json(x);
+  };
+  nlohmann::ordered_json j;  // key order as documented
+  j["E_a"] = finite("E_a", s.E_a);
+  j["E_b"] = finite("E_b", s.E_b);
+  j["E_c"] = finite("E_c", s.E_c);
+  j["sigma_a"] = finite("sigma_a", s.sigma_a);
+  j["sigma_b"] = finite("sigma_b", s.sigma_b);
+  j["sigma_c"] = finite("sigma_c", s.sigma_c);
+  j["phi_min_deg"] = s.phi_min_deg ? finite("phi_min_deg", *s.phi_min_deg) : nlohmann::ordered_json(nullptr);
   return j.dump() + "\n";
 }
 

@@ -47,7 +47,10 @@ void remove_child(pid_t pid) {
   c.pids.erase(pid);
 }
 
-void forward_to_children(int sig) {
+// SIGINT and SIGTERM are passed on as they are; SIGHUP as SIGTERM, the stop every
+// `cairn run` answers with a final snapshot.
+void forward_to_children(int received) {
+  const int sig = received == SIGHUP ? SIGTERM : received;
   auto& c = live_children();
   std::lock_guard<std::mutex> lock(c.mutex);
   c.forward_signal = sig;
@@ -59,6 +62,7 @@ sigset_t stop_signal_set() {
   sigemptyset(&s);
   sigaddset(&s, SIGINT);
   sigaddset(&s, SIGTERM);
+  sigaddset(&s, SIGHUP);  // a closed terminal or ssh session
   return s;
 }
 

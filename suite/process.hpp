@@ -1,6 +1,6 @@
 #pragma once
 // Running a child program (the cairn binary itself, the plotting script) with its
-// standard output and error appended to a log file, and passing SIGINT / SIGTERM on
+// standard output and error appended to a log file, and passing SIGINT / SIGTERM / SIGHUP on
 // to the children so that stopping `cairn suite` leaves no orphan behind.
 #include <atomic>
 #include <string>
@@ -20,7 +20,7 @@ struct ProcessResult {
 // argv[0] is the program path (not searched in PATH). `extra_environment` entries
 // ("NAME=value") are added to, or replace, the parent's environment. An empty
 // log_path leaves standard output and error to the parent's. The child starts with
-// no signal blocked and SIGINT / SIGTERM at their default action. Blocks until the
+// no signal blocked and SIGINT / SIGTERM / SIGHUP at their default action. Blocks until the
 // child exits; safe to call from several threads.
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& log_path,
                           const std::vector<std::string>& extra_environment = {});
@@ -33,8 +33,8 @@ std::string current_executable_path();
 // in the source tree this binary was built from. Empty when not found.
 std::string find_cairn_resource(const std::string& relative_path);
 
-// While one of these lives, SIGINT and SIGTERM do not stop this process: the first
-// one received is recorded and sent on to every child of run_process that is running,
+// While one of these lives, SIGINT, SIGTERM and SIGHUP do not stop this process: the first
+// one received is recorded and sent on (SIGHUP as SIGTERM) to every child of run_process that is running,
 // or that starts later (until destruction), so the caller can wait for its children
 // and stop cleanly. Create it before starting threads (they inherit the blocked mask);
 // one at a time.
