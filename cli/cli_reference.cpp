@@ -110,7 +110,16 @@ std::string cli_reference_markdown(CLI::App& root) {
      << "     Regenerate with: " << cli_reference_command << " -->\n\n"
      << "Every command exits 0 on success and non-zero with one line on standard error naming the\n"
      << "file, key or particle at fault. `cairn COMMAND --help` prints the same text in the terminal.\n"
-     << "Types are CLI11's: TEXT, INT, UINT, FLOAT; `:` adds the check applied to the value.\n\n";
+     << "Types are CLI11's: TEXT, INT, UINT, FLOAT; `:` adds the check applied to the value.\n\n"
+     << "## Exit codes\n\n"
+     << "| Code | Meaning |\n|---|---|\n"
+     << "| 0 | success |\n"
+     << "| 1 | an error in the input or the files: bad scene or snapshot, a file that cannot be read or "
+        "written (full disk, read-only folder), refused overwrite; one line `cairn: ...` |\n"
+     << "| 2 | a command-line error: unknown option, missing argument, bad value; one line `cairn: ...` "
+        "ending in a pointer to `cairn COMMAND --help` |\n"
+     << "| 3 | an internal error (a bug in Cairn): `cairn: internal error: ...` |\n"
+     << "| 128 + N | stopped by signal N (`run` and `suite` first write final snapshots) |\n\n";
   const std::string name = "cairn";  // not root.get_name(): parsing sets it to argv[0]
   md << "## Commands\n\n";
   for (CLI::App* sub : root.get_subcommands([](CLI::App* s) { return !s->get_group().empty(); }))

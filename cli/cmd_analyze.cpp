@@ -13,6 +13,7 @@
 #include "analysis/persistence.hpp"
 #include "analysis/run_folder.hpp"
 #include "cli/commands.hpp"
+#include "cli/option_checks.hpp"
 #include "render/xdmf.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -152,12 +153,12 @@ void add_analyze_command(CLI::App& app) {
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000000}));
   sub->add_option("--contact-tolerance", o->contact_tolerance,
                   "spheres touch when |x_i - x_j| <= (r_i + r_j)(1 + tol) (default 0.01)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_finite());
   sub->add_option("--hill-factor", o->hill_factor, "bound pairs need a < f R_Hill (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_finite());
   sub->add_option("--bulk-density-kg-m3", o->bulk_density_kg_m3,
                   "bulk density of the shape ellipsoid and of omega_d (default 660)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_finite());
   o->cap_flag = sub->add_option("--max-multiplicity", o->max_multiplicity,
                                 "largest system allowed (default: no cap)")
                     ->check(CLI::Range(2, 1 << 30))
@@ -165,11 +166,11 @@ void add_analyze_command(CLI::App& app) {
   sub->add_flag("--no-stability", o->no_stability, "skip the Mardling-Aarseth test when systems grow");
   o->a_sun_flag = sub->add_option("--a-sun-au", o->a_sun_au,
                                   "heliocentric distance (AU) for the Hill radius; overrides /cloud")
-                      ->check(CLI::PositiveNumber)
+                      ->check(positive_finite())
                       ->default_str("/cloud");
   o->mass_flag = sub->add_option("--cloud-mass-kg", o->cloud_mass_kg,
                                  "cloud mass (kg) for mass fractions; overrides /cloud")
-                     ->check(CLI::PositiveNumber)
+                     ->check(positive_finite())
                      ->default_str("/cloud");
   o->axis_flag = sub->add_option("--reference-axis", o->reference_axis,
                                  "x,y,z: axis for inclinations (default: /cloud's angular momentum, else +z)");
@@ -184,19 +185,19 @@ void add_analyze_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::IsMember({"particles", "mass", "both"}));
   sub->add_option("--planetesimal-min-mass-kg", o->planetesimal_min_mass_kg,
                   "mass threshold of the mass criteria (default: 10 paper particles)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+      ->capture_default_str()->check(positive_finite());
   sub->add_option("--persistence", o->persistence,
                   "a RUN_DIR pair counts as bound when bound in the last K analysed snapshots (1: single snapshot)")
       ->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_flag("--final-only", o->final_only, "for a RUN_DIR, analyse only the last snapshot (no growth.csv)");
   o->length_flag = sub->add_option("--length-unit-m", o->length_unit_m, "code length unit of a foreign file")
-                       ->check(CLI::PositiveNumber)
+                       ->check(positive_finite())
                        ->default_str("the format's");
   o->mass_unit_flag = sub->add_option("--mass-unit-kg", o->mass_unit_kg, "code mass unit of a foreign file")
-                          ->check(CLI::PositiveNumber)
+                          ->check(positive_finite())
                           ->default_str("the format's");
   o->time_flag = sub->add_option("--time-unit-s", o->time_unit_s, "code time unit of a foreign file")
-                     ->check(CLI::PositiveNumber)
+                     ->check(positive_finite())
                      ->default_str("from G");
   sub->callback([o] { run_analyze(*o); });
 }

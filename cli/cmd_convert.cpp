@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/option_checks.hpp"
 #include "cli/provenance.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -28,7 +29,15 @@ struct ConvertArgs {
   bool all = false;
   std::optional<double> point_mass_radius_m;
   std::string byte_order = "big";
+  bool force = false;                      // replace existing output files
 };
+
+// Existing output is replaced only with --force.
+void refuse_existing(const std::string& path, const ConvertArgs& a) {
+  std::error_code ec;
+  if (!a.force && std::filesystem::exists(path, ec))
+    throw Error(path + ": already exists; pass --force to replace it");
+}
 
 // Cairn snapshots need positive radii: give point masses the user's radius or stop.
 void fill_point_masses(LoadedSnapshot& s, const ConvertArgs& a) {
@@ -91,8 +100,12 @@ void convert(const ConvertArgs& a) {
   o.snapshot_index = a.snapshot;
   if (a.all) {
     if (a.format == "ss") throw Error("cairn convert --all writes Cairn snapshots only");
-    std::filesystem::create_directories(a.out);
     auto series = load_snapshot_series_any(a.in, o);
+    for (const auto& s : series)  // refuse before writing anything
+      refuse_existing((std::filesystem::path(a.out) / snapshot_file_name(s.snapshot_index)).string(), a);
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) throw Error(a.out + ": cannot create the output folder: " + ec.message());
     for (auto& s : series) {
       s.snapshot.step = s.snapshot_index;
       write_one(s, (std::filesystem::path(a.out) / snapshot_file_name(s.snapshot_index)).string(), "cairn", a);
@@ -104,6 +117,8 @@ void convert(const ConvertArgs& a) {
   std::error_code ec;
   if (std::filesystem::exists(a.out, ec) && std::filesystem::equivalent(a.in, a.out, ec))
     throw Error(a.out + ": output is the input file");
+  refuse_existing(a.out, a);
+  if (format == "ss") refuse_existing(a.out + ".provenance.json", a);
   write_one(s, a.out, format, a);
 }
 
@@ -124,16 +139,20 @@ void add_convert_command(CLI::App& app) {
   sub->add_option("OUT", a->out, "output file (with --all: a folder for snap_NNNNNN.h5 files)")->required();
   sub->add_option("--format", a->format, "output format: cairn or ss (default: ss for Cairn input, else cairn)")
       ->check(CLI::IsMember({"cairn", "ss"}));
-  sub->add_option("--length-unit-m", a->length_unit_m, "code length unit in metres (default 1 AU)");
-  sub->add_option("--mass-unit-kg", a->mass_unit_kg, "code mass unit in kilograms (default 1 M_sun)");
-  sub->add_option("--time-unit-s", a->time_unit_s, "code time unit in seconds (default: from G)");
+  sub->add_option("--length-unit-m", a->length_unit_m, "code length unit in metres (default 1 AU)")
+      ->check(positive_finite());
+  sub->add_option("--mass-unit-kg", a->mass_unit_kg, "code mass unit in kilograms (default 1 M_sun)")
+      ->check(positive_finite());
+  sub->add_option("--time-unit-s", a->time_unit_s, "code time unit in seconds (default: from G)")
+      ->check(positive_finite());
   sub->add_option("--snapshot", a->snapshot, "which snapshot of a Simulationarchive (default: the last)");
   sub->add_flag("--all", a->all, "every snapshot of a Simulationarchive, into the folder OUT");
   sub->add_option("--point-mass-radius-m", a->point_mass_radius_m,
                   "radius given to point masses (radius 0), which Cairn snapshots cannot hold")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_finite());
   sub->add_option("--byte-order", a->byte_order, "ss output byte order: big (XDR, default) or little")
       ->check(CLI::IsMember({"big", "little"}));
+  sub->add_flag("--force", a->force, "replace existing output files (default: refuse)");
   sub->callback([a] { convert(*a); });
 }
 

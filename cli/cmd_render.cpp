@@ -12,6 +12,7 @@
 
 #include "analysis/catalogue.hpp"
 #include "cli/commands.hpp"
+#include "cli/option_checks.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/formats.hpp"
@@ -180,7 +181,7 @@ void add_render_command(CLI::App& app) {
                      ->default_str("data");
   a->half_width_flag = sub->add_option("--half-width-km", a->half_width_km,
                                        "half the visible width (default: fit the particles drawn)")
-                           ->check(CLI::PositiveNumber)
+                           ->check(positive_finite())
                            ->default_str("fit");
   sub->add_option("--fit-fraction", a->fit_fraction,
                   "fit the sphere about the centre of mass holding this mass fraction (default 1)");
@@ -191,7 +192,7 @@ void add_render_command(CLI::App& app) {
   sub->add_option("--min-particles", a->min_particles, "aggregates below this are drawn grey (default 10)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000000}));
   sub->add_option("--contact-tolerance", a->contact_tolerance, "as for cairn analyze (default 0.01)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_finite());
   sub->add_option("--fps", a->fps, "movie frames per second (default 5)")->check(CLI::Range(1, 120));
   sub->add_option("--frames-per-snapshot", a->frames_per_snapshot, "movie frames per snapshot (default 1)")
       ->check(CLI::Range(1, 1000));

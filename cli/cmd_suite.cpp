@@ -15,7 +15,7 @@ void add_suite_command(CLI::App& app) {
       "suite",
       "Run a suite of collapse runs (a base scene x a parameter grid x runs per point), analyse\n"
       "each run and write the report. Resumable: analysed runs are skipped, interrupted ones resumed.\n"
-      "SIGINT/SIGTERM stop the running runs cleanly (final snapshots) and exit with 128 + the signal.\n"
+      "SIGINT/SIGTERM/SIGHUP stop the running runs cleanly (final snapshots) and exit with 128 + the signal.\n"
       "`cairn suite DIR --status` shows where every run of a suite folder is.");
   sub->add_option("SUITE", o->suite, "suite file, or demo / quick / paper (data/suites/); with --status: the suite folder")
       ->capture_default_str();

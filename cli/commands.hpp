@@ -6,6 +6,12 @@
 
 namespace cairn::cli {
 
+// Exit codes of every command (docs/cli.md "Exit codes").
+inline constexpr int kExitError = 1;     // bad input, a file that cannot be read or written
+inline constexpr int kExitUsage = 2;     // the command line itself: unknown option, bad value
+inline constexpr int kExitInternal = 3;  // a bug in Cairn ("internal error: ...")
+// 128 + N: stopped by signal N (run, suite: after a final snapshot).
+
 void add_inspect_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);

@@ -1,7 +1,11 @@
 // cairn: the command-line front end. Every stage is a subcommand.
+#include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <new>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -10,8 +14,28 @@
 #include "core/error.hpp"
 #include "core/version.hpp"
 
+namespace {
+
+// "cairn: MESSAGE (see `cairn SUB --help`)": the subcommand whose options were being read.
+std::string help_pointer(const CLI::App& app) {
+  std::string path = "cairn";
+  const CLI::App* at = &app;
+  for (;;) {
+    const auto subs = at->get_subcommands();
+    if (subs.empty()) break;
+    at = subs.front();
+    path += " " + at->get_name();
+  }
+  return "(see `" + path + " --help`)";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   cairn::cli::set_command_line(argc, argv);
+  // A file-size limit (ulimit -f) makes the write fail with EFBIG, reported as a clear
+  // error by the writers, instead of killing the process silently with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "Cairn: simulate the collapse of pebble clouds into planetesimals with a tree-gravity\n"
       "soft-sphere DEM, and turn snapshots into catalogues, statistics and the paper's tables.\n\n"
@@ -36,14 +60,26 @@ int main(int argc, char** argv) {
       std::cout << app.help();
       return 0;
     }
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {  // a command's own exit code (128 + signal), already reported
+    return e.get_exit_code();
+  } catch (const CLI::ParseError& e) {
+    // One line, like every other error; CLI11's own exit codes (100+) are not used.
+    std::cerr << "cairn: " << e.what() << " " << help_pointer(app) << "\n";
+    return cairn::cli::kExitUsage;
   } catch (const cairn::Error& e) {
     std::cerr << "cairn: " << e.what() << "\n";
-    return 1;
+    return cairn::cli::kExitError;
+  } catch (const std::filesystem::filesystem_error& e) {  // e.g. a read-only or vanished folder
+    std::cerr << "cairn: " << e.path1().string() << ": " << e.code().message() << "\n";
+    return cairn::cli::kExitError;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "cairn: out of memory (the input asks for more memory than this machine can give)\n";
+    return cairn::cli::kExitError;
   } catch (const std::exception& e) {
     std::cerr << "cairn: internal error: " << e.what() << "\n";
-    return 3;
+    return cairn::cli::kExitInternal;
   }
   return 0;
 }

@@ -1,5 +1,6 @@
 #include "cli/provenance.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -77,8 +78,10 @@ std::string provenance_json(const ProvenanceRecord& p) {
   j["source_variant"] = p.source_variant;
   j["source_snapshot_index"] = p.source_snapshot_index;
   j["source_n_snapshots"] = p.source_n_snapshots;
+  // JSON has no inf or NaN: a missing or non-finite number is written as null (the unit
+  // flags refuse non-finite values, so a null means "not known").
   const auto number = [](const std::optional<double>& x) {
-    return x ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
+    return x && std::isfinite(*x) ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
   };
   j["length_unit_m"] = number(p.length_unit_m);
   j["mass_unit_kg"] = number(p.mass_unit_kg);
@@ -88,7 +91,9 @@ std::string provenance_json(const ProvenanceRecord& p) {
   j["mass_unit_source"] = p.mass_unit_source;
   j["time_unit_source"] = p.time_unit_source;
   j["notes"] = p.notes;
-  return j.dump(2) + "\n";
+  // A file name that is not UTF-8 is written with U+FFFD for its bad bytes instead of
+  // nlohmann-json's exception (an "internal error").
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace cairn::cli

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -83,6 +84,9 @@ CsvTable parse_csv_text(const std::string& text, const std::string& path) {
 }
 
 CsvTable read_csv_file(const std::string& path) {
+  std::error_code ec;  // a FIFO or a device would block or never end: refused by name
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw FileError(path, "", "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path, "", "cannot open for reading");
   std::ostringstream text;

@@ -18,6 +18,7 @@ struct CsvTable {
 // Parses comma-separated text with one header line. Lines starting with '#' and
 // blank lines are skipped; cells may be double-quoted ("" inside quotes = ").
 CsvTable parse_csv_text(const std::string& text, const std::string& path);
+// FileError when the file cannot be read or is not a regular file (a FIFO would block).
 CsvTable read_csv_file(const std::string& path);
 
 // Column index by header name; throws FileError naming the file and the column.

@@ -23,7 +23,7 @@ struct ReportOptions {
   double tight_inclination_a_over_rhill = 0.1; // the second inclination CDF: a/R_Hill <= this
   double period_histogram_max_h = 30.0;        // period distributions: 0 .. this (Fig. 12)
   double period_histogram_bin_h = 2.0;
-  std::string paper_tables_directory;          // data/paper; empty or absent: no published column
+  std::string paper_tables_directory;          // data/paper; empty: no published column; a folder that does not exist: FileError
   // Writes the phi_min contour grids into the figures folder (cli passes shapes'
   // writers); empty: the grids are left out and report.md says so.
   std::function<void(const std::string& figures_directory)> write_phi_grids;

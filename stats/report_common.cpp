@@ -75,6 +75,10 @@ std::string md_cell(const std::string& c) {
 
 PaperValues load_paper_values(const ReportOptions& o) {
   PaperValues p;
+  std::error_code ec;
+  if (!o.paper_tables_directory.empty() && !fs::is_directory(o.paper_tables_directory, ec))
+    throw FileError(o.paper_tables_directory, "--paper-tables",
+                    "no such folder (it should hold table1_suite_parameters.csv ... headline_numbers.csv)");
   p.suite_parameters = read_paper_table(o, "table1_suite_parameters.csv");
   p.planetesimals = read_paper_table(o, "table2_planetesimals_per_cloud.csv");
   p.binaries = read_paper_table(o, "table3_binaries_per_cloud.csv");
@@ -111,10 +115,15 @@ ReportContext::ReportContext(const std::string& suite, const ReportOptions& opti
                         "binaries.csv); run `cairn suite` or `cairn analyze` first");
   varied_keys = varied_scene_keys(runs);
   for (const auto* r : runs) by_point[point_key(*r, varied_keys)].push_back(r);
+  paper = load_paper_values(o);  // a bad --paper-tables before anything is written
   report_dir = fs::path(suite) / "report";
-  fs::create_directories(report_dir / "tables");
-  fs::create_directories(report_dir / "figures");
-  paper = load_paper_values(o);
+  for (const char* sub : {"tables", "figures"}) {
+    std::error_code ec;
+    fs::create_directories(report_dir / sub, ec);
+    if (ec)
+      throw FileError((report_dir / sub).string(), "",
+                      "cannot create the report folder: " + ec.message() + " (is the suite folder writable?)");
+  }
 }
 
 void ReportContext::csv(const std::string& relative, const Row& header, const std::vector<Row>& rows) {

@@ -301,6 +301,19 @@ Suite parse_suite_text(const std::string& text, const std::string& origin, const
     }
     suite.groups.push_back(std::move(group));
   }
+  // The number of runs, before anything is expanded: a suite past the cap is refused at
+  // once (runs_per_point = 1e9 would otherwise expand for hours and then exhaust memory).
+  std::uint64_t total = 0;
+  for (std::size_t g = 0; g < suite.groups.size(); ++g) {
+    std::uint64_t n = suite.groups[g].runs_per_point;
+    for (const auto& axis : suite.groups[g].axes)
+      n = n > kMaxSuiteRuns ? n : n * static_cast<std::uint64_t>(axis.values.size());  // no overflow: both capped
+    total = std::min<std::uint64_t>(total + std::min<std::uint64_t>(n, kMaxSuiteRuns + 1), kMaxSuiteRuns + 1);
+    if (total > kMaxSuiteRuns)
+      throw FileError(origin, "group " + std::to_string(g + 1),
+                      "the suite expands to more than " + std::to_string(kMaxSuiteRuns) +
+                          " runs (runs_per_point x grid points, summed over the groups); split it into several suites");
+  }
   return suite;
 }
 
@@ -310,6 +323,14 @@ Suite parse_suite_file(const std::string& path) {
 }
 
 std::vector<SuiteRun> expand_suite(const Suite& suite) {
+  std::uint64_t total = 0;  // a Suite built by hand is held to the parser's cap too
+  for (const SuiteGroup& group : suite.groups) {
+    std::uint64_t n = std::min<std::uint64_t>(group.runs_per_point, kMaxSuiteRuns + 1);
+    for (const auto& axis : group.axes) n = std::min<std::uint64_t>(n * axis.values.size(), kMaxSuiteRuns + 1);
+    total = std::min<std::uint64_t>(total + n, kMaxSuiteRuns + 1);
+  }
+  if (total > kMaxSuiteRuns)
+    throw FileError(suite.origin, "group", "the suite expands to more than " + std::to_string(kMaxSuiteRuns) + " runs");
   std::vector<SuiteRun> runs;
   std::set<std::string> names;
   std::uint64_t global_index = 0;

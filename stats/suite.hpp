@@ -49,7 +49,11 @@ struct Suite {
   std::string origin;
 };
 
-// Throws cairn::FileError naming the file and key. A relative `base_scene` path is
+// Most runs one suite may expand to (runs_per_point x grid points, summed over the groups).
+inline constexpr std::uint64_t kMaxSuiteRuns = 10000;
+
+// Throws cairn::FileError naming the file and key (also when the suite expands to more than
+// kMaxSuiteRuns runs: refused before anything is expanded). A relative `base_scene` path is
 // taken relative to the suite file's folder.
 Suite parse_suite_text(const std::string& text, const std::string& origin,
                        const std::string& base_directory);

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <toml.hpp>
@@ -45,6 +47,40 @@ std::vector<long long> parse_member_ids(const CsvTable& t, std::size_t row, std:
   return ids;
 }
 
+std::string row_column(const CsvTable& t, std::size_t row, std::size_t column) {
+  return "row " + std::to_string(row + 2) + ", column '" + t.header[column] + "'";
+}
+
+// A mass or size cell: a finite number > 0 (>= 0 when zero_ok).
+double positive_cell(const CsvTable& t, std::size_t row, std::size_t column, bool zero_ok = false) {
+  const double v = cell_double(t, row, column);
+  if (!std::isfinite(v) || v < 0.0 || (!zero_ok && v == 0.0))
+    throw FileError(t.path, row_column(t, row, column),
+                    "'" + t.rows[row][column] + "' must be a finite number " + (zero_ok ? ">= 0" : "> 0"));
+  return v;
+}
+
+// An id that must not repeat within its column (a duplicated row would count twice).
+void check_unique(std::map<long long, std::size_t>& seen, long long id, const CsvTable& t, std::size_t row,
+                  std::size_t column) {
+  const auto [it, fresh] = seen.emplace(id, row);
+  if (!fresh)
+    throw FileError(t.path, row_column(t, row, column),
+                    std::to_string(id) + " repeats row " + std::to_string(it->second + 2) + " (duplicated row?)");
+}
+
+// The lines of a text file (a trailing CR dropped); FileError when it cannot be read.
+std::vector<std::string> read_lines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path, "", "cannot open for reading");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(line);
+  }
+  return lines;
+}
+
 std::optional<double> optional_column_value(const CsvTable& t, std::size_t row, const std::optional<std::size_t>& c) {
   if (!c) return std::nullopt;
   return cell_optional_double(t, row, *c);
@@ -64,12 +100,16 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
   const auto c_shape = find_column(t, "shape_class");
   const auto c_mode = find_column(t, "rotation_mode");
   std::vector<AggregateRow> out;
+  std::map<long long, std::size_t> seen;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     AggregateRow a;
     a.id = cell_integer(t, r, c_id);
+    if (a.id < 0) throw FileError(path, row_column(t, r, c_id), "an aggregate id is >= 0");
+    check_unique(seen, a.id, t, r, c_id);
     a.n_particles = cell_integer(t, r, c_n);
-    a.mass_kg = cell_double(t, r, c_m);
-    a.diameter_km = cell_double(t, r, c_d);
+    if (a.n_particles < 1) throw FileError(path, row_column(t, r, c_n), "an aggregate has at least one particle");
+    a.mass_kg = positive_cell(t, r, c_m);
+    a.diameter_km = positive_cell(t, r, c_d, true);
     a.period_h = optional_column_value(t, r, c_p);
     a.beta = optional_column_value(t, r, c_beta);
     a.gamma = optional_column_value(t, r, c_gamma);
@@ -82,18 +122,32 @@ std::vector<AggregateRow> read_aggregates(const std::string& path) {
   return out;
 }
 
-std::vector<SystemRow> read_systems(const std::string& path) {
+// `aggregates`: the ids of aggregates.csv; every member and primary must be one of them.
+std::vector<SystemRow> read_systems(const std::string& path, const std::map<long long, std::size_t>& aggregates) {
   const CsvTable t = read_csv_file(path);
   const auto c_id = require_column(t, "system_id");
   const auto c_members = require_column(t, "member_ids");
   const auto c_frac = require_column(t, "primary_mass_fraction");
+  const auto c_primary = find_column(t, "primary_id");
   const auto c_groups = find_column(t, "bouncing_groups");  // ';' between groups, ' ' within
   std::vector<SystemRow> out;
+  std::map<long long, std::size_t> seen;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     SystemRow s;
     s.id = cell_integer(t, r, c_id);
+    check_unique(seen, s.id, t, r, c_id);
     s.member_ids = parse_member_ids(t, r, c_members);
-    s.primary_mass_fraction = cell_double(t, r, c_frac);
+    for (long long id : s.member_ids)
+      if (!aggregates.count(id))
+        throw FileError(path, row_column(t, r, c_members),
+                        "member " + std::to_string(id) + " is not an aggregate_id of aggregates.csv");
+    if (c_primary) {
+      const long long primary = cell_integer(t, r, *c_primary);
+      if (std::find(s.member_ids.begin(), s.member_ids.end(), primary) == s.member_ids.end())
+        throw FileError(path, row_column(t, r, *c_primary),
+                        "primary " + std::to_string(primary) + " is not one of the system's member_ids");
+    }
+    s.primary_mass_fraction = positive_cell(t, r, c_frac);
     if (c_groups && !t.rows[r][*c_groups].empty()) {
       std::stringstream groups(t.rows[r][*c_groups]);
       std::string group;
@@ -113,7 +167,8 @@ std::vector<SystemRow> read_systems(const std::string& path) {
   return out;
 }
 
-std::vector<BinaryRow> read_binaries(const std::string& path) {
+// Primaries and secondaries must be aggregates of aggregates.csv.
+std::vector<BinaryRow> read_binaries(const std::string& path, const std::map<long long, std::size_t>& aggregates) {
   const CsvTable t = read_csv_file(path);
   const auto c_sys = require_column(t, "system_id");
   const auto c_p = require_column(t, "primary_id");
@@ -132,8 +187,14 @@ std::vector<BinaryRow> read_binaries(const std::string& path) {
     b.system_id = cell_integer(t, r, c_sys);
     b.primary_id = cell_integer(t, r, c_p);
     b.secondary_id = cell_integer(t, r, c_s);
-    b.m1_kg = cell_double(t, r, c_m1);
-    b.m2_kg = cell_double(t, r, c_m2);
+    for (const auto [id, c] : {std::pair{b.primary_id, c_p}, std::pair{b.secondary_id, c_s}})
+      if (!aggregates.count(id))
+        throw FileError(path, row_column(t, r, c),
+                        std::to_string(id) + " is not an aggregate_id of aggregates.csv");
+    if (b.primary_id == b.secondary_id)
+      throw FileError(path, row_column(t, r, c_s), "the secondary is the primary");
+    b.m1_kg = positive_cell(t, r, c_m1);
+    b.m2_kg = positive_cell(t, r, c_m2);
     b.a_km = cell_double(t, r, c_a);
     b.e = cell_double(t, r, c_e);
     b.i_deg = cell_double(t, r, c_i);
@@ -281,8 +342,10 @@ RunData load_run(const std::string& run_directory) {
     }
   }
   run.aggregates = read_aggregates((cat / "aggregates.csv").string());
-  run.systems = read_systems((cat / "systems.csv").string());
-  run.binaries = read_binaries((cat / "binaries.csv").string());
+  std::map<long long, std::size_t> aggregate_ids;
+  for (std::size_t k = 0; k < run.aggregates.size(); ++k) aggregate_ids[run.aggregates[k].id] = k;
+  run.systems = read_systems((cat / "systems.csv").string(), aggregate_ids);
+  run.binaries = read_binaries((cat / "binaries.csv").string(), aggregate_ids);
   if (fs::exists(cat / "growth.csv")) run.growth = read_growth((cat / "growth.csv").string());
   run.analysed = true;
 
@@ -311,14 +374,37 @@ RunData load_run(const std::string& run_directory) {
 
 std::vector<RunData> load_suite_runs(const std::string& suite_directory) {
   const fs::path runs_dir = fs::path(suite_directory) / "runs";
-  if (!fs::is_directory(runs_dir))
+  std::error_code ec;
+  if (!fs::is_directory(runs_dir, ec))
     throw FileError(runs_dir.string(), "", "no runs/ folder (is this a suite folder written by cairn suite?)");
-  std::vector<std::string> dirs;
+  std::set<std::string> names;
   for (const auto& entry : fs::directory_iterator(runs_dir))
-    if (entry.is_directory()) dirs.push_back(entry.path().string());
-  std::sort(dirs.begin(), dirs.end());
+    if (entry.is_directory()) names.insert(entry.path().filename().string());
+  // SUITE/runs.txt (written by cairn suite) lists every run of the suite: a listed run
+  // whose folder is gone is reported as missing, not left out of the count.
+  std::set<std::string> missing;
+  const fs::path list = fs::path(suite_directory) / "runs.txt";
+  if (fs::exists(list, ec)) {
+    for (const auto& line : read_lines(list.string())) {
+      if (line.empty()) continue;
+      if (!names.count(line)) missing.insert(line);
+    }
+  }
   std::vector<RunData> runs;
-  for (const auto& d : dirs) runs.push_back(load_run(d));
+  std::set<std::string> all = names;
+  all.insert(missing.begin(), missing.end());
+  for (const auto& name : all) {
+    if (missing.count(name)) {
+      RunData run;
+      run.name = name;
+      run.directory = (runs_dir / name).string();
+      run.suite_label = suite_label_from_run_name(name);
+      run.problem = "run folder missing (listed in runs.txt, no runs/" + name + "/)";
+      runs.push_back(std::move(run));
+      continue;
+    }
+    runs.push_back(load_run((runs_dir / name).string()));
+  }
   return runs;
 }
 

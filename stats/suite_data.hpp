@@ -91,7 +91,12 @@ struct RunData {
 
 // Reads one run folder; a folder without catalogue/ gives analysed = false.
 RunData load_run(const std::string& run_directory);
-// Every folder in SUITE/runs/, sorted by name. Throws FileError when runs/ is missing.
+// Every folder in SUITE/runs/, and every run SUITE/runs.txt lists whose folder is gone
+// (analysed = false, problem "run folder missing ..."), sorted by name. Checks each
+// catalogue as it reads it: a repeated aggregate or system id, a mass that is not > 0,
+// a member, primary or secondary that is not an aggregate of aggregates.csv, or a row
+// with a cell missing is a FileError naming the file,
+// row and column. Throws FileError when runs/ is missing.
 std::vector<RunData> load_suite_runs(const std::string& suite_directory);
 
 }  // namespace cairn::stats
