@@ -129,7 +129,8 @@ void add_convert_command(CLI::App& app) {
       "convert",
       "Convert a snapshot: any readable format (PKDGRAV ss, tipsy, REBOUND binary or\n"
       "Simulationarchive, Cairn HDF5; detected by content) -> Cairn HDF5, and Cairn HDF5 ->\n"
-      "PKDGRAV ss (standard records, G = 1, AU, M_sun). The output is written atomically.\n"
+      "PKDGRAV ss (standard records, G = 1, AU, M_sun). The output is written atomically and an\n"
+      "existing file is replaced only with --force.\n"
       "Unit flags give the foreign file's code units (read or written); by default PKDGRAV's\n"
       "AU and M_sun, with the time unit derived from G. The output records its source, format,\n"
       "unit decisions, this command line and the cairn version: /provenance in a Cairn file, the\n"
