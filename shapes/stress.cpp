@@ -60,8 +60,8 @@ EllipsoidStress ellipsoid_stress(double beta, double gamma, double Omega) {
   const bool ok = std::isfinite(beta) && std::isfinite(gamma) && std::isfinite(Omega) && beta >= 0.0 &&
                   beta <= gamma && gamma < 1.0 && Omega >= 0.0 && Omega <= kMaxScaledSpin;
   if (!ok) {
-    throw Error("ellipsoid_stress: need 0 <= beta <= gamma < 1 and 0 <= Omega <= " + num(kMaxScaledSpin) +
-                " (finite; larger Omega overflows the stresses); got beta=" +
+    throw Error("ellipsoid_stress: need 0 <= beta <= gamma < 1 and Omega >= 0 (finite, Omega at most " +
+                num(kMaxScaledSpin) + ": a larger Omega overflows the stresses); got beta=" +
                 num(beta) + ", gamma=" + num(gamma) + ", Omega=" + num(Omega));
   }
   const double q = 1.0 - beta;   // b/a

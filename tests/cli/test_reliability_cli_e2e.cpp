@@ -119,7 +119,7 @@ TEST(ReliabilityShape, JsonNeverHoldsInfOrNan) {
     EXPECT_EQ(r.exit_code, 1) << omega;
     EXPECT_TRUE(r.out.empty()) << r.out;
     EXPECT_EQ(n_lines(r.err), 1u) << r.err;
-    EXPECT_NE(r.err.find("Omega <= 1e+150"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("Omega at most 1e+150"), std::string::npos) << r.err;
     const auto text = run_cairn(std::string("shape --beta 0.2 --gamma 0.3 --omega ") + omega);
     EXPECT_EQ(text.exit_code, 1);
     EXPECT_EQ(text.out.find("inf"), std::string::npos) << text.out;
