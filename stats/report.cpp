@@ -36,6 +36,7 @@ void write_gallery(ReportContext& c) {
 using Section = void (*)(ReportContext&);
 constexpr Section report_sections[] = {
     write_title,
+    write_caveat,                // stats/report_comparability.cpp
     write_resolution,
     write_table2_planetesimals,
     write_table3_binaries,

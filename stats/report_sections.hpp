@@ -111,8 +111,24 @@ struct SpinningBody {
 };
 std::vector<SpinningBody> spinning_planetesimals(const RunData& run, const ReportOptions& o);
 
+// Comparability (stats/report_comparability.cpp). The smallest a/R_Hill a binary can have in
+// these runs: its members (>= min_particles particles each) touch as solid spheres.
+struct ResolvableOrbits {
+  bool known = false;      // no run with n_particles and mass: nothing derived
+  double any_pair = 0.0;   // lightest member beside the rest of the cloud (the lowest possible)
+  double equal_pair = 0.0; // two equal members of min_particles (any equal pair: mass-independent)
+  double a_sun_au = 0.0;
+};
+double contact_a_over_rhill(double n1, double n2, double particle_mass_kg, double density_kg_m3, double a_sun_au);
+ResolvableOrbits resolvable_orbits(const std::vector<const RunData*>& runs, long long min_particles);
+// The note beside a table-5 row [low, high): "yes", "**partly**: ..." or "**not comparable**: ...".
+std::string orbit_class_comparability(const ResolvableOrbits& r, double low, double high);
+// The paragraph under table 5 saying where that floor lies and why ("" when unknown).
+std::string orbit_floor_note(const ResolvableOrbits& r);
+
 // Sections, in report order (stats/report.cpp lists them).
 void write_title(ReportContext& c);
+void write_caveat(ReportContext& c);  // the suite file's `caveat`, above the tables
 void write_resolution(ReportContext& c);
 void write_table2_planetesimals(ReportContext& c);
 void write_table3_binaries(ReportContext& c);

@@ -260,6 +260,7 @@ void write_table5_orbit_classes(ReportContext& c) {
     }
   }
   std::vector<Row> csv5, md5;
+  const ResolvableOrbits resolvable = resolvable_orbits(c.runs, c.o.planetesimal_min_particles);
   const double lows[] = {0.0, bounds.tight_min, bounds.wide_min, bounds.ultra_wide_min};
   const double highs[] = {bounds.tight_min, bounds.wide_min, bounds.ultra_wide_min, HUGE_VAL};
   for (int k = 0; k < 4; ++k) {
@@ -271,7 +272,7 @@ void write_table5_orbit_classes(ReportContext& c) {
     md5.push_back({orbit_class_name(oc), num(lows[k]) + " ≤ a/R_H < " + num(highs[k]),
                    fixed(f_mm, 2) + " (" + std::to_string(n_mm[oc]) + "/" + std::to_string(total_mm) + ")", pub_mm,
                    fixed(f_total, 2) + " (" + std::to_string(n_total[oc]) + "/" + std::to_string(total) + ")",
-                   pub_total});
+                   pub_total, orbit_class_comparability(resolvable, lows[k], highs[k])});
   }
   c.csv("tables/table5_orbit_classes.csv",
         {"class", "a_over_RHill_min", "a_over_RHill_max", "f_mm", "f_total", "n_runs", "n_mm", "n_total"}, csv5);
@@ -279,7 +280,8 @@ void write_table5_orbit_classes(ReportContext& c) {
           "bound). f_mm: the most massive binary (largest m1 + m2) of each run; f_total: every binary. "
           "`tables/table5_orbit_classes.csv`.\n\n";
   c.md += markdown_table({"class", "definition", "f_mm (this suite)", "f_mm (paper)", "f_total (this suite)",
-                          "f_total (paper)"}, md5);
+                          "f_total (paper)", "comparable with the paper?"}, md5);
+  c.md += orbit_floor_note(resolvable);
 }
 
 namespace {

@@ -111,7 +111,7 @@ std::uint64_t positive_integer(const toml::value& v, const std::string& origin, 
   return static_cast<std::uint64_t>(v.as_integer());
 }
 
-const std::set<std::string> known_suite_keys = {"name", "description", "seed_base", "runs_per_point",
+const std::set<std::string> known_suite_keys = {"name", "description", "caveat", "seed_base", "runs_per_point",
                                                 "base_scene", "base", "group"};
 const std::set<std::string> known_group_keys = {"suite", "runs_per_point", "set", "axis"};
 const std::set<std::string> known_axis_keys = {"keys", "label", "values"};
@@ -210,6 +210,10 @@ Suite parse_suite_text(const std::string& text, const std::string& origin, const
   }
   if (t.count("description") && t.at("description").is_string())
     suite.description = t.at("description").as_string().str;
+  if (t.count("caveat")) {
+    if (!t.at("caveat").is_string()) throw FileError(origin, "caveat", "must be a string");
+    suite.caveat = t.at("caveat").as_string().str;
+  }
   if (t.count("seed_base")) suite.seed_base = positive_integer(t.at("seed_base"), origin, "seed_base");
   std::uint64_t default_runs = 1;
   if (t.count("runs_per_point")) default_runs = positive_integer(t.at("runs_per_point"), origin, "runs_per_point");

@@ -42,6 +42,7 @@ struct SuiteGroup {
 struct Suite {
   std::string name;
   std::string description;
+  std::string caveat;                              // what the numbers can / cannot be compared with (report)
   std::uint64_t seed_base = 1;                     // k-th run of the expansion (0-based): seed_base + k
   FlatScene base;
   std::vector<SuiteGroup> groups;
