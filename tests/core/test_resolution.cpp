@@ -60,7 +60,7 @@ TEST(Resolution, KnScalesAsParticleMassOverRadiusSquared) {
 }
 
 TEST(Resolution, MatchesTheDemoSuitesHandScaledStiffness) {
-  // data/suites/demo.toml sets k_n = 4.64e11 at N = 1000 by hand (3 digits).
+  // k_n = 4.64e11 at N = 1000: the value data/suites/demo.toml set by hand before issue 21 (3 digits).
   const Scene s = parse_scene_text(scaled_scene(1000), "s.toml");
   EXPECT_NEAR(*s.contacts->k_n, 4.64e11, 0.0005 * 4.64e11);
   // data/scenes/small.toml: 3.684e11 at N = 2000.
