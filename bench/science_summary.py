@@ -13,6 +13,7 @@ import csv
 import glob
 import math
 import os
+import re
 import statistics
 import sys
 
@@ -70,18 +71,19 @@ def point_table(out, catalogue, min_particles):
     lines = ["| point | runs | contact floor a/R_H | N_p / run | binaries / run | a/R_H min | a/R_H median | ultra-tight | tight | wide | "
              "ultra-wide | mm ultra-wide | largest M/M_cloud | peak overlap (max over runs) | shapes (≥ 50 particles) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    groups = {}
     for point in sorted(glob.glob(os.path.join(out, "*", "runs"))):
         name = os.path.basename(os.path.dirname(point))
-        groups = {}
         for run in sorted(glob.glob(os.path.join(point, "*"))):
             s = run_stats(run, catalogue, min_particles)
             if s is None:
                 continue
-            # OUT/<point>-partK/ holds more seeds of <point> run in another shell (--only sx-rNN).
-            key = name.split("-part")[0]
+            # OUT/<point>-partK[-label]/ holds more seeds of <point>[-label] run in another shell.
+            key = re.sub(r"-part\d+", "", name)
             if key == "ladder":
                 key += ":" + os.path.basename(run).rsplit("-", 1)[0]
             groups.setdefault(key, []).append(s)
+    if True:
         for key, ss in sorted(groups.items()):
             a = [x for s in ss for x in s["a"]]
             mm = [s["mm"] for s in ss if s["mm"] is not None]
