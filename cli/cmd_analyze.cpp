@@ -16,6 +16,7 @@
 #include "render/xdmf.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "core/text.hpp"
 
 namespace cairn::cli {
 
@@ -52,26 +53,6 @@ struct AnalyzeOptions {
   CLI::Option* time_flag = nullptr;
 };
 
-Vec3 parse_axis(const std::string& text) {
-  std::stringstream ss(text);
-  std::string item;
-  std::vector<double> v;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw Error("--reference-axis: cannot read '" + item + "' as a number (expected x,y,z)");
-    }
-  }
-  if (v.size() != 3) throw Error("--reference-axis: expected three numbers x,y,z, got '" + text + "'");
-  const Vec3 axis(v[0], v[1], v[2]);
-  if (!axis.allFinite() || !(axis.norm() > 0.0))
-    throw Error("--reference-axis: must be a finite nonzero vector, got '" + text + "'");
-  return axis;
-}
-
 SnapshotAnalysisOptions analysis_options(const AnalyzeOptions& o) {
   SnapshotAnalysisOptions a;
   a.params.aggregates.min_particles = o.min_particles;
@@ -92,7 +73,7 @@ SnapshotAnalysisOptions analysis_options(const AnalyzeOptions& o) {
   if (*o.time_flag) a.load.time_unit_s = o.time_unit_s;
   if (*o.mass_flag) a.cloud_mass_kg = o.cloud_mass_kg;
   if (*o.a_sun_flag) a.a_sun_m = o.a_sun_au * units::AU_m;
-  if (*o.axis_flag) a.reference_axis = parse_axis(o.reference_axis);
+  if (*o.axis_flag) a.reference_axis = parse_vec3(o.reference_axis, "--reference-axis");
   return a;
 }
 

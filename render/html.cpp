@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "render/image.hpp"
 
 namespace cairn::render {
@@ -14,26 +15,6 @@ namespace cairn::render {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
-
-std::string trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  const auto b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
 
 bool starts_with(const std::string& s, const std::string& p) { return s.rfind(p, 0) == 0; }
 
@@ -56,9 +37,9 @@ struct Converter {
     const std::string mime = mime_type(path);
     std::ifstream f(path, std::ios::binary);
     if (mime.empty() || !f)
-      return "<span class=\"missing\">(picture not found: " + escape(src) + ")</span>";
+      return "<span class=\"missing\">(picture not found: " + escape_markup(src) + ")</span>";
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    return "<img alt=\"" + escape(alt) + "\" title=\"" + escape(src) + "\" src=\"data:" + mime + ";base64," +
+    return "<img alt=\"" + escape_markup(alt) + "\" title=\"" + escape_markup(src) + "\" src=\"data:" + mime + ";base64," +
            base64(bytes) + "\">";
   }
 
@@ -71,7 +52,7 @@ struct Converter {
       if (c == '`') {
         const auto end = s.find('`', i + 1);
         if (end != std::string::npos) {
-          out += "<code>" + escape(s.substr(i + 1, end - i - 1)) + "</code>";
+          out += "<code>" + escape_markup(s.substr(i + 1, end - i - 1)) + "</code>";
           i = end + 1;
           continue;
         }
@@ -85,7 +66,7 @@ struct Converter {
           const std::string text = s.substr(open + 1, close - open - 1);
           const std::string target = s.substr(close + 2, end - close - 2);
           out += is_image ? image(text, target)
-                          : "<a href=\"" + escape(target) + "\">" + inline_md(text) + "</a>";
+                          : "<a href=\"" + escape_markup(target) + "\">" + inline_md(text) + "</a>";
           i = end + 1;
           continue;
         }
@@ -170,7 +151,7 @@ struct Converter {
       if (starts_with(t, "```")) {
         flush_para();
         out += "<pre><code>";
-        for (++k; k < lines.size() && !starts_with(trim(lines[k]), "```"); ++k) out += escape(lines[k]) + "\n";
+        for (++k; k < lines.size() && !starts_with(trim(lines[k]), "```"); ++k) out += escape_markup(lines[k]) + "\n";
         out += "</code></pre>\n";
         continue;
       }
@@ -293,7 +274,7 @@ std::string markdown_to_html(const std::string& markdown, const std::string& bas
   const Converter conv{base_dir};
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" +
-                     escape(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
+                     escape_markup(title) + "</title>\n<style>" + kStyle + "</style>\n</head>\n<body>\n";
   html += conv.convert(markdown);
   html += "<script>" + std::string(kSortScript) + "</script>\n</body>\n</html>\n";
   return html;

@@ -9,6 +9,7 @@
 #include "analysis/spin.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "core/text.hpp"
 #include "render/text.hpp"
 
 namespace cairn::render {
@@ -79,23 +80,27 @@ Vec3 any_perpendicular(const Vec3& n) {
   return n.cross(e).normalized();
 }
 
-Vec3 parse_direction(const std::string& text) {
-  std::stringstream ss(text);
-  std::string item;
-  std::vector<double> v;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw Error("--view: expected x, y, z, -x, -y, -z, pole, equator or a,b,c; got '" + text + "'");
-    }
+struct MassWeighted {
+  double mass_kg;  // sum m_i
+  Vec3 mean;       // sum m_i x_i / sum m_i
+};
+
+// The members' total mass and mass-weighted mean of x, summed in member order.
+MassWeighted mass_weighted_mean(const Particles& p, std::span<const std::uint32_t> members,
+                                const std::vector<Vec3>& x) {
+  MassWeighted w{0.0, Vec3::Zero()};
+  for (const std::uint32_t i : members) {
+    w.mass_kg += p.mass_kg[i];
+    w.mean += p.mass_kg[i] * x[i];
   }
-  const Vec3 d = v.size() == 3 ? Vec3(v[0], v[1], v[2]) : Vec3::Zero();
-  if (v.size() != 3 || !d.allFinite() || !(d.norm() > 0.0))
-    throw Error("--view: a direction must be three finite numbers a,b,c not all zero; got '" + text + "'");
-  return d.normalized();
+  w.mean /= w.mass_kg;
+  return w;
+}
+
+// A direction a,b,c (unit length), the --view option's last form.
+Vec3 parse_direction(const std::string& text) {
+  return parse_vec3(text, "--view", "x, y, z, -x, -y, -z, pole, equator or three finite numbers a,b,c not all zero")
+      .normalized();
 }
 
 }  // namespace
@@ -137,14 +142,9 @@ Camera fit_camera(const Particles& p, std::span<const std::uint32_t> members, co
     members = all;
   }
   if (members.empty()) throw Error("render: no particles to draw");
-  // Centre of mass, summed in member order.
-  double m = 0.0;
-  Vec3 com = Vec3::Zero();
-  for (const std::uint32_t i : members) {
-    m += p.mass_kg[i];
-    com += p.mass_kg[i] * p.position_m[i];
-  }
-  com /= m;
+  const MassWeighted centre = mass_weighted_mean(p, members, p.position_m);
+  const double m = centre.mass_kg;
+  const Vec3 com = centre.mean;
   Vec3 axis = Vec3::Zero(), long_axis = Vec3::Zero();
   if (o.view == "pole" || o.view == "equator") {
     const RigidSpin spin = rigid_spin(p, members);
@@ -221,13 +221,7 @@ SphereSet make_spheres(const Particles& p, std::span<const std::uint32_t> member
   }
   std::vector<double> value(members.size(), std::numeric_limits<double>::quiet_NaN());
   if (o.colour_by == ColourBy::speed) {
-    double m = 0.0;
-    Vec3 v = Vec3::Zero();
-    for (const std::uint32_t i : members) {
-      m += p.mass_kg[i];
-      v += p.mass_kg[i] * p.velocity_m_s[i];
-    }
-    v /= m;
+    const Vec3 v = mass_weighted_mean(p, members, p.velocity_m_s).mean;  // centre-of-mass velocity
     for (std::size_t k = 0; k < members.size(); ++k) value[k] = (p.velocity_m_s[members[k]] - v).norm();
   } else if (o.colour_by == ColourBy::spin) {
     for (std::size_t k = 0; k < members.size(); ++k) value[k] = p.spin_rad_s[members[k]].norm();

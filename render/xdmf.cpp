@@ -8,6 +8,7 @@
 #include "core/formats.hpp"
 #include "core/hdf5_util.hpp"
 #include "core/snapshot.hpp"
+#include "core/text.hpp"
 
 namespace cairn::render {
 
@@ -31,18 +32,6 @@ std::vector<std::uint64_t> catalogue_ids(const std::string& path) {
 std::string item(const std::string& dims, const std::string& type, int precision, const std::string& ref) {
   return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type + "\" Precision=\"" +
          std::to_string(precision) + "\" Format=\"HDF\">" + ref + "</DataItem>";
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -92,8 +81,8 @@ XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params)
       agg_ref = fs::relative(side, dir).string() + ":/particles/aggregate_id";
       ++result.n_from_sidecar;
     }
-    const std::string ref = xml_escape(name) + ":/particles/";
-    x << "   <Grid Name=\"" << xml_escape(stem) << "\" GridType=\"Uniform\">\n"
+    const std::string ref = escape_markup(name) + ":/particles/";
+    x << "   <Grid Name=\"" << escape_markup(stem) << "\" GridType=\"Uniform\">\n"
       << "    <Time Value=\"" << snap.time_s << "\"/>\n"
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\"/>\n"
       << "    <Geometry GeometryType=\"XYZ\">\n     " << item(N3, "Float", 8, ref + "position") << "\n    </Geometry>\n";
@@ -106,7 +95,7 @@ XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params)
     attribute("radius_m", "Scalar", item(N, "Float", 8, ref + "radius"));
     attribute("mass_kg", "Scalar", item(N, "Float", 8, ref + "mass"));
     attribute("id", "Scalar", item(N, "UInt", 8, ref + "id"));
-    attribute("aggregate_id", "Scalar", item(N, "Int", 8, xml_escape(agg_ref)));
+    attribute("aggregate_id", "Scalar", item(N, "Int", 8, escape_markup(agg_ref)));
     x << "   </Grid>\n";
     ++result.n_snapshots;
   }

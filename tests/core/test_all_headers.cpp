@@ -34,6 +34,7 @@
 #include "core/resolution.hpp"
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "core/version.hpp"
 #include "integrator/contact_search.hpp"
@@ -98,6 +99,7 @@ const std::vector<std::string> kIncluded = {
     "core/resolution.hpp",
     "core/scene.hpp",
     "core/snapshot.hpp",
+    "core/text.hpp",
     "core/units.hpp",
     "core/version.hpp",
     "integrator/contact_search.hpp",
