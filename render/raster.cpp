@@ -54,30 +54,45 @@ Eigen::Vector2d project_to_pixels(const Vec3& point_m, const Camera& c, int widt
   return {0.5 * width + u / pixel_m, 0.5 * height - v / pixel_m};
 }
 
-Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSettings& s) {
-  validate(cam, s);
-  const std::size_t n = spheres.size();
-  if (spheres.radius_m.size() != n || spheres.colour.size() != n)
-    throw Error("render: sphere arrays have different lengths");
-  if (n >= kNoSphere) throw Error("render: too many spheres");
-  const int W = s.width * s.supersample, H = s.height * s.supersample;
-  const double sample_m = 2.0 * cam.half_height_m / H;  // plane size of one sample
-  const bool persp = cam.projection == Projection::perspective;
-  const double D = cam.distance_m;
-  const Vec3 right = cam.right();
+namespace {
 
-  // Camera coordinates and sample-space bounding boxes.
-  std::vector<CameraSpace> cs(n);
-  std::vector<Box> box(n);
-  const int n_bands = (H + kBandRows - 1) / kBandRows;
-  std::vector<std::vector<std::uint32_t>> band(n_bands);
+// The supersampled sample plane: W x H samples of sample_m each, and the projection.
+struct SampleGrid {
+  int W, H;
+  double sample_m;  // plane size of one sample
+  bool persp;
+  double D;         // camera distance (perspective)
+  // Sample (col, row) has its centre at u = (col + 0.5 - W/2) s, v = (H/2 - row - 0.5) s.
+  double u_of(int col) const { return (col + 0.5 - 0.5 * W) * sample_m; }
+  double v_of(int row) const { return (0.5 * H - row - 0.5) * sample_m; }
+};
+
+// Each sphere in camera coordinates, its sample box, and the bands of kBandRows rows
+// listing the spheres whose box reaches into them.
+struct Binned {
+  std::vector<CameraSpace> cs;
+  std::vector<Box> box;
+  std::vector<std::vector<std::uint32_t>> band;
+};
+
+Binned bin_spheres(const SphereSet& spheres, const Camera& cam, const SampleGrid& g) {
+  const std::size_t n = spheres.size();
+  const int W = g.W, H = g.H;
+  const double sample_m = g.sample_m, D = g.D;
+  const Vec3 right = cam.right();
+  Binned out;
+  std::vector<CameraSpace>& cs = out.cs;
+  std::vector<Box>& box = out.box;
+  cs.resize(n);
+  box.resize(n);
+  out.band.resize((H + kBandRows - 1) / kBandRows);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 q = spheres.centre_m[i] - cam.target_m;
     const double r = spheres.radius_m[i];
     cs[i] = {q.dot(right), q.dot(cam.up), q.dot(cam.forward), r};
     if (!(r > 0.0) || !std::isfinite(r) || !q.allFinite()) continue;
     double u0, u1, v0, v1;  // extent in the target plane (m)
-    if (!persp) {
+    if (!g.persp) {
       u0 = cs[i].x - r, u1 = cs[i].x + r, v0 = cs[i].y - r, v1 = cs[i].y + r;
     } else {
       const double ze = cs[i].z + D;  // depth from the eye
@@ -93,24 +108,41 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
       range(cs[i].x, u0, u1);
       range(cs[i].y, v0, v1);
     }
-    // Sample (col, row) has its centre at u = (col + 0.5 - W/2) s, v = (H/2 - row - 0.5) s.
+    // Inverse of SampleGrid::u_of / v_of.
     const double c0 = std::floor(u0 / sample_m + 0.5 * W - 0.5), c1 = std::ceil(u1 / sample_m + 0.5 * W - 0.5);
     const double r0 = std::floor(0.5 * H - v1 / sample_m - 0.5), r1 = std::ceil(0.5 * H - v0 / sample_m - 0.5);
     if (c1 < 0 || r1 < 0 || c0 > W - 1 || r0 > H - 1) continue;
     box[i] = {static_cast<int>(std::max(0.0, c0)), static_cast<int>(std::min<double>(W - 1, c1)),
               static_cast<int>(std::max(0.0, r0)), static_cast<int>(std::min<double>(H - 1, r1))};
-    for (int b = box[i].y0 / kBandRows; b <= box[i].y1 / kBandRows; ++b) band[b].push_back(static_cast<std::uint32_t>(i));
+    for (int b = box[i].y0 / kBandRows; b <= box[i].y1 / kBandRows; ++b)
+      out.band[b].push_back(static_cast<std::uint32_t>(i));
   }
+  return out;
+}
 
-  std::vector<float> depth(static_cast<std::size_t>(W) * H, std::numeric_limits<float>::infinity());
-  std::vector<std::uint32_t> owner(static_cast<std::size_t>(W) * H, kNoSphere);
+// Per sample: the nearest sphere (kNoSphere where none) and its ray depth.
+struct DepthBuffer {
+  std::vector<float> depth;
+  std::vector<std::uint32_t> owner;
+};
 
+DepthBuffer depth_pass(Binned& bins, const SampleGrid& g) {
+  const int W = g.W, H = g.H;
+  const double D = g.D;
+  const bool persp = g.persp;
+  const std::vector<CameraSpace>& cs = bins.cs;
+  const std::vector<Box>& box = bins.box;
+  DepthBuffer buf{std::vector<float>(static_cast<std::size_t>(W) * H, std::numeric_limits<float>::infinity()),
+                  std::vector<std::uint32_t>(static_cast<std::size_t>(W) * H, kNoSphere)};
+  std::vector<float>& depth = buf.depth;
+  std::vector<std::uint32_t>& owner = buf.owner;
+  const int n_bands = static_cast<int>(bins.band.size());
 #pragma omp parallel for schedule(dynamic, 1)
   for (int b = 0; b < n_bands; ++b) {
     const int row_lo = b * kBandRows, row_hi = std::min(H - 1, row_lo + kBandRows - 1);
     // Front to back (nearest point first, then index): hidden samples are rejected before
     // the square root. The order is a function of the scene, not of the threads.
-    std::vector<std::uint32_t>& list = band[b];
+    std::vector<std::uint32_t>& list = bins.band[b];
     std::sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t c) {
       const double fa = cs[a].z - cs[a].r, fc = cs[c].z - cs[c].r;
       return fa < fc || (fa == fc && a < c);
@@ -123,11 +155,11 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
                                                    : c.z - c.r);
       const int y0 = std::max(row_lo, box[i].y0), y1 = std::min(row_hi, box[i].y1);
       for (int row = y0; row <= y1; ++row) {
-        const double v = (0.5 * H - row - 0.5) * sample_m;
+        const double v = g.v_of(row);
         std::size_t k = static_cast<std::size_t>(row) * W + box[i].x0;
         for (int col = box[i].x0; col <= box[i].x1; ++col, ++k) {
           if (front >= depth[k]) continue;   // this sphere cannot be nearer here
-          const double u = (col + 0.5 - 0.5 * W) * sample_m;
+          const double u = g.u_of(col);
           double t;
           if (!persp) {
             // Ray (u, v, z) along +z meets the sphere at z = zc - sqrt(r^2 - du^2 - dv^2).
@@ -154,8 +186,15 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
       }
     }
   }
+  return buf;
+}
 
-  // Shade every sample, then average each supersample block.
+// Shades every sample (Blinn-Phong), then averages each supersample block into a pixel.
+Image shade(const SphereSet& spheres, const std::vector<CameraSpace>& cs, const DepthBuffer& buf,
+            const SampleGrid& g, const RasterSettings& s) {
+  const int W = g.W;
+  const double D = g.D;
+  const std::vector<float>& depth = buf.depth;
   const Vec3 light = Vec3(-0.45, 0.55, -0.70).normalized();   // camera coordinates: up-left, towards the viewer
   const Vec3 half_vec = (light + Vec3(0, 0, -1)).normalized();  // Blinn-Phong half vector (viewer at -z)
   Image out = make_image(s.width, s.height, s.background);
@@ -168,19 +207,19 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
       float acc[3] = {0, 0, 0};
       for (int sy = 0; sy < ss; ++sy) {
         const int row = py * ss + sy;
-        const double v = (0.5 * H - row - 0.5) * sample_m;
+        const double v = g.v_of(row);
         for (int sx = 0; sx < ss; ++sx) {
           const int col = px * ss + sx;
           const std::size_t k = static_cast<std::size_t>(row) * W + col;
-          const std::uint32_t i = owner[k];
+          const std::uint32_t i = buf.owner[k];
           if (i == kNoSphere) {
             for (int ch = 0; ch < 3; ++ch) acc[ch] += bg[ch];
             continue;
           }
-          const double u = (col + 0.5 - 0.5 * W) * sample_m;
+          const double u = g.u_of(col);
           const CameraSpace& c = cs[i];
           Vec3 hit;
-          if (!persp) {
+          if (!g.persp) {
             hit = Vec3(u, v, depth[k]);
           } else {
             const Vec3 d = Vec3(u, v, D).normalized();
@@ -207,6 +246,21 @@ Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSe
     }
   }
   return out;
+}
+
+}  // namespace
+
+Image render_spheres(const SphereSet& spheres, const Camera& cam, const RasterSettings& s) {
+  validate(cam, s);
+  const std::size_t n = spheres.size();
+  if (spheres.radius_m.size() != n || spheres.colour.size() != n)
+    throw Error("render: sphere arrays have different lengths");
+  if (n >= kNoSphere) throw Error("render: too many spheres");
+  const int W = s.width * s.supersample, H = s.height * s.supersample;
+  const SampleGrid g{W, H, 2.0 * cam.half_height_m / H, cam.projection == Projection::perspective, cam.distance_m};
+  Binned bins = bin_spheres(spheres, cam, g);
+  const DepthBuffer buf = depth_pass(bins, g);
+  return shade(spheres, bins.cs, buf, g, s);
 }
 
 }  // namespace cairn::render
