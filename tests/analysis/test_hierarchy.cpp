@@ -20,6 +20,16 @@ namespace {
 
 using testing::add_clump;
 using testing::clump_mass;
+
+// The catalogue holds exactly one system, with this multiplicity, architecture and structure.
+void expect_one_system(const Catalogue& c, int multiplicity, const std::string& architecture,
+                       const std::string& structure) {
+  ASSERT_EQ(c.systems.size(), 1u);
+  EXPECT_EQ(c.systems[0].multiplicity, multiplicity);
+  EXPECT_EQ(c.systems[0].architecture, architecture);
+  EXPECT_EQ(c.systems[0].structure, structure);
+}
+
 constexpr double kG = units::G_SI;
 constexpr double kDeg = units::pi / 180.0;
 // Elements recovered from clump centres of mass: each COM carries ~1e-16 relative
@@ -67,10 +77,7 @@ Particles binary(double r1, double r2, double a, double e, double i, double f = 
                  const Vec3& X = Vec3::Zero(), const Vec3& V = Vec3::Zero()) {
   const double m1 = clump_mass(r1), m2 = clump_mass(r2);
   const Split s = split(m1, m2, X, V, rel_state(m1 + m2, a, e, i, 0.4, 1.1, f));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, s.x1, s.v1, r1, id);
-  add_clump(p, s.x2, s.v2, r2, id);
+  Particles p = testing::clumps({{s.x1, s.v1, r1}, {s.x2, s.v2, r2}});
   return p;
 }
 
@@ -103,10 +110,7 @@ TEST(Hierarchy, HyperbolicFlybyIsTwoSingles) {
   const double m = clump_mass(1000.0);
   const RelativeState rel = state_from_elements(kG * 2 * m, 20e3, 1.5, 0.2, 0, 0, -1.0, Vec3::UnitZ());
   const Split s = split(m, m, Vec3::Zero(), Vec3::Zero(), rel);
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, s.x1, s.v1, 1000.0, id);
-  add_clump(p, s.x2, s.v2, 1000.0, id);
+  Particles p = testing::clumps({{s.x1, s.v1, 1000.0}, {s.x2, s.v2, 1000.0}});
   const Catalogue c = analyze(p);
   EXPECT_EQ(c.systems.size(), 2u);
   EXPECT_EQ(n_multiple(c), 0);
@@ -137,10 +141,7 @@ TEST(Hierarchy, BouncingPairIsOneSingle) {
   // Paper Sec. 3.3: bouncing systems are not binaries and will accrete into one body.
   const Catalogue c = analyze(binary(1000.0, 700.0, 30e3, 0.9, 0.1, units::pi));
   ASSERT_EQ(c.planetesimals.size(), 2u);
-  ASSERT_EQ(c.systems.size(), 1u);
-  EXPECT_EQ(c.systems[0].multiplicity, 1);
-  EXPECT_EQ(c.systems[0].architecture, "");
-  EXPECT_EQ(c.systems[0].structure, "[0 1]");
+  ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 1, "", "[0 1]"));
   ASSERT_EQ(c.systems[0].bouncing_groups.size(), 1u);
   EXPECT_EQ(c.systems[0].bouncing_groups[0], (std::vector<std::uint32_t>{0, 1}));
   EXPECT_NEAR(c.systems[0].primary_mass_fraction, 1.0, 1e-12);  // the group's whole mass
@@ -186,11 +187,9 @@ Particles triple(double a_in, double a_out, double e_out) {
   const Split outer = split(2 * mA, mC, Vec3::Zero(), Vec3::Zero(),
                             rel_state(2 * mA + mC, a_out, e_out, 10.0 * kDeg, 0.3, 0.2, 1.0));
   const Split inner = split(mA, mA, outer.x1, outer.v1, rel_state(2 * mA, a_in, 0.0, 0.0));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, inner.x1, inner.v1, 1000.0, id);
-  add_clump(p, inner.x2, inner.v2, 1000.0, id);
-  add_clump(p, outer.x2, outer.v2, 800.0, id);
+  Particles p = testing::clumps({{inner.x1, inner.v1, 1000.0},
+                                 {inner.x2, inner.v2, 1000.0},
+                                 {outer.x2, outer.v2, 800.0}});
   return p;
 }
 
@@ -263,23 +262,19 @@ Particles quadruple_2_2(const Vec3& shift_x = Vec3::Zero(), const Vec3& shift_v 
   const double mA = clump_mass(1000.0), mC = clump_mass(900.0);
   const Split outer = split(2 * mA, 2 * mC, shift_x, shift_v,
                             rel_state(2 * (mA + mC), 300e3, 0.0, 0.2, 0.0, 0.0, 0.5));
-  const Split ab = split(mA, mA, outer.x1, outer.v1, rel_state(2 * mA, 12e3, 0.0, 0.1));
+  const Split ab =
+      split(mA, mA, outer.x1, outer.v1, rel_state(2 * mA, 12e3, 0.0, 0.1));
   const Split cd = split(mC, mC, outer.x2, outer.v2, rel_state(2 * mC, 12e3, 0.05, 0.3));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, ab.x1, ab.v1, 1000.0, id);
-  add_clump(p, ab.x2, ab.v2, 1000.0, id);
-  add_clump(p, cd.x1, cd.v1, 900.0, id);
-  add_clump(p, cd.x2, cd.v2, 900.0, id);
+  Particles p = testing::clumps({{ab.x1, ab.v1, 1000.0},
+                                 {ab.x2, ab.v2, 1000.0},
+                                 {cd.x1, cd.v1, 900.0},
+                                 {cd.x2, cd.v2, 900.0}});
   return p;
 }
 
 TEST(Hierarchy, TwoPlusTwoQuadruple) {
   const Catalogue c = analyze(quadruple_2_2());
-  ASSERT_EQ(c.systems.size(), 1u);
-  EXPECT_EQ(c.systems[0].multiplicity, 4);
-  EXPECT_EQ(c.systems[0].architecture, "2+2");
-  EXPECT_EQ(c.systems[0].structure, "((0 1) (2 3))");
+  ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 4, "2+2", "((0 1) (2 3))"));
   ASSERT_EQ(c.orbits.size(), 3u);
   EXPECT_NEAR(c.orbits[0].orbit.a_m / 300e3, 1.0, kOrbit);
   EXPECT_NEAR(c.orbits[0].m1_kg / (2 * clump_mass(1000.0)), 1.0, 1e-12);
@@ -290,35 +285,28 @@ TEST(Hierarchy, ThreePlusOneQuadruple) {
   const double mA = clump_mass(1000.0), mC = clump_mass(900.0), mD = clump_mass(800.0);
   const double M3 = 2 * mA + mC;
   ASSERT_LT(400e3, hill(M3 + mD));
-  const Split outer = split(M3, mD, Vec3::Zero(), Vec3::Zero(), rel_state(M3 + mD, 400e3, 0.0, 0.1));
+  const Split outer = split(M3, mD, Vec3::Zero(), Vec3::Zero(),
+                            rel_state(M3 + mD, 400e3, 0.0, 0.1));
   const Split mid = split(2 * mA, mC, outer.x1, outer.v1, rel_state(M3, 72e3, 0.0, 0.2));
   const Split in = split(mA, mA, mid.x1, mid.v1, rel_state(2 * mA, 12e3, 0.0, 0.0));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, in.x1, in.v1, 1000.0, id);
-  add_clump(p, in.x2, in.v2, 1000.0, id);
-  add_clump(p, mid.x2, mid.v2, 900.0, id);
-  add_clump(p, outer.x2, outer.v2, 800.0, id);
+  Particles p = testing::clumps({{in.x1, in.v1, 1000.0},
+                                 {in.x2, in.v2, 1000.0},
+                                 {mid.x2, mid.v2, 900.0},
+                                 {outer.x2, outer.v2, 800.0}});
   const Catalogue c = analyze(p);
-  ASSERT_EQ(c.systems.size(), 1u);
-  EXPECT_EQ(c.systems[0].multiplicity, 4);
-  EXPECT_EQ(c.systems[0].architecture, "3+1");
-  EXPECT_EQ(c.systems[0].structure, "(((0 1) 2) 3)");
+  ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 4, "3+1", "(((0 1) 2) 3)"));
   EXPECT_NEAR(c.orbits[0].orbit.a_m / 400e3, 1.0, kOrbit);
 }
 
 TEST(Hierarchy, ShortestPeriodNotMostBoundIsMergedFirst) {
-  // A and B (1 km clumps) 60 km apart; c (0.3 km clump) 6 km from A. The A-B pair is
-  // the more bound (|E| ~ m_A m_B / a), the A-c pair has the shorter period: c is A's
-  // moon, so A-c merges first and the system is the triple ((A c) B).
+  // A and B (1 km clumps) 60 km apart; c (0.3 km clump) 6 km from A. The A-B
+  // pair is the more bound (|E| ~ m_A m_B / a), the A-c pair has the shorter
+  // period: c is A's moon, so A-c merges first and the system is the triple ((A
+  // c) B).
   const double mA = clump_mass(1000.0), mc = clump_mass(300.0);
   const Split ab = split(mA, mA, Vec3::Zero(), Vec3::Zero(), rel_state(2 * mA, 60e3, 0.0, 0.0));
   const Split ac = split(mA, mc, ab.x1, ab.v1, rel_state(mA + mc, 6e3, 0.0, 0.5));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, ac.x1, ac.v1, 1000.0, id);
-  add_clump(p, ab.x2, ab.v2, 1000.0, id);
-  add_clump(p, ac.x2, ac.v2, 300.0, id);
+  Particles p = testing::clumps({{ac.x1, ac.v1, 1000.0}, {ab.x2, ab.v2, 1000.0}, {ac.x2, ac.v2, 300.0}});
   const Catalogue c = analyze(p);
   ASSERT_EQ(c.planetesimals.size(), 3u);
   // The scenario discriminates: both pairs bound, A-c has the shorter period.
@@ -397,10 +385,7 @@ TEST(Hierarchy, MoonOfABinaryMemberIsKeptAtEveryPhase) {
     const Catalogue c = analyze(p);
     ASSERT_EQ(c.planetesimals.size(), 3u);
     ASSERT_EQ(c.planetesimals[2].spin.n_particles, 12u);
-    ASSERT_EQ(c.systems.size(), 1u);
-    EXPECT_EQ(c.systems[0].multiplicity, 3);
-    EXPECT_EQ(c.systems[0].architecture, "2+1");
-    EXPECT_EQ(c.systems[0].structure, "((0 2) 1)");
+    ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 3, "2+1", "((0 2) 1)"));
     // The host binary: B about the centre of mass of A and its moon.
     ASSERT_EQ(c.binaries.size(), 1u);
     EXPECT_NEAR(c.binaries[0].orbit.a_m, 400e3, 2e3);
@@ -430,10 +415,7 @@ TEST(Hierarchy, TwoPlusTwoQuadrupleWithOneMoonEach) {
     SCOPED_TRACE("phase " + std::to_string(45 * k) + " deg");
     const Catalogue c = analyze(host_binary_with_moons(k * 45.0 * kDeg, true));
     ASSERT_EQ(c.planetesimals.size(), 4u);
-    ASSERT_EQ(c.systems.size(), 1u);
-    EXPECT_EQ(c.systems[0].multiplicity, 4);
-    EXPECT_EQ(c.systems[0].architecture, "2+2");
-    EXPECT_EQ(c.systems[0].structure, "((0 2) (1 3))");
+    ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 4, "2+2", "((0 2) (1 3))"));
     ASSERT_EQ(c.binaries.size(), 1u);
     EXPECT_NEAR(c.binaries[0].orbit.a_m, 400e3, 2e3);
     EXPECT_LT(c.binaries[0].orbit.e, 0.01);
@@ -444,21 +426,15 @@ TEST(Hierarchy, TwoPlusTwoQuadrupleWithOneMoonEach) {
 }
 
 TEST(Hierarchy, BouncingPairAboutAPrimaryIsOneMemberOfABinary) {
-  // A bouncing pair (0.7 km and 0.6 km clumps, q = 1 km < 3.9 km) on a 60 km orbit
-  // about a 1.5 km clump: a binary whose secondary is one (bouncing) member.
+  // A bouncing pair (0.7 km and 0.6 km clumps, q = 1 km < 3.9 km) on a 60 km
+  // orbit about a 1.5 km clump: a binary whose secondary is one (bouncing)
+  // member.
   const double mP = clump_mass(1500.0), m1 = clump_mass(700.0), m2 = clump_mass(600.0);
   const Split outer = split(mP, m1 + m2, Vec3::Zero(), Vec3::Zero(), rel_state(mP + m1 + m2, 60e3, 0.0, 0.1));
   const Split pair = split(m1, m2, outer.x2, outer.v2, rel_state(m1 + m2, 6e3, 0.8, 0.2, 0.0, 0.0, units::pi));
-  Particles p;
-  std::uint64_t id = 0;
-  add_clump(p, outer.x1, outer.v1, 1500.0, id);
-  add_clump(p, pair.x1, pair.v1, 700.0, id);
-  add_clump(p, pair.x2, pair.v2, 600.0, id);
+  Particles p = testing::clumps({{outer.x1, outer.v1, 1500.0}, {pair.x1, pair.v1, 700.0}, {pair.x2, pair.v2, 600.0}});
   const Catalogue c = analyze(p);
-  ASSERT_EQ(c.systems.size(), 1u);
-  EXPECT_EQ(c.systems[0].multiplicity, 2);
-  EXPECT_EQ(c.systems[0].architecture, "1+1");
-  EXPECT_EQ(c.systems[0].structure, "(0 [1 2])");
+  ASSERT_NO_FATAL_FAILURE(expect_one_system(c, 2, "1+1", "(0 [1 2])"));
   ASSERT_EQ(c.binaries.size(), 2u);  // the binary, then the bouncing pair
   EXPECT_FALSE(c.binaries[0].bouncing);
   EXPECT_NEAR(c.binaries[0].orbit.a_m / 60e3, 1.0, kOrbit);

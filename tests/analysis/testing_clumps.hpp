@@ -2,6 +2,7 @@
 // Test helpers: real sphere aggregates (13-sphere cuboctahedral clumps) placed on
 // known two-body orbits. Header-only, for tests/analysis only.
 #include <cmath>
+#include <initializer_list>
 #include <cstdint>
 
 #include <Eigen/Geometry>
@@ -33,6 +34,20 @@ inline double add_clump(Particles& p, const Vec3& centre, const Vec3& v, double 
         p.push_back(next_id++, m, r, centre + d, v + w.cross(d), w);
       }
   return 13.0 * m;
+}
+
+// One clump to build: centre, velocity and sphere radius (add_clump's arguments).
+struct ClumpSpec {
+  Vec3 centre, velocity;
+  double r;
+};
+
+// The clumps in order, ids from 0.
+inline Particles clumps(std::initializer_list<ClumpSpec> specs) {
+  Particles p;
+  std::uint64_t id = 0;
+  for (const ClumpSpec& c : specs) add_clump(p, c.centre, c.velocity, c.r, id);
+  return p;
 }
 
 inline double clump_mass(double r) { return 13.0 * sphere_mass(r); }

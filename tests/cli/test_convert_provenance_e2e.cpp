@@ -14,8 +14,10 @@
 #include "core/version.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 using cairn::testing::run_cairn;
 using cairn::testing::TempDir;
 
@@ -28,13 +30,6 @@ cairn::Snapshot two_particles() {
   s.particles.push_back(1, 2.0e12, 500.0, cairn::Vec3(1.0e4, 0, 0), cairn::Vec3(0, 1.0, 0), cairn::Vec3(0, 0, 1e-4));
   s.particles.push_back(2, 3.0e12, 600.0, cairn::Vec3(-1.0e4, 0, 0), cairn::Vec3(0, -1.0, 0));
   return s;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace
@@ -94,7 +89,7 @@ TEST(ConvertProvenance, SsOutputGetsASidecarWithTheUnitsItIsWrittenIn) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path sidecar = ss + ".provenance.json";
   ASSERT_TRUE(fs::exists(sidecar));
-  const auto j = nlohmann::json::parse(slurp(sidecar));
+  const auto j = nlohmann::json::parse(read_text(sidecar));
   EXPECT_EQ(j.at("source_path"), fs::canonical(h5).string());
   EXPECT_EQ(j.at("source_format"), "cairn-hdf5");
   EXPECT_EQ(j.at("code_version"), cairn::version_line());

@@ -14,18 +14,13 @@
 #include "core/error.hpp"
 #include "core/scene.hpp"
 #include "testing/run_binary.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 using cairn::testing::run_cairn;
 
 namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The first line where the two texts differ, for the failure message.
 std::string first_difference(const std::string& committed, const std::string& generated) {

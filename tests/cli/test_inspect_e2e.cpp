@@ -7,8 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/snapshot.hpp"
+#include "inspect_testing.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::run_cairn;
@@ -29,23 +31,14 @@ TEST(CliE2E, HelpListsEverySubcommandAndVersionNamesTheCommit) {
 TEST(CliE2E, InspectPrintsTheSummaryAndJson) {
   const TempDir tmp("inspect_e2e");
   const fs::path d = tmp.path();
-  cairn::Snapshot s;
-  s.time_s = 5.0;
-  s.step = 3;
-  s.particles.push_back(1, 2.0, 0.5, cairn::Vec3(1, 0, 0), cairn::Vec3::Zero());
-  s.particles.push_back(2, 6.0, 0.5, cairn::Vec3(5, 0, 0), cairn::Vec3::Zero());
-  s.cloud = cairn::CloudInfo{8.0, 10.0, 1.5e11, 0.5, cairn::Vec3::UnitZ()};
   const std::string file = (d / "s.h5").string();
-  cairn::write_snapshot(file, s);
+  cairn::write_snapshot(file, cairn::testing::two_spheres_at_rest());
 
   const auto text = run_cairn("inspect " + file);
   EXPECT_EQ(text.exit_code, 0) << text.err;
-  EXPECT_NE(text.out.find("particles         2"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("total mass        8 kg"), std::string::npos) << text.out;
   // Centre of mass (2*1 + 6*5)/8 = 4; bounding radius |5-4| + 0.5 ... |1-4| + 0.5 = 3.5.
-  EXPECT_NE(text.out.find("(4, 0, 0) m"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("bounding radius   3.5 m"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("optional groups   cloud"), std::string::npos) << text.out;
+  cairn::testing::expect_contains(text.out, {"particles         2", "total mass        8 kg", "(4, 0, 0) m",
+                                             "bounding radius   3.5 m", "optional groups   cloud"});
 
   const auto json = run_cairn("inspect --json " + file);
   EXPECT_EQ(json.exit_code, 0);

@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/snapshot.hpp"
+#include "inspect_testing.hpp"
 #include "testing/csv_file.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::run_cairn;
@@ -17,14 +19,12 @@ using cairn::testing::TempDir;
 
 namespace {
 
-// Two spheres 4 m apart (radii 0.5: not touching), one spinning, with one stored contact.
+// The two spheres of inspect_testing.hpp moving at 3 and -1 m/s along y, the first
+// spinning at 2 rad/s about z, with one stored contact.
 cairn::Snapshot two_spheres() {
-  cairn::Snapshot s;
-  s.time_s = 5.0;
-  s.step = 3;
-  s.particles.push_back(1, 2.0, 0.5, cairn::Vec3(1, 0, 0), cairn::Vec3(0, 3, 0), cairn::Vec3(0, 0, 2));
-  s.particles.push_back(2, 6.0, 0.5, cairn::Vec3(5, 0, 0), cairn::Vec3(0, -1, 0));
-  s.cloud = cairn::CloudInfo{8.0, 10.0, 1.5e11, 0.5, cairn::Vec3::UnitZ()};
+  cairn::Snapshot s = cairn::testing::two_spheres_at_rest();
+  s.particles.velocity_m_s = {cairn::Vec3(0, 3, 0), cairn::Vec3(0, -1, 0)};
+  s.particles.spin_rad_s[0] = cairn::Vec3(0, 0, 2);
   cairn::ContactHistory c;
   c.id_a = {1};
   c.id_b = {2};
@@ -55,10 +55,8 @@ TEST(InspectSummary, EnergiesExtentAndContactsMatchHandComputation) {
 
   const auto text = run_cairn("inspect " + file);
   ASSERT_EQ(text.exit_code, 0) << text.err;
-  EXPECT_NE(text.out.find("kinetic energy    12 J"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("spin energy       0.4 J"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("x [0.5, 5.5]  y [-0.5, 0.5]  z [-0.5, 0.5] m"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("contacts          1 persistent"), std::string::npos) << text.out;
+  cairn::testing::expect_contains(text.out, {"kinetic energy    12 J", "spin energy       0.4 J",
+                                             "x [0.5, 5.5]  y [-0.5, 0.5]  z [-0.5, 0.5] m", "contacts          1 persistent"});
 }
 
 TEST(InspectSummary, ShowsTheCatalogueBesideTheSnapshotAndRefusesAStaleOne) {

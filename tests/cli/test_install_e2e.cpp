@@ -11,18 +11,13 @@
 #include <gtest/gtest.h>
 
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 using cairn::testing::TempDir;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -46,7 +41,7 @@ fs::path install_into(const fs::path& dir) {
   // The "cairn" component: what the cairn target needs (not the Python module, built separately).
   const int rc = sh("cmake --install " + quote(build_dir()) + " --prefix " + quote(prefix) + " --component cairn",
                     dir / "install.log");
-  EXPECT_EQ(rc, 0) << slurp(dir / "install.log");
+  EXPECT_EQ(rc, 0) << read_text(dir / "install.log");
   return prefix;
 }
 
@@ -82,7 +77,7 @@ TEST(InstallE2E, InstalledCairnRunsAndReportsFromAnotherFolderWithoutCairnHome) 
 
   // Mark the installed copy of the published values: the report must quote the mark.
   const fs::path headline = prefix / "share/cairn/data/paper/headline_numbers.csv";
-  std::string text = slurp(headline);
+  std::string text = read_text(headline);
   const auto at = text.find("particles_per_cloud,100000,");
   ASSERT_NE(at, std::string::npos) << "data/paper/headline_numbers.csv changed; update this test";
   text.replace(at, std::string("particles_per_cloud,100000,").size(), "particles_per_cloud,123457,");
@@ -95,9 +90,9 @@ TEST(InstallE2E, InstalledCairnRunsAndReportsFromAnotherFolderWithoutCairnHome) 
   const int rc = sh("cd " + quote(work) + " && " + c + " run tiny.toml --out suite/runs/tiny --progress quiet && " + c +
                         " analyze suite/runs/tiny && " + c + " report suite --no-plots",
                     tmp.path() / "run.log");
-  ASSERT_EQ(rc, 0) << slurp(tmp.path() / "run.log");
+  ASSERT_EQ(rc, 0) << read_text(tmp.path() / "run.log");
   EXPECT_TRUE(fs::exists(work / "suite/runs/tiny/catalogue/aggregates.csv"));
-  const std::string report = slurp(work / "suite/report/report.md");
+  const std::string report = read_text(work / "suite/report/report.md");
   EXPECT_NE(report.find("N = 123457"), std::string::npos)
       << "report.md does not quote the installed share/cairn/data/paper:\n" << report.substr(0, 2000);
 }
@@ -122,7 +117,7 @@ TEST(InstallE2E, FindPackageCairnBuildsAProgramAgainstTheInstalledLibraries) {
                         " -DCMAKE_BUILD_TYPE=Release && cmake --build " + quote(build) + " -j1 && " +
                         quote(build / "consumer"),
                     tmp.path() / "consumer.log");
-  const std::string log = slurp(tmp.path() / "consumer.log");
+  const std::string log = read_text(tmp.path() / "consumer.log");
   ASSERT_EQ(rc, 0) << log;
   EXPECT_NE(log.find("t_end_s=42.5 cairn "), std::string::npos) << log;
 }

@@ -15,77 +15,41 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include "testing/csv_file.hpp"
 #include "testing/run_binary.hpp"
-
-extern char** environ;
+#include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::size_t col(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return i;
-    ADD_FAILURE() << "no column " << name;
-    return 0;
+using cairn::testing::count_of;
+using cairn::testing::CsvFile;
+using cairn::testing::expect_contains;
+using cairn::testing::read_text;
+using cairn::testing::spawn_cairn;
+using cairn::testing::TempDir;
+using cairn::testing::wait_exit_code;
+using cairn::testing::wait_until;
+using Table = CsvFile;
+
+Table read(const fs::path& p) { return cairn::testing::read_csv_file(p); }
+
+// A per-cloud table (2 and 3) has one row per suite, and each holds in `column` the mean of
+// the per-run count: suite 1 holds s1-r01 and s1-r02, suite 2 only s2-r01.
+void expect_per_cloud_means(const Table& t, const std::string& column, std::map<std::string, double>& per_run) {
+  ASSERT_EQ(t.rows.size(), 2u);
+  for (const auto& r : t.rows) {
+    const bool s1 = r[t.col("suite")] == "1";
+    const double expected = s1 ? (per_run["s1-r01"] + per_run["s1-r02"]) / 2.0 : per_run["s2-r01"];
+    EXPECT_NEAR(std::stod(r[t.col(column)]), expected, 1e-12);
   }
-};
-
-// Quote-aware CSV split (member_ids never contain commas, but be safe).
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  bool q = false;
-  for (char c : line) {
-    if (c == '"') q = !q;
-    else if (c == ',' && !q) {
-      out.push_back(cell);
-      cell.clear();
-    } else cell += c;
-  }
-  out.push_back(cell);
-  return out;
-}
-
-Table read(const fs::path& p) {
-  Table t;
-  std::ifstream in(p);
-  EXPECT_TRUE(in.good()) << "missing " << p;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    if (t.header.empty()) {
-      t.header = split(line);
-      continue;
-    }
-    t.rows.push_back(split(line));
-    EXPECT_EQ(t.rows.back().size(), t.header.size()) << p << ": " << line;
-  }
-  EXPECT_FALSE(t.header.empty()) << p;
-  return t;
-}
-
-int run_command(const std::string& cmd, const fs::path& log) {
-  const int status = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 const char* tiny_suite = R"(
@@ -126,16 +90,13 @@ set = { cloud = { f_rotation = 1.0 }, contacts = { eps_n = 0.9, eps_t = 0.9, mu_
 }  // namespace
 
 TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
-  const fs::path dir = fs::temp_directory_path() / ("cairn_suite_e2e_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "tiny.toml") << tiny_suite;
+  const TempDir tmp("suite_e2e");
+  const fs::path& dir = tmp.path();
+  cairn::testing::write_text(dir / "tiny.toml", tiny_suite);
   const fs::path out = dir / "suite";
-  const std::string cmd = std::string("'") + CAIRN_BINARY + "' suite '" + (dir / "tiny.toml").string() + "' --out '" +
-                          out.string() + "' --jobs 2";
-  const int rc = run_command(cmd, dir / "suite.log");
-  ASSERT_EQ(rc, 0) << slurp(dir / "suite.log");
-  const std::string log = slurp(dir / "suite.log");
+  const std::vector<std::string> cmd = {"suite", (dir / "tiny.toml").string(), "--out", out.string(), "--jobs", "2"};
+  ASSERT_EQ(wait_exit_code(spawn_cairn(cmd, dir / "suite.log")), 0) << read_text(dir / "suite.log");
+  const std::string log = read_text(dir / "suite.log");
   EXPECT_NE(log.find("[3/3]"), std::string::npos) << log;  // progress lines
 
   // Layout: suite.toml and one folder per run with its scene and catalogue.
@@ -176,11 +137,9 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
 
   const fs::path rep = out / "report";
   const Table t2 = read(rep / "tables" / "table2_planetesimals_per_cloud.csv");
-  ASSERT_EQ(t2.rows.size(), 2u);
+  expect_per_cloud_means(t2, "N_p_mean", planetesimals);
   for (const auto& r : t2.rows) {
     const bool s1 = r[t2.col("suite")] == "1";
-    const double expected = s1 ? (planetesimals["s1-r01"] + planetesimals["s1-r02"]) / 2.0 : planetesimals["s2-r01"];
-    EXPECT_NEAR(std::stod(r[t2.col("N_p_mean")]), expected, 1e-12);
     EXPECT_EQ(r[t2.col("n_runs")], s1 ? "2" : "1");
     if (s1) {
       const double diff = planetesimals["s1-r01"] - planetesimals["s1-r02"];
@@ -191,12 +150,7 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
     }
   }
   const Table t3 = read(rep / "tables" / "table3_binaries_per_cloud.csv");
-  ASSERT_EQ(t3.rows.size(), 2u);
-  for (const auto& r : t3.rows) {
-    const bool s1 = r[t3.col("suite")] == "1";
-    const double expected = s1 ? (binaries["s1-r01"] + binaries["s1-r02"]) / 2.0 : binaries["s2-r01"];
-    EXPECT_NEAR(std::stod(r[t3.col("N_b_mean")]), expected, 1e-12);
-  }
+  expect_per_cloud_means(t3, "N_b_mean", binaries);
   const Table t4 = read(rep / "tables" / "table4_shape_frequency.csv");
   ASSERT_GE(t4.rows.size(), 6u);
   for (const auto& r : t4.rows) EXPECT_EQ(r[t4.col("n_classified")], std::to_string(n_shapes));
@@ -226,20 +180,12 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
   EXPECT_EQ(read(rep / "figures" / "fig_period_vs_accretion_largest.csv").rows.size(), 3u);
   EXPECT_FALSE(read(rep / "figures" / "fig_growth_largest.csv").rows.empty());
 
-  const std::string md = slurp(rep / "report.md");
-  for (const char* s : {"Table 2", "Table 3", "Table 4", "Table 5", "accuracy against cost"})
-    EXPECT_NE(md.find(s), std::string::npos) << s;
+  expect_contains(read_text(rep / "report.md"), {"Table 2", "Table 3", "Table 4", "Table 5", "accuracy against cost"});
 
   // Resumable: the same command again skips every run.
-  ASSERT_EQ(run_command(cmd, dir / "again.log"), 0) << slurp(dir / "again.log");
-  const std::string again = slurp(dir / "again.log");
-  std::size_t skipped = 0;
-  for (auto p = again.find("already analysed, skipped"); p != std::string::npos;
-       p = again.find("already analysed, skipped", p + 1))
-    ++skipped;
-  EXPECT_EQ(skipped, 3u) << again;
-
-  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+  ASSERT_EQ(wait_exit_code(spawn_cairn(cmd, dir / "again.log")), 0) << read_text(dir / "again.log");
+  const std::string again = read_text(dir / "again.log");
+  EXPECT_EQ(count_of(again, "already analysed, skipped"), 3u) << again;
 }
 
 namespace {
@@ -260,29 +206,13 @@ theta = 0.5
 runs_per_point = 2
 )";
 
-pid_t spawn_cairn(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<std::string> all = {CAIRN_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, CAIRN_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
 // Processes (other than this one) whose command line names `needle`.
 std::vector<std::string> processes_naming(const std::string& needle) {
   std::vector<std::string> found;
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string pid = e.path().filename().string();
     if (pid.find_first_not_of("0123456789") != std::string::npos || pid == std::to_string(::getpid())) continue;
-    std::string cmdline = slurp(e.path() / "cmdline");
+    std::string cmdline = read_text(e.path() / "cmdline");
     std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
     if (cmdline.find(needle) != std::string::npos) found.push_back(pid + ": " + cmdline);
   }
@@ -296,52 +226,35 @@ std::size_t count_snapshots(const fs::path& dir) {
   return n;
 }
 
-struct TempFolder {
-  fs::path path;
-  explicit TempFolder(const std::string& tag)
-      : path(fs::temp_directory_path() / ("cairn_suite_" + tag + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempFolder() {
-    if (!::testing::Test::HasFailure()) fs::remove_all(path);
-  }
-};
-
 }  // namespace
 
 TEST(SuiteEndToEnd, SigtermAndSigintReachBothRunsAndLeaveNoOrphan) {
-  TempFolder tmp("signal");
-  std::ofstream(tmp.path / "endless.toml") << endless_suite;
-  const fs::path out = tmp.path / "suite";
-  const pid_t pid = spawn_cairn({"suite", (tmp.path / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
-                                tmp.path / "suite.log");
+  const TempDir tmp("signal");
+  cairn::testing::write_text(tmp.path() / "endless.toml", endless_suite);
+  const fs::path out = tmp.path() / "suite";
+  const pid_t pid = spawn_cairn({"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
+                                tmp.path() / "suite.log");
   ASSERT_GT(pid, 0);
   // Both runs have started (their first snapshot is written after the handlers are set).
   const fs::path a = out / "runs" / "s1-r01", b = out / "runs" / "s1-r02";
-  const auto t0 = std::chrono::steady_clock::now();
-  while ((count_snapshots(a) < 1 || count_snapshots(b) < 1) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(count_snapshots(a), 1u) << slurp(tmp.path / "suite.log");
-  ASSERT_EQ(count_snapshots(b), 1u) << slurp(tmp.path / "suite.log");
+  wait_until([&] { return count_snapshots(a) >= 1 && count_snapshots(b) >= 1; }, 60.0);
+  ASSERT_EQ(count_snapshots(a), 1u) << read_text(tmp.path() / "suite.log");
+  ASSERT_EQ(count_snapshots(b), 1u) << read_text(tmp.path() / "suite.log");
   EXPECT_EQ(processes_naming(out.string() + "/runs/").size(), 2u);  // the two `cairn run`
   std::this_thread::sleep_for(std::chrono::milliseconds(300));      // past step 0
   ::kill(pid, SIGTERM);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << slurp(tmp.path / "suite.log");
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_text(tmp.path() / "suite.log");
   // Once `cairn suite` has exited, no child of it is left, and each child got the signal:
   // it wrote a final snapshot (a second file) before exiting.
   const auto left = processes_naming(out.string());
   EXPECT_TRUE(left.empty()) << left.front();
   EXPECT_EQ(count_snapshots(a), 2u);
   EXPECT_EQ(count_snapshots(b), 2u);
-  const std::string log = slurp(tmp.path / "suite.log");
-  std::size_t stopped = 0;
-  for (auto p = log.find("stopped by signal 15"); p != std::string::npos; p = log.find("stopped by signal 15", p + 1))
-    ++stopped;
-  EXPECT_EQ(stopped, 2u) << log;
+  const std::string log = read_text(tmp.path() / "suite.log");
+  EXPECT_EQ(count_of(log, "stopped by signal 15"), 2u) << log;
   EXPECT_FALSE(fs::exists(a / "failed.txt"));  // stopped, not failed
   // --status: both are part way, neither finished; --check says so and fails.
   const auto st = cairn::testing::run_cairn("suite '" + out.string() + "' --status --check");
@@ -351,31 +264,28 @@ TEST(SuiteEndToEnd, SigtermAndSigintReachBothRunsAndLeaveNoOrphan) {
   EXPECT_NE(st.err.find("2 of 2 runs"), std::string::npos) << st.err;
 
   // The same command resumes both; SIGINT (Ctrl-C) this time.
-  const pid_t again = spawn_cairn({"suite", (tmp.path / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
-                                  tmp.path / "again.log");
+  const pid_t again = spawn_cairn({"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
+                                  tmp.path() / "again.log");
   ASSERT_GT(again, 0);
   // `cairn run` prints "resuming" once its handlers are installed.
-  const auto t1 = std::chrono::steady_clock::now();
-  while ((slurp(a / "run.log").find("resuming") == std::string::npos ||
-          slurp(b / "run.log").find("resuming") == std::string::npos) &&
-         std::chrono::steady_clock::now() - t1 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  wait_until([&] { return count_of(read_text(a / "run.log"), "resuming") > 0 && count_of(read_text(b / "run.log"), "resuming") > 0; },
+             60.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(again, SIGINT);
   ASSERT_EQ(::waitpid(again, &status, 0), again);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(tmp.path / "again.log");
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << read_text(tmp.path() / "again.log");
   const auto left_again = processes_naming(out.string());
   EXPECT_TRUE(left_again.empty()) << left_again.front();
-  EXPECT_EQ(count_snapshots(a), 3u) << slurp(a / "run.log");
-  EXPECT_EQ(count_snapshots(b), 3u) << slurp(b / "run.log");
+  EXPECT_EQ(count_snapshots(a), 3u) << read_text(a / "run.log");
+  EXPECT_EQ(count_snapshots(b), 3u) << read_text(b / "run.log");
 }
 
 TEST(SuiteEndToEnd, DryRunAndEmitSlurmWriteNoRunFolder) {
-  TempFolder tmp("dry");
-  std::ofstream(tmp.path / "tiny.toml") << tiny_suite;
-  const fs::path out = tmp.path / "suite";
-  const auto dry = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" + out.string() +
+  const TempDir tmp("dry");
+  cairn::testing::write_text(tmp.path() / "tiny.toml", tiny_suite);
+  const fs::path out = tmp.path() / "suite";
+  const auto dry = cairn::testing::run_cairn("suite '" + (tmp.path() / "tiny.toml").string() + "' --out '" + out.string() +
                                              "' --dry-run");
   ASSERT_EQ(dry.exit_code, 0) << dry.err;
   for (const char* name : {"s1-r01  seed 7", "s1-r02  seed 8", "s2-r01  seed 9", "3 runs, nothing written"})
@@ -383,35 +293,35 @@ TEST(SuiteEndToEnd, DryRunAndEmitSlurmWriteNoRunFolder) {
   EXPECT_NE(dry.out.find("cloud.f_rotation = 1.0"), std::string::npos) << dry.out;  // the group's settings
   EXPECT_FALSE(fs::exists(out));
 
-  const auto emit = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+  const auto emit = cairn::testing::run_cairn("suite '" + (tmp.path() / "tiny.toml").string() + "' --out '" +
                                               out.string() + "' --emit-slurm --time 2-00:00:00 --dry-run");
   ASSERT_EQ(emit.exit_code, 0) << emit.err;
   EXPECT_NE(emit.out.find("run_array.sh"), std::string::npos) << emit.out;
   EXPECT_FALSE(fs::exists(out));
 
-  const auto real = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+  const auto real = cairn::testing::run_cairn("suite '" + (tmp.path() / "tiny.toml").string() + "' --out '" +
                                               out.string() + "' --emit-slurm --time 2-00:00:00 --sbatch-line gres=gpu:1");
   ASSERT_EQ(real.exit_code, 0) << real.err;
   EXPECT_FALSE(fs::exists(out / "runs"));
   EXPECT_TRUE(fs::exists(out / "slurm" / "run_array.sh"));
-  EXPECT_NE(slurp(out / "slurm" / "run_array.sh").find("#SBATCH --time=2-00:00:00\n"), std::string::npos);
+  EXPECT_NE(read_text(out / "slurm" / "run_array.sh").find("#SBATCH --time=2-00:00:00\n"), std::string::npos);
   const auto st = cairn::testing::run_cairn("suite '" + out.string() + "' --status");
   EXPECT_EQ(st.exit_code, 0) << st.err;
   EXPECT_NE(st.out.find("3 runs: 0 finished, 0 running, 0 failed, 3 not started"), std::string::npos) << st.out;
 
   // --only, repeated, before the suite file: just those runs.
-  const auto only = cairn::testing::run_cairn("suite --only s2-r01 --only s1-r02 '" + (tmp.path / "tiny.toml").string() +
+  const auto only = cairn::testing::run_cairn("suite --only s2-r01 --only s1-r02 '" + (tmp.path() / "tiny.toml").string() +
                                               "' --out '" + out.string() + "' --dry-run");
   ASSERT_EQ(only.exit_code, 0) << only.err;
   EXPECT_NE(only.out.find("2 runs, nothing written"), std::string::npos) << only.out;
   EXPECT_EQ(only.out.find("s1-r01"), std::string::npos) << only.out;
 
   // Bad input: one line naming the fault.
-  const auto bad = cairn::testing::run_cairn("suite '" + (tmp.path / "tiny.toml").string() + "' --out '" +
+  const auto bad = cairn::testing::run_cairn("suite '" + (tmp.path() / "tiny.toml").string() + "' --out '" +
                                              out.string() + "' --only s9-r01 --dry-run");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("s9-r01"), std::string::npos) << bad.err;
-  const auto no_folder = cairn::testing::run_cairn("suite '" + (tmp.path / "nowhere").string() + "' --status");
+  const auto no_folder = cairn::testing::run_cairn("suite '" + (tmp.path() / "nowhere").string() + "' --status");
   EXPECT_EQ(no_folder.exit_code, 1);
   EXPECT_NE(no_folder.err.find("runs.txt"), std::string::npos) << no_folder.err;
 }

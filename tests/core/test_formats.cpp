@@ -35,25 +35,7 @@ constexpr double kUnitRelTol = 1e-12;  // hand-computed constants carry 15 digit
 // double maps onto exactly (non-power-of-two unit scales).
 constexpr double kOneUlpRel = 2.3e-16;
 
-class Formats : public ::testing::Test {
- protected:
-  std::string file(const std::string& name, const std::vector<std::uint8_t>& bytes) {
-    const std::string p = (dir_ / name).string();
-    save(p, bytes);
-    return p;
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  ::cairn::testing::TempDir tmp_{"formats"};
-  const fs::path dir_ = tmp_.path();
-};
-
-LoadOptions identity_units() {
-  LoadOptions o;
-  o.length_unit_m = 1.0;
-  o.mass_unit_kg = 1.0;
-  o.time_unit_s = 1.0;
-  return o;
-}
+class Formats : public FixtureFolder {};
 
 std::vector<SsRecord> three_records() {
   return {

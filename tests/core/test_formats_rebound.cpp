@@ -25,25 +25,7 @@ using namespace cairn::fixtures;
 
 namespace {
 
-class Rebound : public ::testing::Test {
- protected:
-  std::string file(const std::string& name, const std::vector<std::uint8_t>& bytes) {
-    const std::string p = (dir_ / name).string();
-    save(p, bytes);
-    return p;
-  }
-  ::cairn::testing::TempDir tmp_{"rebound"};
-  const fs::path dir_ = tmp_.path();
-};
-
-// Units of 1 with G = 1 in the file: SI values equal the file's values.
-LoadOptions identity_units() {
-  LoadOptions o;
-  o.length_unit_m = 1.0;
-  o.mass_unit_kg = 1.0;
-  o.time_unit_s = 1.0;
-  return o;
-}
+class Rebound : public FixtureFolder {};
 
 std::vector<RebParticle> initial() {
   return {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.005, 0, 0},

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/resolution.hpp"
 #include "core/scene.hpp"
+#include "testing/scene_errors.hpp"
 
 using namespace cairn;
 
@@ -24,14 +25,7 @@ std::string scaled_scene(double n, const std::string& extra_cloud = "", const st
          extra_cloud + "[contacts]\neps_n = 0.5\nsteps_per_collision = 10\n" + extra_contacts;
 }
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scene_text(text, "s.toml");
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::string& text) { return ::cairn::testing::scene_error_of(text); }
 
 }  // namespace
 

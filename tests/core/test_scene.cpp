@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "core/scene.hpp"
+#include "testing/scene_errors.hpp"
 
 using namespace cairn;
 
@@ -16,14 +17,7 @@ dt_s = 1.0
 [cloud]
 )";
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scene_text(text, "s.toml");
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::string& text) { return ::cairn::testing::scene_error_of(text); }
 
 }  // namespace
 

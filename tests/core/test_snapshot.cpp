@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/snapshot.hpp"
+#include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -143,21 +144,10 @@ TEST(Snapshot, RoundTripIsBitIdentical) {
   EXPECT_EQ(a.time_s, b.time_s);
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.G, b.G);
-  EXPECT_EQ(a.particles.id, b.particles.id);
-  EXPECT_EQ(a.particles.mass_kg, b.particles.mass_kg);
-  EXPECT_EQ(a.particles.radius_m, b.particles.radius_m);
-  EXPECT_EQ(a.particles.position_m, b.particles.position_m);
-  EXPECT_EQ(a.particles.velocity_m_s, b.particles.velocity_m_s);
-  EXPECT_EQ(a.particles.spin_rad_s, b.particles.spin_rad_s);
+  ::cairn::testing::expect_same_particles(a.particles, b.particles);
   ASSERT_TRUE(b.contacts && b.integrator && b.cloud && b.frame && b.scene);
-  EXPECT_EQ(a.contacts->id_a, b.contacts->id_a);
-  EXPECT_EQ(a.contacts->id_b, b.contacts->id_b);
-  EXPECT_EQ(a.contacts->shear_m, b.contacts->shear_m);
-  EXPECT_EQ(a.contacts->normal_prev, b.contacts->normal_prev);
-  EXPECT_EQ(a.contacts->roll_rad, b.contacts->roll_rad);
-  EXPECT_EQ(a.contacts->twist_rad, b.contacts->twist_rad);
-  EXPECT_EQ(a.integrator->acceleration_m_s2, b.integrator->acceleration_m_s2);
-  EXPECT_EQ(a.integrator->angular_acceleration_rad_s2, b.integrator->angular_acceleration_rad_s2);
+  ::cairn::testing::expect_same_contacts(*a.contacts, *b.contacts);
+  ::cairn::testing::expect_same_integrator(*a.integrator, *b.integrator);
   EXPECT_EQ(a.cloud->mass_kg, b.cloud->mass_kg);
   EXPECT_EQ(a.cloud->a_sun_m, b.cloud->a_sun_m);
   EXPECT_EQ(a.cloud->angular_momentum_direction, b.cloud->angular_momentum_direction);

@@ -17,21 +17,14 @@
 #include "integrator/diagnostics.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/leapfrog.hpp"
+#include "stepper_testing.hpp"
 
 namespace cairn {
 namespace {
 
 constexpr double G = units::G_SI;
 
-Stepper direct_gravity_stepper(double dt) {
-  StepperOptions o;
-  o.dt_s = dt;
-  GravityOptions g;
-  g.G = G;
-  g.direct = true;
-  o.gravity = g;
-  return Stepper(o);
-}
+using test::direct_gravity_stepper;
 
 // Median distance from the origin: robust to the few particles that close encounters
 // fling out (the rms radius is not).

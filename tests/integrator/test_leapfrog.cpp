@@ -14,6 +14,7 @@
 #include "core/units.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/leapfrog.hpp"
+#include "stepper_testing.hpp"
 
 namespace cairn {
 namespace {
@@ -55,15 +56,7 @@ struct TwoBody {
   }
 };
 
-Stepper gravity_stepper(double dt) {
-  StepperOptions o;
-  o.dt_s = dt;
-  GravityOptions g;
-  g.G = G;
-  g.direct = true;
-  o.gravity = g;
-  return Stepper(o);
-}
+Stepper gravity_stepper(double dt) { return test::direct_gravity_stepper(dt); }
 
 // Max |dE/E| over each tenth of the run, and the y = 0 upward crossings of the relative orbit.
 struct KeplerRun {
@@ -204,13 +197,8 @@ TEST(HillFrame, JacobiIntegralOfABoundOrbitIsConservedWithoutDrift) {
   const double v = std::sqrt(G * (M + m) / r);
   const double w_orbit = v / r;
   const double period = 2 * units::pi / w_orbit;
-  StepperOptions o;
-  o.dt_s = period / 200;
+  StepperOptions o = test::direct_gravity_options(period / 200);
   o.hill_frequency_rad_s = omega;
-  GravityOptions g;
-  g.G = G;
-  g.direct = true;
-  o.gravity = g;
   Stepper s(o);
   Particles p;
   p.push_back(0, M, 1.0e5, Vec3::Zero(), Vec3::Zero());

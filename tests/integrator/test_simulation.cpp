@@ -17,29 +17,17 @@
 #include "core/units.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/simulation.hpp"
+#include "testing/snapshot_checks.hpp"
+#include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace cairn {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path = fs::temp_directory_path() / ("cairn_test_sim_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string sub(const std::string& s) const { return (path / s).string(); }
-};
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::cairn::testing::read_text;
+using ::cairn::testing::TempDir;
 
 RunOptions quiet(int threads = 0) {
   static std::ostringstream sink;  // keeps test output readable
@@ -90,26 +78,11 @@ std::string tidal_cloud_scene() {
 void expect_identical(const Snapshot& a, const Snapshot& b) {
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.time_s, b.time_s);
-  EXPECT_EQ(a.particles.id, b.particles.id);
-  EXPECT_EQ(a.particles.mass_kg, b.particles.mass_kg);
-  EXPECT_EQ(a.particles.radius_m, b.particles.radius_m);
-  EXPECT_EQ(a.particles.position_m, b.particles.position_m);
-  EXPECT_EQ(a.particles.velocity_m_s, b.particles.velocity_m_s);
-  EXPECT_EQ(a.particles.spin_rad_s, b.particles.spin_rad_s);
+  ::cairn::testing::expect_same_particles(a.particles, b.particles);
   ASSERT_EQ(a.integrator.has_value(), b.integrator.has_value());
-  if (a.integrator) {
-    EXPECT_EQ(a.integrator->acceleration_m_s2, b.integrator->acceleration_m_s2);
-    EXPECT_EQ(a.integrator->angular_acceleration_rad_s2, b.integrator->angular_acceleration_rad_s2);
-  }
+  if (a.integrator) ::cairn::testing::expect_same_integrator(*a.integrator, *b.integrator);
   ASSERT_EQ(a.contacts.has_value(), b.contacts.has_value());
-  if (a.contacts) {
-    EXPECT_EQ(a.contacts->id_a, b.contacts->id_a);
-    EXPECT_EQ(a.contacts->id_b, b.contacts->id_b);
-    EXPECT_EQ(a.contacts->shear_m, b.contacts->shear_m);
-    EXPECT_EQ(a.contacts->normal_prev, b.contacts->normal_prev);
-    EXPECT_EQ(a.contacts->roll_rad, b.contacts->roll_rad);
-    EXPECT_EQ(a.contacts->twist_rad, b.contacts->twist_rad);
-  }
+  if (a.contacts) ::cairn::testing::expect_same_contacts(*a.contacts, *b.contacts);
 }
 
 Snapshot snap_at(const std::string& dir, std::uint64_t step) {
@@ -118,19 +91,19 @@ Snapshot snap_at(const std::string& dir, std::uint64_t step) {
 
 TEST(Simulation, InterruptAndResumeEqualsContinuousRunWithFrictionalContacts) {
   TempDir tmp("restart");
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  const std::string ics = write_clump(tmp.file("clump.h5"));
   const Scene scene = parse_scene_text(clump_scene(ics), "clump.toml");
 
-  const RunResult full = run_simulation(scene, tmp.sub("full"), quiet());
+  const RunResult full = run_simulation(scene, tmp.file("full"), quiet());
   ASSERT_EQ(full.final_step, 100u);
   ASSERT_FALSE(full.interrupted);
 
   RunOptions stop = quiet();
   stop.should_stop = [](std::uint64_t step) { return step == 37; };  // mid-interval, as a signal
-  const RunResult first = run_simulation(scene, tmp.sub("split"), stop);
+  const RunResult first = run_simulation(scene, tmp.file("split"), stop);
   EXPECT_TRUE(first.interrupted);
   EXPECT_EQ(first.final_step, 37u);
-  const Snapshot at_stop = snap_at(tmp.sub("split"), 37);
+  const Snapshot at_stop = snap_at(tmp.file("split"), 37);
   // The test is only meaningful with persistent frictional contacts at the split.
   ASSERT_TRUE(at_stop.contacts.has_value());
   ASSERT_GT(at_stop.contacts->size(), 0u) << "no contacts at the restart point";
@@ -138,11 +111,11 @@ TEST(Simulation, InterruptAndResumeEqualsContinuousRunWithFrictionalContacts) {
   for (const Vec3& s : at_stop.contacts->shear_m) shear += s.norm();
   EXPECT_GT(shear, 0.0);
 
-  const RunResult second = resume_simulation(tmp.sub("split"), quiet());
+  const RunResult second = resume_simulation(tmp.file("split"), quiet());
   EXPECT_EQ(second.start_step, 37u);
   EXPECT_EQ(second.final_step, 100u);
-  expect_identical(snap_at(tmp.sub("full"), 50), snap_at(tmp.sub("split"), 50));
-  expect_identical(snap_at(tmp.sub("full"), 100), snap_at(tmp.sub("split"), 100));
+  expect_identical(snap_at(tmp.file("full"), 50), snap_at(tmp.file("split"), 50));
+  expect_identical(snap_at(tmp.file("full"), 100), snap_at(tmp.file("split"), 100));
 
   // diagnostics.csv of the resumed run: every step once, in order, as in the full run.
   const auto steps_of = [](const std::string& csv) {
@@ -153,8 +126,8 @@ TEST(Simulation, InterruptAndResumeEqualsContinuousRunWithFrictionalContacts) {
     while (std::getline(in, line)) steps.push_back(parse_diagnostics_csv_row(line).step);
     return steps;
   };
-  const auto full_steps = steps_of(read_text(tmp.sub("full/diagnostics.csv")));
-  auto split_steps = steps_of(read_text(tmp.sub("split/diagnostics.csv")));
+  const auto full_steps = steps_of(read_text(tmp.file("full/diagnostics.csv")));
+  auto split_steps = steps_of(read_text(tmp.file("split/diagnostics.csv")));
   split_steps.erase(std::remove(split_steps.begin(), split_steps.end(), 37u), split_steps.end());
   EXPECT_EQ(full_steps, split_steps);
 }
@@ -162,12 +135,12 @@ TEST(Simulation, InterruptAndResumeEqualsContinuousRunWithFrictionalContacts) {
 TEST(Simulation, HillFrameRunResumesExactlyAndRecordsTheFrame) {
   TempDir tmp("hill");
   const Scene scene = parse_scene_text(tidal_cloud_scene(), "hill.toml");
-  run_simulation(scene, tmp.sub("full"), quiet());
+  run_simulation(scene, tmp.file("full"), quiet());
   RunOptions stop = quiet();
   stop.should_stop = [](std::uint64_t step) { return step == 20; };  // a snapshot step
-  run_simulation(scene, tmp.sub("split"), stop);
-  resume_simulation(tmp.sub("split"), quiet());
-  const Snapshot a = snap_at(tmp.sub("full"), 40), b = snap_at(tmp.sub("split"), 40);
+  run_simulation(scene, tmp.file("split"), stop);
+  resume_simulation(tmp.file("split"), quiet());
+  const Snapshot a = snap_at(tmp.file("full"), 40), b = snap_at(tmp.file("split"), 40);
   expect_identical(a, b);
   ASSERT_TRUE(a.frame.has_value());
   EXPECT_DOUBLE_EQ(a.frame->orbital_frequency_rad_s, orbital_frequency_rad_s(units::G_SI, units::AU_m));
@@ -175,21 +148,21 @@ TEST(Simulation, HillFrameRunResumesExactlyAndRecordsTheFrame) {
 
 TEST(Simulation, ResultsDoNotDependOnTheThreadCount) {
   TempDir tmp("threads");
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  const std::string ics = write_clump(tmp.file("clump.h5"));
   const Scene scene = parse_scene_text(clump_scene(ics), "clump.toml");
-  run_simulation(scene, tmp.sub("one"), quiet(1));
-  run_simulation(scene, tmp.sub("two"), quiet(2));
-  expect_identical(snap_at(tmp.sub("one"), 100), snap_at(tmp.sub("two"), 100));
+  run_simulation(scene, tmp.file("one"), quiet(1));
+  run_simulation(scene, tmp.file("two"), quiet(2));
+  expect_identical(snap_at(tmp.file("one"), 100), snap_at(tmp.file("two"), 100));
 }
 
 TEST(Simulation, OutputFolderHoldsSceneSnapshotsAndDiagnostics) {
   TempDir tmp("folder");
   const Scene scene = parse_scene_text(tidal_cloud_scene(), "hill.toml");
-  const RunResult r = run_simulation(scene, tmp.sub("run"), quiet());
+  const RunResult r = run_simulation(scene, tmp.file("run"), quiet());
   EXPECT_EQ(r.end_step, 40u);
   EXPECT_EQ(r.dt_s, 500.0);
-  EXPECT_EQ(read_text(tmp.sub("run/scene.toml")), tidal_cloud_scene());
-  const auto snaps = list_run_snapshots(tmp.sub("run"));
+  EXPECT_EQ(read_text(tmp.file("run/scene.toml")), tidal_cloud_scene());
+  const auto snaps = list_run_snapshots(tmp.file("run"));
   ASSERT_EQ(snaps.size(), 3u);  // steps 0, 20, 40
   EXPECT_EQ(snaps[0].first, 0u);
   EXPECT_EQ(snaps[1].first, 20u);
@@ -209,7 +182,7 @@ TEST(Simulation, OutputFolderHoldsSceneSnapshotsAndDiagnostics) {
   EXPECT_EQ(last.integrator->acceleration_m_s2.size(), 300u);
   EXPECT_FALSE(last.contacts.has_value());  // no [contacts]
 
-  const std::string csv = read_text(tmp.sub("run/diagnostics.csv"));
+  const std::string csv = read_text(tmp.file("run/diagnostics.csv"));
   const std::string contract =
       "time_s,step,wall_s,kinetic_J,spin_J,potential_J,total_J,momentum_x_kg_m_s,momentum_y_kg_m_s,"
       "momentum_z_kg_m_s,angular_momentum_x_kg_m2_s,angular_momentum_y_kg_m2_s,"
@@ -236,21 +209,21 @@ TEST(Simulation, OutputFolderHoldsSceneSnapshotsAndDiagnostics) {
 
 TEST(Simulation, SceneWithoutGravityBuildsNoTree) {
   TempDir tmp("nogravity");
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  const std::string ics = write_clump(tmp.file("clump.h5"));
   std::string text = clump_scene(ics);
   const std::string with = text;
   text.erase(text.find("[gravity]"), std::string("[gravity]\ntheta = 0.5\n").size());
-  const RunResult off = run_simulation(parse_scene_text(text, "off.toml"), tmp.sub("off"), quiet());
+  const RunResult off = run_simulation(parse_scene_text(text, "off.toml"), tmp.file("off"), quiet());
   EXPECT_EQ(off.gravity_counters.evaluations, 0u);
   EXPECT_EQ(off.gravity_counters.tree_builds, 0u);
   EXPECT_EQ(off.times.tree_build_s, 0.0);
   EXPECT_EQ(off.times.gravity_s, 0.0);
   // The counter can fail: with [gravity] one evaluation per step plus the initial one.
-  const RunResult on = run_simulation(parse_scene_text(with, "on.toml"), tmp.sub("on"), quiet());
+  const RunResult on = run_simulation(parse_scene_text(with, "on.toml"), tmp.file("on"), quiet());
   EXPECT_EQ(on.gravity_counters.evaluations, 101u);
   EXPECT_GE(on.gravity_counters.tree_builds, 1u);
   // Without gravity the potential column is zero.
-  std::istringstream in(read_text(tmp.sub("off/diagnostics.csv")));
+  std::istringstream in(read_text(tmp.file("off/diagnostics.csv")));
   std::string line;
   std::getline(in, line);
   std::getline(in, line);
@@ -260,49 +233,49 @@ TEST(Simulation, SceneWithoutGravityBuildsNoTree) {
 TEST(Simulation, RefusesToOverwriteARunUnlessForced) {
   TempDir tmp("overwrite");
   const Scene scene = parse_scene_text(tidal_cloud_scene(), "hill.toml");
-  run_simulation(scene, tmp.sub("run"), quiet());
+  run_simulation(scene, tmp.file("run"), quiet());
   try {
-    run_simulation(scene, tmp.sub("run"), quiet());
+    run_simulation(scene, tmp.file("run"), quiet());
     FAIL() << "expected an Error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos) << e.what();
   }
   RunOptions force = quiet();
   force.force = true;
-  EXPECT_EQ(run_simulation(scene, tmp.sub("run"), force).final_step, 40u);
+  EXPECT_EQ(run_simulation(scene, tmp.file("run"), force).final_step, 40u);
 }
 
 TEST(Simulation, ResumingAFinishedRunSaysSoAndSkipsACorruptSnapshot) {
   TempDir tmp("finished");
   const Scene scene = parse_scene_text(tidal_cloud_scene(), "hill.toml");
-  run_simulation(scene, tmp.sub("run"), quiet());
-  const Snapshot reference = snap_at(tmp.sub("run"), 40);
-  const RunResult again = resume_simulation(tmp.sub("run"), quiet());
+  run_simulation(scene, tmp.file("run"), quiet());
+  const Snapshot reference = snap_at(tmp.file("run"), 40);
+  const RunResult again = resume_simulation(tmp.file("run"), quiet());
   EXPECT_TRUE(again.already_finished);
   EXPECT_EQ(again.final_step, 40u);
 
   // A truncated newest snapshot (as a foreign copy tool might leave) is skipped: the run
   // continues from step 20 and reproduces step 40 exactly.
-  const std::string last = (fs::path(tmp.sub("run")) / snapshot_file_name(40)).string();
+  const std::string last = (fs::path(tmp.file("run")) / snapshot_file_name(40)).string();
   const std::string bytes = read_text(last);
   std::ofstream(last, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() / 3);
   std::ostringstream log;
   RunOptions o = quiet();
   o.log = &log;
-  const RunResult redo = resume_simulation(tmp.sub("run"), o);
+  const RunResult redo = resume_simulation(tmp.file("run"), o);
   EXPECT_FALSE(redo.already_finished);
   EXPECT_EQ(redo.start_step, 20u);
   EXPECT_NE(log.str().find("skipping unreadable snapshot"), std::string::npos) << log.str();
-  expect_identical(reference, snap_at(tmp.sub("run"), 40));
+  expect_identical(reference, snap_at(tmp.file("run"), 40));
 }
 
 TEST(Simulation, SceneLevelErrorsNameTheKey) {
   TempDir tmp("errors");
   // Tides need the heliocentric distance: an initial file without /cloud and no [cloud].
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  const std::string ics = write_clump(tmp.file("clump.h5"));
   const std::string text = "initial = \"" + ics + "\"\n[run]\nt_end_s = 10.0\ndt_s = 1.0\n[tides]\nenabled = true\n";
   try {
-    run_simulation(parse_scene_text(text, "t.toml"), tmp.sub("t"), quiet());
+    run_simulation(parse_scene_text(text, "t.toml"), tmp.file("t"), quiet());
     FAIL() << "expected a SceneError";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("a_sun_au"), std::string::npos) << e.what();
@@ -318,17 +291,17 @@ TEST(Simulation, SceneLevelErrorsNameTheKey) {
   Snapshot overlapping;
   overlapping.particles.push_back(1, 1.0e12, 1000.0, Vec3(0, 0, 0), Vec3::Zero());
   overlapping.particles.push_back(2, 1.0e12, 1000.0, Vec3(1500, 0, 0), Vec3::Zero());
-  write_snapshot(tmp.sub("overlap.h5"), overlapping);
+  write_snapshot(tmp.file("overlap.h5"), overlapping);
   try {
-    run_simulation(parse_scene_text("initial = \"" + tmp.sub("overlap.h5") +
+    run_simulation(parse_scene_text("initial = \"" + tmp.file("overlap.h5") +
                                         "\"\n[run]\nt_end_s = 10.0\ndt_s = 1.0\n[contacts]\nk_n = 1.0e9\n",
                                     "o.toml"),
-                   tmp.sub("o"), quiet());
+                   tmp.file("o"), quiet());
     FAIL() << "expected an Error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("overlap.h5"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
-    EXPECT_FALSE(fs::exists(tmp.sub("o/scene.toml")));  // refused before writing anything
+    EXPECT_FALSE(fs::exists(tmp.file("o/scene.toml")));  // refused before writing anything
   }
 }
 
@@ -351,11 +324,11 @@ std::string head_on_scene(const std::string& initial, const std::string& extra) 
 
 TEST(Simulation, OverlapWarningsAreRateLimitedAndTheStopFractionEndsTheRun) {
   TempDir tmp("overlap");
-  const std::string ics = write_head_on(tmp.sub("pair.h5"));
+  const std::string ics = write_head_on(tmp.file("pair.h5"));
   std::ostringstream log;
   RunOptions o = quiet();
   o.log = &log;
-  run_simulation(parse_scene_text(head_on_scene(ics, "overlap_warn_fraction = 0.05\n"), "w.toml"), tmp.sub("w"), o);
+  run_simulation(parse_scene_text(head_on_scene(ics, "overlap_warn_fraction = 0.05\n"), "w.toml"), tmp.file("w"), o);
   // Several consecutive steps pass 5%, but within 1000 steps only the first is printed.
   const std::string text = log.str();
   std::size_t count = 0;
@@ -365,7 +338,7 @@ TEST(Simulation, OverlapWarningsAreRateLimitedAndTheStopFractionEndsTheRun) {
   EXPECT_NE(text.find("between particles 1 and 2"), std::string::npos) << text;
   // The CSV saw the overlap too: its maximum lies between the warning level and the
   // elastic bound of 18%.
-  std::istringstream in(read_text(tmp.sub("w/diagnostics.csv")));
+  std::istringstream in(read_text(tmp.file("w/diagnostics.csv")));
   std::string line;
   std::getline(in, line);
   double max_overlap = 0.0;
@@ -377,12 +350,12 @@ TEST(Simulation, OverlapWarningsAreRateLimitedAndTheStopFractionEndsTheRun) {
   try {
     run_simulation(parse_scene_text(head_on_scene(ics, "overlap_warn_fraction = 0.05\noverlap_stop_fraction = 0.08\n"),
                                     "s.toml"),
-                   tmp.sub("s"), quiet());
+                   tmp.file("s"), quiet());
     FAIL() << "expected an Error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
   }
-  EXPECT_GT(read_text(tmp.sub("s/diagnostics.csv")).size(), diagnostics_csv_header().size() + 20);
+  EXPECT_GT(read_text(tmp.file("s/diagnostics.csv")).size(), diagnostics_csv_header().size() + 20);
 }
 
 TEST(Simulation, CheckForcesComparesWithTheDirectSum) {
@@ -390,7 +363,7 @@ TEST(Simulation, CheckForcesComparesWithTheDirectSum) {
   std::string text = tidal_cloud_scene();
   RunOptions o = quiet();
   o.check_forces = true;
-  const RunResult tree = run_simulation(parse_scene_text(text, "tree.toml"), tmp.sub("tree"), o);
+  const RunResult tree = run_simulation(parse_scene_text(text, "tree.toml"), tmp.file("tree"), o);
   ASSERT_TRUE(tree.check_forces_median && tree.check_forces_p99);
   // Quadrupole tree at theta = 0.5: errors well below a percent but not zero.
   EXPECT_GT(*tree.check_forces_median, 0.0);
@@ -398,7 +371,7 @@ TEST(Simulation, CheckForcesComparesWithTheDirectSum) {
   EXPECT_GE(*tree.check_forces_p99, *tree.check_forces_median);
   // The direct method against the oracle: the same sum, so exactly zero.
   text.replace(text.find("theta = 0.5"), std::string("theta = 0.5").size(), "method = \"direct\"");
-  const RunResult direct = run_simulation(parse_scene_text(text, "direct.toml"), tmp.sub("direct"), o);
+  const RunResult direct = run_simulation(parse_scene_text(text, "direct.toml"), tmp.file("direct"), o);
   ASSERT_TRUE(direct.check_forces_p99);
   EXPECT_EQ(*direct.check_forces_p99, 0.0);
 }

@@ -1,16 +1,14 @@
 #pragma once
 // Test helpers for tests/render: small snapshots of sphere clusters, run folders,
 // and running an external program.
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
+#include "testing/run_binary.hpp"
 
 namespace cairn::testing {
 
@@ -61,13 +59,7 @@ struct Output {
 
 inline Output run_program(const std::string& command) {
   Output o;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return o;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) o.text.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.exit_code = run_shell(command + " 2>&1", o.text);
   return o;
 }
 

@@ -14,24 +14,17 @@
 #include "render/image.hpp"
 #include "render/view.hpp"
 #include "render_testing.hpp"
+#include "testing/text_file.hpp"
 
 namespace cairn::render {
 namespace {
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 
 constexpr const char* kChromium = "/usr/bin/chromium";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
-
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (auto k = s.find(what); k != std::string::npos; k = s.find(what, k + 1)) ++n;
-  return n;
-}
+std::size_t count(const std::string& s, const std::string& what) { return cairn::testing::count_of(s, what); }
 
 // A report folder shaped like the one stats/report.cpp writes (headings, tables with
 // inline code and ±, a figure, a missing-picture note), plus a rendered gallery.
@@ -77,7 +70,7 @@ TEST(Html, MarkdownSubsetAndInlinePictures) {
   const fs::path dir = make_report("html_unit", n_images);
   const std::string path = write_html_report((dir / "report.md").string());
   EXPECT_EQ(path, (dir / "report.html").string());
-  const std::string html = slurp(path);
+  const std::string html = read_text(path);
   EXPECT_EQ(count(html, "<img "), n_images);
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), n_images);
   EXPECT_EQ(count(html, "src=\"figures/"), 0u);   // nothing points at a file
@@ -128,10 +121,10 @@ TEST(HtmlBrowser, EveryImageDecodesNoConsoleErrorAndTablesSort) {
   std::size_t n_images = 0;
   const fs::path dir = make_report("html_browser", n_images);
   // Take out the deliberately missing picture: the page must be clean.
-  std::string md = slurp(dir / "report.md");
+  std::string md = read_text(dir / "report.md");
   md = std::regex_replace(md, std::regex("### Missing\n\n!\\[Not drawn\\]\\(figures/none.png\\)\n\n"), "");
   std::ofstream(dir / "report.md") << md;
-  const std::string html = slurp(write_html_report((dir / "report.md").string()));
+  const std::string html = read_text(write_html_report((dir / "report.md").string()));
   std::string checked = html;
   checked.insert(checked.find("<head>") + 6, kCheckScript);
   std::ofstream(dir / "check.html") << checked;
@@ -151,7 +144,7 @@ TEST(HtmlBrowser, EveryImageDecodesNoConsoleErrorAndTablesSort) {
   EXPECT_EQ(m[4].str(), "2.0,10.5,33.0");   // numbers by value, not as text
   EXPECT_EQ(m[5].str(), "33.0,10.5,2.0");
   // Chromium logs every console message of the page to stderr as "CONSOLE"; the report has none.
-  const std::string chromium_log = slurp(log);
+  const std::string chromium_log = read_text(log);
   EXPECT_EQ(count(chromium_log, ":CONSOLE"), 0u) << chromium_log;
 
   // Screenshot of the first screen of the real page, kept with the test output.

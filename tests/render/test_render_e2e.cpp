@@ -9,18 +9,15 @@
 #include "render/image.hpp"
 #include "render/movie.hpp"
 #include "render_testing.hpp"
+#include "testing/text_file.hpp"
 
 namespace cairn::render {
 namespace {
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 
 std::string cairn(const std::string& args) { return std::string(CAIRN_BINARY) + " " + args; }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
 
 TEST(RenderE2E, APictureIsTheSameInEveryRunAndForAnyThreadCount) {
   const fs::path dir = testing::fresh_dir("e2e_png");
@@ -31,7 +28,7 @@ TEST(RenderE2E, APictureIsTheSameInEveryRunAndForAnyThreadCount) {
   ASSERT_EQ(a.exit_code, 0) << a.text;
   auto b = testing::run_program(cairn("render " + common + "--view pole --out " + (dir / "b.png").string() + " --threads 2"));
   ASSERT_EQ(b.exit_code, 0) << b.text;
-  EXPECT_EQ(slurp(dir / "a.png"), slurp(dir / "b.png"));
+  EXPECT_EQ(read_text(dir / "a.png"), read_text(dir / "b.png"));
   const Image im = read_png((dir / "a.png").string());
   EXPECT_EQ(im.width, 400);
   EXPECT_EQ(im.height, 300);

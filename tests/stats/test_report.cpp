@@ -61,6 +61,15 @@ const std::string sys_header = "system_id,multiplicity,primary_id,member_ids,pri
 const std::string bin_header =
     "system_id,primary_id,secondary_id,m1_kg,m2_kg,a_km,e,i_deg,a_over_RHill,periapsis_km,bouncing,category\n";
 
+// A run folder: its scene and the three catalogue tables (rows below the headers above).
+void put_run(const fs::path& run, const std::string& scene, const std::string& aggregates,
+             const std::string& systems, const std::string& binaries) {
+  put(run / "scene.toml", scene);
+  put(run / "catalogue" / "aggregates.csv", agg_header + aggregates);
+  put(run / "catalogue" / "systems.csv", sys_header + systems);
+  put(run / "catalogue" / "binaries.csv", bin_header + binaries);
+}
+
 class ReportOnHandMadeSuite : public ::testing::Test {
  protected:
   cairn::testing::TempDir tmp{"report_test"};  // CAIRN_KEEP_TEMP=1 keeps it
@@ -69,19 +78,15 @@ class ReportOnHandMadeSuite : public ::testing::Test {
     // Run 1 (suite 1, f = 0.4): five aggregates, a triple (1, 2, 3), a single (4) and a
     // below-cut single (5); one true binary (1-2, a/R_H = 0.02) and a bouncing pair.
     const fs::path r1 = dir / "runs" / "s1-f0.4-r01";
-    put(r1 / "scene.toml", with_seed(scene_f04, 1));
-    put(r1 / "catalogue" / "aggregates.csv",
-        agg_header +
+    put_run(r1, with_seed(scene_f04, 1),
             "1,500,5e17,100,10,SAM,1,1,1,0.1,0.2,0.3,5,spherical\n"
             "2,60,6e16,40,20,SAM,1,1,1,0.05,0.3,0.2,,oblate\n"
             "3,20,2e16,25,8,SAM,1,1,1,,,,,\n"
             "4,12,1.2e16,20,12,LAM,1,1,1,,,,,\n"
-            "5,5,5e15,15,,SAM,1,1,1,,,,,\n");
-    put(r1 / "catalogue" / "systems.csv",
-        sys_header + "1,3,1,1;2;3,0.5\n2,1,4,4,0.012\n3,1,5,5,0.005\n");
-    put(r1 / "catalogue" / "binaries.csv",
-        bin_header + "1,1,2,5e17,6e16,300,0.1,10,0.02,270,0,observable\n"
-                     "9,4,5,1.2e16,5e15,50,0.9,100,0.5,5,1,satellite\n");
+            "5,5,5e15,15,,SAM,1,1,1,,,,,\n",
+            "1,3,1,1;2;3,0.5\n2,1,4,4,0.012\n3,1,5,5,0.005\n",
+            "1,1,2,5e17,6e16,300,0.1,10,0.02,270,0,observable\n"
+            "9,4,5,1.2e16,5e15,50,0.9,100,0.5,5,1,satellite\n");
     put(r1 / "catalogue" / "growth.csv",
         "time_s,step,largest_mass_fraction,largest_mass_kg,n_planetesimals,n_aggregates\n0,0,0.001,1e15,0,1000\n"
         "1000,100,0.5,5e17,4,5\n");
@@ -93,22 +98,17 @@ class ReportOnHandMadeSuite : public ::testing::Test {
         "1000,100,12,1,0,-2.001,-1.001,0,0,0,0,0,2.002,10,0.15\n");
     // Run 2 (same point): three aggregates, a pair (1, 2) and a single (3); binary a/R_H = 0.06.
     const fs::path r2 = dir / "runs" / "s1-f0.4-r02";
-    put(r2 / "scene.toml", with_seed(scene_f04, 2));
-    put(r2 / "catalogue" / "aggregates.csv",
-        agg_header +
+    put_run(r2, with_seed(scene_f04, 2),
             "1,300,3e17,80,9,SAM,1,1,1,0.1,0.1,0.2,3,spherical\n"
             "2,100,1e17,55,11,SAM,1,1,1,0.1,0.1,0.2,2,spherical\n"
-            "3,10,1e16,20,30,SAM,1,1,1,,,,,\n");
-    put(r2 / "catalogue" / "systems.csv", sys_header + "1,2,1,1;2,0.3\n2,1,3,3,0.01\n");
-    put(r2 / "catalogue" / "binaries.csv", bin_header + "1,1,2,3e17,1e17,900,0.3,170,0.06,630,0,observable\n");
+            "3,10,1e16,20,30,SAM,1,1,1,,,,,\n",
+            "1,2,1,1;2,0.3\n2,1,3,3,0.01\n", "1,1,2,3e17,1e17,900,0.3,170,0.06,630,0,observable\n");
     // Run 3 (suite 2, f = 0.4, eps 0.9, mu 0.5): one prolate single of 50 particles.
     const fs::path r3 = dir / "runs" / "s2-f0.4-eps0.9-mu0.5-r01";
-    put(r3 / "scene.toml",
-        "[run]\nt_end_s = 1000.0\nseed = 3\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.4\n"
-        "[contacts]\nk_n = 1.0e11\neps_n = 0.9\neps_t = 0.9\nmu_s = 0.5\nmu_r = 0.5\nmu_t = 0.5\n");
-    put(r3 / "catalogue" / "aggregates.csv", agg_header + "1,50,5e16,30,5,SAM,1,1,1,0.4,0.5,0.1,1,prolate\n");
-    put(r3 / "catalogue" / "systems.csv", sys_header + "1,1,1,1,0.05\n");
-    put(r3 / "catalogue" / "binaries.csv", bin_header);
+    put_run(r3,
+            "[run]\nt_end_s = 1000.0\nseed = 3\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.4\n"
+            "[contacts]\nk_n = 1.0e11\neps_n = 0.9\neps_t = 0.9\nmu_s = 0.5\nmu_r = 0.5\nmu_t = 0.5\n",
+            "1,50,5e16,30,5,SAM,1,1,1,0.4,0.5,0.1,1,prolate\n", "1,1,1,1,0.05\n", "");
     // Run 4: never analysed.
     put(dir / "runs" / "s1-f0.4-r03" / "scene.toml", with_seed(scene_f04, 4));
   }
@@ -353,35 +353,30 @@ TEST_F(ReportOnHandMadeSuite, SampleDdofIsAnOptionAndThePaperConventionIsPrinted
 // separate rows in tables 2-3 with the key as a column, and the key in runs.csv. Fig. 5's
 // pool is suite 1 at f = 0.8 and 1.0 only (a suite-2 run at f = 0.8 stays out).
 TEST(ReportPooling, ThetaCrossedSuiteGivesSeparateRowsAndFig5PoolsSuiteOne) {
-  const fs::path dir = fs::temp_directory_path() / ("cairn_report_theta_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const cairn::testing::TempDir tmp("report_theta");
+  const fs::path dir = tmp.path();
   auto scene = [](int seed, double theta) {
     return "[run]\nt_end_s = 1000.0\nseed = " + std::to_string(seed) +
            "\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.8\n[contacts]\nk_n = 1.0e11\neps_n = 0.5\n"
            "[gravity]\ntheta = " + std::to_string(theta) + "\n";
   };
-  const std::string bins = bin_header;
   const struct { const char* name; int seed; double theta; int n_planetesimals; } runs[] = {
       {"s1-eps0.5-theta0.3-r01", 1, 0.3, 2}, {"s1-eps0.5-theta0.7-r01", 2, 0.7, 4}, {"s1-eps0.5-theta0.7-r02", 3, 0.7, 6}};
   for (const auto& r : runs) {
     const fs::path rd = dir / "runs" / r.name;
-    put(rd / "scene.toml", scene(r.seed, r.theta));
-    std::string aggs = agg_header, systems = sys_header;
+    std::string aggs, systems;
     for (int k = 1; k <= r.n_planetesimals; ++k) {
       aggs += std::to_string(k) + ",20,2e16,20,10,SAM,1,1,1,,,,,\n";
       systems += std::to_string(k) + ",1," + std::to_string(k) + "," + std::to_string(k) + ",0.02\n";
     }
-    put(rd / "catalogue" / "aggregates.csv", aggs);
-    put(rd / "catalogue" / "systems.csv", systems);
-    put(rd / "catalogue" / "binaries.csv", bins);
+    put_run(rd, scene(r.seed, r.theta), aggs, systems, "");
   }
   // A suite-2 run at f = 0.8: not in Fig. 5's pool.
   const fs::path r2 = dir / "runs" / "s2-f0.8-r01";
-  put(r2 / "scene.toml", "[run]\nt_end_s = 1000.0\nseed = 9\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.8\n"
-                         "[contacts]\nk_n = 1.0e11\neps_n = 0.9\n[gravity]\ntheta = 0.7\n");
-  put(r2 / "catalogue" / "aggregates.csv", agg_header + "1,20,2e16,20,10,SAM,1,1,1,,,,,\n");
-  put(r2 / "catalogue" / "systems.csv", sys_header + "1,1,1,1,0.02\n");
-  put(r2 / "catalogue" / "binaries.csv", bins);
+  put_run(r2,
+          "[run]\nt_end_s = 1000.0\nseed = 9\n[cloud]\nn_particles = 1000\nmass_kg = 1.0e18\nf_rotation = 0.8\n"
+          "[contacts]\nk_n = 1.0e11\neps_n = 0.9\n[gravity]\ntheta = 0.7\n",
+          "1,20,2e16,20,10,SAM,1,1,1,,,,,\n", "1,1,1,1,0.02\n", "");
   ReportOptions o;
   write_report(dir.string(), o);
   const Table t2 = read(dir / "report" / "tables" / "table2_planetesimals_per_cloud.csv");
@@ -405,5 +400,4 @@ TEST(ReportPooling, ThetaCrossedSuiteGivesSeparateRowsAndFig5PoolsSuiteOne) {
   ASSERT_FALSE(cut.rows.empty());
   EXPECT_EQ(cut.rows[0][cut.col("pool")], "suite 1 at f = 0.8 and 1.0");
   EXPECT_EQ(cut.rows[0][cut.col("n_runs")], "3");
-  if (!std::getenv("KEEP")) fs::remove_all(dir);
 }

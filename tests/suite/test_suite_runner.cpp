@@ -14,8 +14,11 @@
 #include "stats/suite.hpp"
 #include "suite/slurm.hpp"
 #include "suite/suite_runner.hpp"
+#include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace fs = std::filesystem;
+using cairn::testing::read_text;
 using namespace cairn::stats;
 using namespace cairn::suite;
 
@@ -35,17 +38,10 @@ label = "f"
 values = [0.2, 0.4, 0.6]
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
+// A suite folder that does not exist yet, inside a scratch folder removed afterwards.
 struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("cairn_runner_test_" + std::to_string(::getpid()));
-  TempDir() { fs::remove_all(path); }
-  ~TempDir() { fs::remove_all(path); }
+  cairn::testing::TempDir scratch{"runner_test"};
+  fs::path path = scratch.path() / "suite";
 };
 
 }  // namespace
@@ -55,14 +51,14 @@ TEST(SuiteRunner, LaysOutOneSceneFolderPerRun) {
   const Suite suite = parse_suite_text(three_runs, "three.toml", ".");
   const auto runs = expand_suite(suite);
   lay_out_suite_folder(suite, runs, runs, tmp.path.string());
-  EXPECT_EQ(slurp(tmp.path / "suite.toml"), std::string(three_runs));
+  EXPECT_EQ(read_text(tmp.path / "suite.toml"), std::string(three_runs));
   std::size_t n = 0;
   for (const auto& e : fs::directory_iterator(tmp.path / "runs")) {
     EXPECT_TRUE(fs::exists(e.path() / "scene.toml"));
     ++n;
   }
   EXPECT_EQ(n, 3u);
-  EXPECT_EQ(slurp(tmp.path / "runs" / "s1-f0.4-r01" / "scene.toml"), runs[1].scene_text);
+  EXPECT_EQ(read_text(tmp.path / "runs" / "s1-f0.4-r01" / "scene.toml"), runs[1].scene_text);
 }
 
 TEST(SuiteRunner, StagesFollowTheFilesPresent) {
@@ -221,7 +217,7 @@ TEST(SuiteRunner, SlurmScriptsRequeueAtTheWarningAndLogEveryAttempt) {
   EXPECT_FALSE(fs::exists(tmp.path / "runs"));
   EXPECT_EQ(read_run_list(tmp.path.string()).size(), 3u);
   EXPECT_EQ(s.run_list_path, (tmp.path / "runs.txt").string());
-  const std::string array = slurp(s.array_script_path);
+  const std::string array = read_text(s.array_script_path);
   for (const char* line :
        {"#SBATCH --array=0-2\n", "#SBATCH --cpus-per-task=4\n", "#SBATCH --time=1-00:00:00\n", "#SBATCH --mem=4G\n",
         "#SBATCH --partition=long\n", "#SBATCH --account=proj42\n", "#SBATCH --qos=normal\n",
@@ -234,11 +230,11 @@ TEST(SuiteRunner, SlurmScriptsRequeueAtTheWarningAndLogEveryAttempt) {
   const std::size_t stop_trap = array.find("on_stop() {");
   ASSERT_NE(stop_trap, std::string::npos);
   EXPECT_EQ(array.substr(stop_trap, array.find('\n', stop_trap) - stop_trap).find("warned"), std::string::npos);
-  const std::string report = slurp(s.report_script_path);
+  const std::string report = read_text(s.report_script_path);
   EXPECT_NE(report.find("suite \"$SUITE\" --status --check"), std::string::npos) << report;
   EXPECT_NE(report.find("#SBATCH --account=proj42\n"), std::string::npos) << report;
   EXPECT_NE(report.find("report_%j.log"), std::string::npos) << report;
-  const std::string submit = slurp(s.submit_script_path);
+  const std::string submit = read_text(s.submit_script_path);
   EXPECT_NE(submit.find("--dependency=afterany:$ARRAY"), std::string::npos) << submit;
   for (const auto& p : {s.array_script_path, s.report_script_path, s.submit_script_path})
     EXPECT_NE(fs::status(p).permissions() & fs::perms::owner_exec, fs::perms::none) << p;

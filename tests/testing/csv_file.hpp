@@ -9,15 +9,9 @@
 
 #include <gtest/gtest.h>
 
-namespace cairn::testing {
+#include "testing/text_file.hpp"
 
-// The whole file; "" when it cannot be read.
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+namespace cairn::testing {
 
 inline std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> cells;
@@ -60,13 +54,15 @@ struct CsvFile {
   }
 };
 
-// Header line and rows; a row with another cell count than the header is a test failure.
+// Header line and rows; a missing header, or a row with another cell count than the header,
+// is a test failure.
 inline CsvFile read_csv_file(const std::filesystem::path& p) {
   EXPECT_TRUE(std::filesystem::exists(p)) << p;
   std::stringstream in(read_text(p));
   CsvFile t;
   std::string line;
   std::getline(in, line);
+  EXPECT_FALSE(line.empty()) << p << ": no header line";
   t.header = split_csv_line(line);
   while (std::getline(in, line)) {
     t.rows.push_back(split_csv_line(line));
