@@ -203,9 +203,53 @@ CloudReference cloud_reference(const Snapshot& s, std::optional<double> cloud_ma
   return c;
 }
 
-}  // namespace
+// Point-mass bodies from the hierarchy() arguments (ids default to 0..N-1, radii to 0).
+std::vector<Body> bodies_from_arrays(py::handle mass_kg, py::handle position_m, py::handle velocity_m_s,
+                                     py::handle radius_m, py::handle id) {
+  const F64Array mm = float64_vector(mass_kg, "mass_kg");
+  const long n = static_cast<long>(mm.shape(0));
+  const F64Array x = float64_vec3s(position_m, "position_m", n);
+  const F64Array v = float64_vec3s(velocity_m_s, "velocity_m_s", n);
+  std::vector<Body> bodies(static_cast<std::size_t>(n));
+  std::vector<std::uint64_t> ids;
+  if (!id.is_none()) ids = id_vector(id, "id", n);
+  std::vector<double> r(static_cast<std::size_t>(n), 0.0);
+  if (!radius_m.is_none()) r = to_vector(float64_vector(radius_m, "radius_m", n));
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const std::uint64_t body_id = ids.empty() ? k : ids[k];
+    if (body_id > 0xffffffffULL)
+      throw py::value_error("id[" + std::to_string(k) + "] = " + std::to_string(body_id) +
+                            ": body ids must fit in 32 bits");
+    bodies[k] = Body{static_cast<std::uint32_t>(body_id), mm.data()[k], as_vec3_span(x)[k],
+                     as_vec3_span(v)[k], r[k]};
+  }
+  return bodies;
+}
 
-void bind_analysis(py::module_& m) {
+// cairn.hierarchy(...): the bodies, the parameters checked, the merge tree as a dict.
+py::dict hierarchy_of(py::handle mass_kg, py::handle position_m, py::handle velocity_m_s, py::handle radius_m,
+                      py::handle id, double G, double a_sun_m, double M_sun_kg, double hill_factor,
+                      std::optional<int> max_multiplicity, bool check_stability, py::handle reference_axis) {
+  const std::vector<Body> bodies = bodies_from_arrays(mass_kg, position_m, velocity_m_s, radius_m, id);
+  HierarchyParams hp;
+  hp.G = G;
+  hp.a_sun_m = a_sun_m;
+  hp.M_sun_kg = M_sun_kg;
+  hp.hill_factor = hill_factor;
+  hp.max_multiplicity = max_multiplicity;
+  hp.check_stability = check_stability;
+  if (!reference_axis.is_none()) hp.reference_axis = vec3(reference_axis, "reference_axis");
+  validate(hp);
+  Hierarchy h;
+  {
+    py::gil_scoped_release release;
+    h = build_hierarchy(bodies, hp);
+  }
+  return hierarchy_dict(h);
+}
+
+// contact_pairs and _aggregates (analysis/aggregates.hpp).
+void bind_aggregates(py::module_& m) {
   m.def(
       "contact_pairs",
       [](py::handle position_m, py::handle radius_m, double contact_tolerance) {
@@ -245,45 +289,13 @@ void bind_analysis(py::module_& m) {
       py::arg("position_m"), py::arg("radius_m"), py::arg("mass_kg") = py::none(), py::arg("id") = py::none(),
       py::arg("contact_tolerance") = AggregateParams{}.contact_tolerance,
       py::arg("min_particles") = AggregateParams{}.min_particles, py::arg("pairs") = py::none());
+}
 
+// hierarchy (analysis/hierarchy.hpp).
+void bind_hierarchy(py::module_& m) {
   m.def(
       "hierarchy",
-      [](py::handle mass_kg, py::handle position_m, py::handle velocity_m_s, py::handle radius_m, py::handle id,
-         double G, double a_sun_m, double M_sun_kg, double hill_factor, std::optional<int> max_multiplicity,
-         bool check_stability, py::handle reference_axis) {
-        const F64Array mm = float64_vector(mass_kg, "mass_kg");
-        const long n = static_cast<long>(mm.shape(0));
-        const F64Array x = float64_vec3s(position_m, "position_m", n);
-        const F64Array v = float64_vec3s(velocity_m_s, "velocity_m_s", n);
-        std::vector<Body> bodies(static_cast<std::size_t>(n));
-        std::vector<std::uint64_t> ids;
-        if (!id.is_none()) ids = id_vector(id, "id", n);
-        std::vector<double> r(static_cast<std::size_t>(n), 0.0);
-        if (!radius_m.is_none()) r = to_vector(float64_vector(radius_m, "radius_m", n));
-        for (std::size_t k = 0; k < bodies.size(); ++k) {
-          const std::uint64_t body_id = ids.empty() ? k : ids[k];
-          if (body_id > 0xffffffffULL)
-            throw py::value_error("id[" + std::to_string(k) + "] = " + std::to_string(body_id) +
-                                  ": body ids must fit in 32 bits");
-          bodies[k] = Body{static_cast<std::uint32_t>(body_id), mm.data()[k], as_vec3_span(x)[k],
-                           as_vec3_span(v)[k], r[k]};
-        }
-        HierarchyParams hp;
-        hp.G = G;
-        hp.a_sun_m = a_sun_m;
-        hp.M_sun_kg = M_sun_kg;
-        hp.hill_factor = hill_factor;
-        hp.max_multiplicity = max_multiplicity;
-        hp.check_stability = check_stability;
-        if (!reference_axis.is_none()) hp.reference_axis = vec3(reference_axis, "reference_axis");
-        validate(hp);
-        Hierarchy h;
-        {
-          py::gil_scoped_release release;
-          h = build_hierarchy(bodies, hp);
-        }
-        return hierarchy_dict(h);
-      },
+      &hierarchy_of,
       py::arg("mass_kg"), py::arg("position_m"), py::arg("velocity_m_s"), py::arg("radius_m") = py::none(),
       py::arg("id") = py::none(), py::arg("G") = units::G_SI, py::arg("a_sun_m") = units::AU_m,
       py::arg("M_sun_kg") = units::M_sun_kg, py::arg("hill_factor") = 1.0, py::arg("max_multiplicity") = py::none(),
@@ -300,7 +312,10 @@ primary, secondary, parent, key, multiplicity, mass_kg, position_m, velocity_m_s
 merges a_m, e, i_rad, period_s, energy_J, r_hill_m; NaN for leaves), 'roots': live
 nodes by decreasing mass, 'rejected': bound pairs met and not merged, with 'verdict'}.
 )doc");
+}
 
+// The catalogue type, its tables and _analyze (analysis/catalogue.hpp).
+void bind_catalogue(py::module_& m) {
   py::class_<Catalogue>(m, "_Catalogue")
       .def_readonly("time_s", &Catalogue::time_s)
       .def_readonly("step", &Catalogue::step)
@@ -404,6 +419,14 @@ nodes by decreasing mass, 'rejected': bound pairs met and not merged, with 'verd
       py::arg("bulk_density_kg_m3") = AnalysisParams{}.bulk_density_kg_m3,
       py::arg("max_multiplicity") = py::none(), py::arg("check_stability") = AnalysisParams{}.check_stability,
       py::arg("contacts") = py::none());
+}
+
+}  // namespace
+
+void bind_analysis(py::module_& m) {
+  bind_aggregates(m);
+  bind_hierarchy(m);
+  bind_catalogue(m);
 }
 
 }  // namespace cairn::python

@@ -72,14 +72,18 @@ LoadOptions load_options(std::optional<std::size_t> snapshot, std::optional<doub
 }
 
 // Writes into an existing array of the same length, so views handed out stay valid.
-void assign_vector(std::vector<double>& dst, py::handle value, const char* name) {
+void assign(std::vector<double>& dst, py::handle value, const char* name) {
   const F64Array a = float64_vector(value, name, static_cast<long>(dst.size()));
   std::copy(a.data(), a.data() + a.size(), dst.begin());
 }
-void assign_vec3s(std::vector<Vec3>& dst, py::handle value, const char* name) {
+void assign(std::vector<Vec3>& dst, py::handle value, const char* name) {
   const F64Array a = float64_vec3s(value, name, static_cast<long>(dst.size()));
   const auto s = as_vec3_span(a);
   std::copy(s.begin(), s.end(), dst.begin());
+}
+void assign(std::vector<std::uint64_t>& dst, py::handle value, const char* name) {
+  const auto in = id_vector(value, name, static_cast<long>(dst.size()));
+  std::copy(in.begin(), in.end(), dst.begin());
 }
 
 double rebound_unit_si(const std::string& name, char dimension) {
@@ -140,102 +144,59 @@ PySnapshot snapshot_from_code_units(py::handle mass, py::handle radius, py::hand
   return out;
 }
 
-}  // namespace
+using PySnapshotClass = py::class_<PySnapshot>;
 
-void bind_core(py::module_& m) {
-  m.attr("G_SI") = units::G_SI;
-  m.attr("AU_m") = units::AU_m;
-  m.attr("M_sun_kg") = units::M_sun_kg;
+// Snapshot(mass_kg, radius_m, position_m, ...): the arrays copied in, checked.
+PySnapshot snapshot_from_arrays(py::handle mass, py::handle radius, py::handle position, py::handle velocity,
+                                py::handle spin, py::handle id, double time_s, std::uint64_t step, double G,
+                                py::object cloud) {
+  const F64Array mm = float64_vector(mass, "mass_kg");
+  const long n = static_cast<long>(mm.shape(0));
+  const F64Array rr = float64_vector(radius, "radius_m", n);
+  const F64Array xx = float64_vec3s(position, "position_m", n);
+  PySnapshot out;
+  out.loaded.format = "python";
+  Snapshot& s = out.loaded.snapshot;
+  Particles& p = s.particles;
+  p.resize(static_cast<std::size_t>(n));
+  p.mass_kg = to_vector(mm);
+  p.radius_m = to_vector(rr);
+  p.position_m = to_vec3s(xx);
+  if (!velocity.is_none()) p.velocity_m_s = to_vec3s(float64_vec3s(velocity, "velocity_m_s", n));
+  if (!spin.is_none()) p.spin_rad_s = to_vec3s(float64_vec3s(spin, "spin_rad_s", n));
+  out.loaded.has_velocity = !velocity.is_none();
+  out.loaded.has_spin = !spin.is_none();
+  if (id.is_none()) {
+    for (long i = 0; i < n; ++i) p.id[static_cast<std::size_t>(i)] = static_cast<std::uint64_t>(i);
+  } else {
+    p.id = id_vector(id, "id", n);
+  }
+  s.time_s = time_s;
+  s.step = step;
+  s.G = G;
+  if (!cloud.is_none()) s.cloud = cloud_from_dict(cloud.cast<py::dict>());
+  check_particles(p, "cairn.Snapshot", ParticleChecks{.require_positive_radius = false});
+  return out;
+}
 
-  py::class_<PySnapshot>(m, "Snapshot", R"doc(
-One snapshot: particle arrays in SI units plus what the file said about them.
+// A particle array as a read-write property: a numpy view of the snapshot's memory, and
+// assignment copying into it (same length).
+template <class T>
+void def_particle_array(PySnapshotClass& c, const char* name, std::vector<T> Particles::*member, const char* doc) {
+  c.def_property(
+      name, [member](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.*member, self); },
+      [member, name](PySnapshot& s, py::handle v) { assign(s.loaded.snapshot.particles.*member, v, name); }, doc);
+}
 
-Arrays are numpy views of the snapshot's own memory (no copy): writing into them
-changes the snapshot (`cairn.write` then writes the change). Assigning a whole array
-copies it in and needs the same length. Units are in the names and in `Snapshot.units`.
-
-Snapshot(mass_kg, radius_m, position_m, velocity_m_s=None, spin_rad_s=None, id=None,
-         time_s=0.0, step=0, G=cairn.G_SI, cloud=None)
-builds one from arrays (copied): masses (N,), radii (N,), positions (N, 3) in m,
-velocities (N, 3) in m/s and spins (N, 3) in rad/s (zero when omitted), ids (default
-0..N-1), and an optional cloud dict (mass_kg, radius_m, a_sun_m, f_rotation,
-angular_momentum_direction) that `cairn.analyze` uses for mass fractions and Hill radii.
-)doc")
-      .def(py::init([](py::handle mass, py::handle radius, py::handle position, py::handle velocity,
-                       py::handle spin, py::handle id, double time_s, std::uint64_t step, double G,
-                       py::object cloud) {
-             const F64Array mm = float64_vector(mass, "mass_kg");
-             const long n = static_cast<long>(mm.shape(0));
-             const F64Array rr = float64_vector(radius, "radius_m", n);
-             const F64Array xx = float64_vec3s(position, "position_m", n);
-             PySnapshot out;
-             out.loaded.format = "python";
-             Snapshot& s = out.loaded.snapshot;
-             Particles& p = s.particles;
-             p.resize(static_cast<std::size_t>(n));
-             p.mass_kg = to_vector(mm);
-             p.radius_m = to_vector(rr);
-             p.position_m = to_vec3s(xx);
-             if (!velocity.is_none()) p.velocity_m_s = to_vec3s(float64_vec3s(velocity, "velocity_m_s", n));
-             if (!spin.is_none()) p.spin_rad_s = to_vec3s(float64_vec3s(spin, "spin_rad_s", n));
-             out.loaded.has_velocity = !velocity.is_none();
-             out.loaded.has_spin = !spin.is_none();
-             if (id.is_none()) {
-               for (long i = 0; i < n; ++i) p.id[static_cast<std::size_t>(i)] = static_cast<std::uint64_t>(i);
-             } else {
-               p.id = id_vector(id, "id", n);
-             }
-             s.time_s = time_s;
-             s.step = step;
-             s.G = G;
-             if (!cloud.is_none()) s.cloud = cloud_from_dict(cloud.cast<py::dict>());
-             check_particles(p, "cairn.Snapshot", ParticleChecks{.require_positive_radius = false});
-             return out;
-           }),
-           py::arg("mass_kg"), py::arg("radius_m"), py::arg("position_m"), py::arg("velocity_m_s") = py::none(),
-           py::arg("spin_rad_s") = py::none(), py::arg("id") = py::none(), py::arg("time_s") = 0.0,
-           py::arg("step") = 0, py::arg("G") = units::G_SI, py::arg("cloud") = py::none())
-      .def("__len__", [](const PySnapshot& s) { return s.loaded.snapshot.particles.size(); })
-      .def("__repr__",
-           [](const PySnapshot& s) {
-             return "<cairn.Snapshot " + s.loaded.format + ", " +
-                    std::to_string(s.loaded.snapshot.particles.size()) + " particles, t = " +
-                    formats::exact_number(s.loaded.snapshot.time_s) + " s>";
-           })
-      .def_property(
-          "id", [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.id, self); },
-          [](PySnapshot& s, py::handle v) {
-            auto& ids = s.loaded.snapshot.particles.id;
-            const auto in = id_vector(v, "id", static_cast<long>(ids.size()));
-            std::copy(in.begin(), in.end(), ids.begin());
-          },
-          "particle ids (N,) uint64, unique")
-      .def_property(
-          "mass_kg", [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.mass_kg, self); },
-          [](PySnapshot& s, py::handle v) { assign_vector(s.loaded.snapshot.particles.mass_kg, v, "mass_kg"); },
-          "masses (N,) in kg")
-      .def_property(
-          "radius_m", [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.radius_m, self); },
-          [](PySnapshot& s, py::handle v) { assign_vector(s.loaded.snapshot.particles.radius_m, v, "radius_m"); },
-          "radii (N,) in m (0 for a foreign file's point masses)")
-      .def_property(
-          "position_m",
-          [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.position_m, self); },
-          [](PySnapshot& s, py::handle v) { assign_vec3s(s.loaded.snapshot.particles.position_m, v, "position_m"); },
-          "positions (N, 3) in m")
-      .def_property(
-          "velocity_m_s",
-          [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.velocity_m_s, self); },
-          [](PySnapshot& s, py::handle v) {
-            assign_vec3s(s.loaded.snapshot.particles.velocity_m_s, v, "velocity_m_s");
-          },
-          "velocities (N, 3) in m/s (inertial frame, or the Hill frame when `frame` says so)")
-      .def_property(
-          "spin_rad_s",
-          [](py::object self) { return view(self.cast<PySnapshot&>().loaded.snapshot.particles.spin_rad_s, self); },
-          [](PySnapshot& s, py::handle v) { assign_vec3s(s.loaded.snapshot.particles.spin_rad_s, v, "spin_rad_s"); },
-          "particle spins (angular velocities) (N, 3) in rad/s")
-      .def_property(
+void def_particle_properties(PySnapshotClass& c) {
+  def_particle_array(c, "id", &Particles::id, "particle ids (N,) uint64, unique");
+  def_particle_array(c, "mass_kg", &Particles::mass_kg, "masses (N,) in kg");
+  def_particle_array(c, "radius_m", &Particles::radius_m, "radii (N,) in m (0 for a foreign file's point masses)");
+  def_particle_array(c, "position_m", &Particles::position_m, "positions (N, 3) in m");
+  def_particle_array(c, "velocity_m_s", &Particles::velocity_m_s,
+                     "velocities (N, 3) in m/s (inertial frame, or the Hill frame when `frame` says so)");
+  def_particle_array(c, "spin_rad_s", &Particles::spin_rad_s, "particle spins (angular velocities) (N, 3) in rad/s");
+  c.def_property(
           "time_s", [](const PySnapshot& s) { return s.loaded.snapshot.time_s; },
           [](PySnapshot& s, double t) { s.loaded.snapshot.time_s = t; }, "simulation time in s")
       .def_property(
@@ -243,8 +204,12 @@ angular_momentum_direction) that `cairn.analyze` uses for mass fractions and Hil
           [](PySnapshot& s, std::uint64_t k) { s.loaded.snapshot.step = k; }, "integrator step")
       .def_property(
           "G", [](const PySnapshot& s) { return s.loaded.snapshot.G; },
-          [](PySnapshot& s, double g) { s.loaded.snapshot.G = g; }, "gravitational constant in m^3 kg^-1 s^-2")
-      .def_property(
+          [](PySnapshot& s, double g) { s.loaded.snapshot.G = g; }, "gravitational constant in m^3 kg^-1 s^-2");
+}
+
+// What the file said beside the particles: groups, format, reader notes, code units, sidecars.
+void def_metadata_properties(PySnapshotClass& c) {
+  c.def_property(
           "cloud",
           [](const PySnapshot& s) -> py::object {
             return s.loaded.snapshot.cloud ? py::object(cloud_dict(*s.loaded.snapshot.cloud)) : py::none();
@@ -338,7 +303,40 @@ angular_momentum_direction) that `cairn.analyze` uses for mass fractions and Hil
         d["G"] = "m^3 kg^-1 s^-2";
         return d;
       });
+}
 
+void bind_snapshot_class(py::module_& m) {
+  PySnapshotClass c(m, "Snapshot", R"doc(
+One snapshot: particle arrays in SI units plus what the file said about them.
+
+Arrays are numpy views of the snapshot's own memory (no copy): writing into them
+changes the snapshot (`cairn.write` then writes the change). Assigning a whole array
+copies it in and needs the same length. Units are in the names and in `Snapshot.units`.
+
+Snapshot(mass_kg, radius_m, position_m, velocity_m_s=None, spin_rad_s=None, id=None,
+         time_s=0.0, step=0, G=cairn.G_SI, cloud=None)
+builds one from arrays (copied): masses (N,), radii (N,), positions (N, 3) in m,
+velocities (N, 3) in m/s and spins (N, 3) in rad/s (zero when omitted), ids (default
+0..N-1), and an optional cloud dict (mass_kg, radius_m, a_sun_m, f_rotation,
+angular_momentum_direction) that `cairn.analyze` uses for mass fractions and Hill radii.
+)doc");
+  c.def(py::init(&snapshot_from_arrays),
+        py::arg("mass_kg"), py::arg("radius_m"), py::arg("position_m"), py::arg("velocity_m_s") = py::none(),
+        py::arg("spin_rad_s") = py::none(), py::arg("id") = py::none(), py::arg("time_s") = 0.0,
+        py::arg("step") = 0, py::arg("G") = units::G_SI, py::arg("cloud") = py::none())
+      .def("__len__", [](const PySnapshot& s) { return s.loaded.snapshot.particles.size(); })
+      .def("__repr__",
+           [](const PySnapshot& s) {
+             return "<cairn.Snapshot " + s.loaded.format + ", " +
+                    std::to_string(s.loaded.snapshot.particles.size()) + " particles, t = " +
+                    formats::exact_number(s.loaded.snapshot.time_s) + " s>";
+           });
+  def_particle_properties(c);
+  def_metadata_properties(c);
+}
+
+// read, read_all, count_snapshots, list_snapshots, write and the from_rebound helpers.
+void bind_read_write(py::module_& m) {
   m.def(
       "read",
       [](const std::filesystem::path& path, std::optional<std::size_t> snapshot, std::optional<double> length_unit_m,
@@ -438,6 +436,16 @@ Writes a Snapshot atomically: format='cairn' (HDF5, needs positive radii) or 'ss
         "SI value of a REBOUND unit name ('au', 'msun', 'yr2pi', ...) of dimension 'L', 'M' or 'T'.");
   m.def("_data_address", &data_address, py::arg("array"), py::arg("name") = "array",
         "Address at which a float64 argument reaches the C++ code (equal to the array's own: no copy).");
+}
+
+}  // namespace
+
+void bind_core(py::module_& m) {
+  m.attr("G_SI") = units::G_SI;
+  m.attr("AU_m") = units::AU_m;
+  m.attr("M_sun_kg") = units::M_sun_kg;
+  bind_snapshot_class(m);
+  bind_read_write(m);
 }
 
 }  // namespace cairn::python
