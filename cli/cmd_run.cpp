@@ -48,6 +48,7 @@ struct RunArgs {
   std::string resume;
   int threads = 0;
   bool check_forces = false;
+  bool strict = false;
   bool force = false;
   bool print_default_scene = false;
   std::string progress = "auto";
@@ -77,6 +78,7 @@ void run(const RunArgs& a) {
   RunOptions options;
   options.threads = a.threads;
   options.check_forces = a.check_forces;
+  options.strict = a.strict;
   options.force = a.force;
   options.progress = progress_mode(a.progress);
   options.should_stop = [](std::uint64_t) { return g_stop_signal != 0; };
@@ -107,6 +109,8 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--check-forces", args->check_forces,
                 "compare tree and direct gravity at the start (median and 99th percentile of |da|/|a|)");
+  sub->add_flag("--strict", args->strict,
+                "stop the run when a contact guard trips (energy watchdog, tunnelling) instead of warning");
   sub->add_flag("--force", args->force, "start over in a folder that already holds snapshots (deletes them)");
   sub->add_option("--progress", args->progress, "auto (line on a terminal), line, plain or quiet")
       ->check(CLI::IsMember({"auto", "line", "plain", "quiet"}));

@@ -42,6 +42,12 @@ struct PairResult {
   Vec3 torque_n;   // N m
 };
 
+// Energy bookkeeping of one contact over one step (SSDEM.md sec. 8): the energy each
+// element dissipates (d_*) and the energy its springs hold afterwards (elastic).
+struct PairEnergy {
+  double d_n = 0, d_t = 0, d_r = 0, d_q = 0, elastic = 0;
+};
+
 // Rodrigues: rotate v about the unit axis a by the angle with cosine c and sine s.
 inline Vec3 rotate(const Vec3& v, const Vec3& a, double c, double s) {
   const Vec3 along = a * a.dot(v);
@@ -206,12 +212,51 @@ inline double twisting_moment_pkdgrav(const ContactModel& m, const PairGeometry&
   return moment;
 }
 
+// Friction energy of one contact this step (SSDEM.md sec. 8): each element takes
+// P h from the bodies (P = F_t.u_t, M_r.Omega_rel, M_t w_t at the force-time rates: the
+// contact's power out of the bodies, the torques of F_t included through u_t) and its spring
+// goes from U_prev to U = |spring|^2 k / 2; what is not stored is dissipated,
+// d = P h - (U - U_prev). `old` (null for a new contact) holds U_prev.
+// With `own` (trapezoid), the rates are the predicted ones less half the kick of this
+// element's force beyond the spring already in the prediction (own->shear etc.: the pass-1
+// springs; inverse masses w_t, w_r): the mean of the rates before and after the kick.
+struct OwnKick {
+  PairState springs;  // as in the prediction (pass 1)
+  double w_t = 0, w_r = 0;
+};
+inline void friction_energy(const ContactModel& m, const PairGeometry& g, const Vec3& u_t_pred,
+                            const Vec3& w_rel_pred, double lever, double h, const PairResult& out,
+                            const PairState* old, const PairState& now, PairEnergy& e,
+                            const OwnKick* own = nullptr) {
+  const double l2 = lever * lever;
+  const double k_r = m.k_n * l2, k_q = 2.0 * m.k_t * l2;
+  const Vec3 f_t = out.force - out.force.dot(g.nhat) * g.nhat;
+  const double m_t = out.torque_p.dot(g.nhat);
+  const Vec3 m_r = out.torque_p - g.lp * g.nhat.cross(f_t) - m_t * g.nhat;
+  Vec3 u_t = u_t_pred, w_rel = w_rel_pred;
+  if (own) {
+    u_t -= (0.5 * h * own->w_t) * (f_t - m.k_t * own->springs.shear);
+    w_rel -= (0.5 * h * own->w_r) * (m_r - k_r * own->springs.roll +
+                                     (m_t - k_q * own->springs.twist) * g.nhat);
+  }
+  const double u_t_now = 0.5 * m.k_t * now.shear.squaredNorm();
+  const double u_r_now = 0.5 * k_r * now.roll.squaredNorm();
+  const double u_q_now = 0.5 * k_q * now.twist * now.twist;
+  const double u_t_old = old ? 0.5 * m.k_t * old->shear.squaredNorm() : 0.0;
+  const double u_r_old = old ? 0.5 * k_r * old->roll.squaredNorm() : 0.0;
+  const double u_q_old = old ? 0.5 * k_q * old->twist * old->twist : 0.0;
+  if (m.mu_s > 0.0) e.d_t = h * f_t.dot(u_t) - (u_t_now - u_t_old);
+  if (m.mu_r > 0.0) e.d_r = h * m_r.dot(w_rel) - (u_r_now - u_r_old);
+  if (m.mu_t > 0.0 && m.mu_s > 0.0) e.d_q = h * m_t * w_rel.dot(g.nhat) - (u_q_now - u_q_old);
+  e.elastic += u_t_now + u_r_now + u_q_now;
+}
+
 // The PKDGRAV per-contact law (SSDEM.md sec. 1-4). `old` is null on the first contact
 // step. Returns the overlap fraction x / min(r); fills `out`, `state` (with friction),
 // `sliding`.
 inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, double h,
                                const PairState* old, PairState& state, PairResult& out,
-                               bool& sliding) {
+                               bool& sliding, PairEnergy& energy) {
   const PairGeometry g = pair_geometry(in);
   const double overlap_fraction = g.x / std::min(in.sp, in.sn);
   const double f_n = normal_force_pkdgrav(m, g);
@@ -219,6 +264,10 @@ inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, doubl
   out.torque_p.setZero();
   out.torque_n.setZero();
   sliding = false;
+  // The dashpot C_n u_n takes C_n u_n^2 h at the predicted rate (SSDEM.md sec. 8).
+  energy = PairEnergy{};
+  energy.d_n = (f_n + m.k_n * g.x) * g.u_n * h;
+  energy.elastic = 0.5 * m.k_n * g.x * g.x;
   if (m.frictionless()) return overlap_fraction;
 
   const double normal_load = std::abs(f_n);  // N = |F_N| including damping (PKDGRAV)
@@ -254,6 +303,7 @@ inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, doubl
   state.shear = shear;
   state.roll = roll;
   state.twist = twist;
+  friction_energy(m, g, g.u_t, w_rel, lever, h, out, old, state, energy);
   return overlap_fraction;
 }
 
@@ -341,28 +391,97 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
   return overlap_fraction;
 }
 
-// The fraction phi of this force's kick interval [t - h/2, t + h/2] the contact lasts
-// (SSDEM.md sec. 5.4). The dashpot (and the friction, whose spring does not vanish at
-// separation) is discontinuous at x = 0. The overlap one step back is x + h u^- (u^- =
-// u_n at the half step: the chord of the last drift); when it is <= 0 the first half of
-// the interval is replaced by the time since the contact began, x / (h |u^-|). One step
-// ahead the overlap is x - h u^+, where the pair's own kick gives u^+ = U0 - a D
-// (U0 = u^- - h (f_spring + b f_damp)/mu, D = h f_damp/mu, a the weight of the second
-// half); when the contact ends before the next force time the second half is replaced by
-// the time until it ends, a = x / (h u^+), the root of D a^2 - U0 a + x/h = 0 (else 1/2).
-inline double contact_fraction(const PairGeometry& g, double f_spring, double f_damp, double h) {
-  const double before = (g.x + h * g.u_n <= 0.0) ? g.x / (-g.u_n * h) : 0.5;
-  const double u0 = g.u_n - h * (f_spring + before * f_damp) / g.mu;
-  const double d = h * f_damp / g.mu, x_h = g.x / h;
-  if (!(x_h <= u0 - 0.5 * d)) return before + 0.5;  // still overlapping at the next step
-  const double disc = u0 * u0 - 4.0 * d * x_h;
-  if (disc >= 0.0 && u0 + std::sqrt(disc) > 0.0) {
-    const double a = 2.0 * x_h / (u0 + std::sqrt(disc));  // the root continuous at d = 0
-    if (a > 0.0 && a <= 1.0) return before + a;
+// Normal impulse of one contact over the kick interval of its force time t (SSDEM.md sec.
+// 5.4), returned as forces (impulse / h) and the fraction phi of h the contact lasts.
+// The drift moves the overlap on chords: x(t') = x - (t' - t) u^- before t (u^- = u_n at
+// the half step) and x - (t' - t) u^+ after (u^+ = u_n after the kick). On these chords
+// the dashpot impulse is exact whatever the rate does, C int u_n dt = -C [x]: -C times
+// the change of the overlap between the contact's start in the interval (x at t - h/2,
+// or 0 when the contact began since the last step, x + h u^- <= 0) and its end (x at
+// t + h/2, or 0 when it ends before the next force time, x - h u^+ <= 0); so the dashpot
+// impulses of a whole contact sum to exactly zero, as the oscillator's do, whatever the
+// entry and exit phases. The spring impulse is the midpoint rule -k x h, with the half
+// interval the contact begins (ends) in replaced by the chord's area since the entry
+// (until the exit), x^2 / (2 |u|). u_full is the rate after the kick predicted from every
+// non-dashpot force; the dashpot's own effect on u^+ is implicit (gain, with kappa).
+struct NormalImpulse {
+  double f_spring = 0, f_damp = 0, phi = 1;
+  double dissipated_J = 0;       // f_damp h (u^- + u^+) / 2: the dashpot's work in the kick
+  bool accounted_ahead = false;  // the impulse until the exit includes the next step's
+};
+inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, double u_full,
+                                    double h, double kappa) {
+  const double x = g.x, u_half = g.u_n, b = kappa * h / g.mu;  // d u^+ / d f_damp = -b
+  const bool new_contact = x + h * u_half <= 0.0;
+  // Start of the contact in the interval: overlap and the area/time of the first half.
+  const double x_start = new_contact ? 0.0 : x + 0.5 * h * u_half;
+  const double t_first = new_contact ? x / -u_half : 0.5 * h;
+  const double area_first = new_contact ? 0.5 * x * t_first : 0.5 * h * x;
+  // u^+ without this contact's dashpot, with the first half's spring area (exact chord).
+  const double u0_raw = u_full + k * (area_first - 0.5 * h * x) / g.mu;
+  NormalImpulse r;
+  // Entry lumping. On the chords the scheme keeps u = u_entry + omega^2 A + 2 gamma x
+  // exactly (A = int x dt since the entry; the dashpot telescopes), as the oscillator does,
+  // so the restitution is set by the spring area alone. The drift to x ignored the
+  // deceleration since the entry (t_first ago): where the oscillator reaches this x it has
+  // the larger area (2/3) gamma v0 t_first^3 + O(t^4) than the free chord's x^2 / (2 v0);
+  // the missing spring impulse is added here (SSDEM.md sec. 5.4).
+  double entry_kick = 0.0;  // added to u^+
+  if (new_contact) {
+    const double gamma = 0.5 * c / g.mu, w2 = k / g.mu, v0 = -u_half, d = t_first;
+    entry_kick = w2 * v0 * d * d * d *
+                 ((2.0 / 3.0) * gamma + (gamma * gamma + 0.125 * w2) * d +
+                  (1.6 * gamma * gamma * gamma + (8.0 / 15.0) * gamma * w2) * d * d);
   }
-  // No weight a <= 1 ends the contact within the step while the nominal one does (an
-  // attractive dashpot holding the pair): end it at the next force time.
-  return before + (d > 0.0 ? std::clamp((u0 - x_h) / d, 0.5, 1.0) : 0.5);
+  const double u0 = u0_raw + entry_kick;
+  // Contact continues to the next force time: end at t + h/2, x_end = x - (h/2) u^+.
+  const double f_cont = (c / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c * b);
+  if (x - h * (u0 - b * f_cont) > 0.0) {
+    r.f_damp = f_cont;
+    // The kick's work: f h times the mean of the rates before and after it.
+    // (the pair's own share of the kick: the other contacts' dashpots act on u^+ too, which
+    // the factor kappa in b bounds for stability but does not measure).
+    r.dissipated_J = f_cont * h * 0.5 * (u_half + u0 - (h / g.mu) * f_cont);
+    r.f_spring = -k * (area_first + 0.5 * h * x) / h - g.mu * entry_kick / h;
+    r.phi = (t_first + 0.5 * h) / h;
+    return r;
+  }
+  // It ends before the next force time: end at x = 0. Second half: the area until the
+  // exit. The chord at the after-kick speed gives x^2 / (2 u^+); the oscillator,
+  // decelerated by its dashpot on the way out (x'' = 2 gamma u at the exit), reaches x = 0
+  // with the smaller area A2(u^+) = x^2 / (2 u^+) - (2/3) gamma u^+ t^3, t = x / u^+ (the
+  // time reverse of the entry's correction; SSDEM.md sec. 5.4). u^+ depends on A2 through
+  // the spring impulse: u^+ = u_e + omega^2 A2(u^+), a contraction (omega^2 t^2 / 2 < 1).
+  const double gamma = 0.5 * c / g.mu, w2 = k / g.mu;
+  const auto area2 = [&](double u) {
+    const double t = x / u;
+    return 0.5 * x * t + u * t * t * t *
+                             (-(2.0 / 3.0) * gamma + (gamma * gamma + 0.125 * w2) * t -
+                              (1.6 * gamma * gamma * gamma + (8.0 / 15.0) * gamma * w2) * t * t);
+  };
+  const double f_exit = (c / h) * x_start;
+  const double u_e = u0 - b * f_exit - 0.5 * w2 * h * x;  // the midpoint credit taken out
+  double u_plus = u0 - b * f_exit;
+  for (int it = 0; it < 4 && u_plus > 0.0; ++it) u_plus = u_e + w2 * area2(u_plus);
+  r.f_damp = f_exit;
+  if (!(u_plus > 0.0 && x - h * u_plus <= 0.0)) {
+    // Neither end is consistent: the dashpot impulse jumps by C x / 2 between them (the
+    // chord with the after-kick speed exits a little after the next force time, while the
+    // contact's speed falls during the step). The contact is ended here with every impulse
+    // until its exit, and flagged: when the next step finds it still overlapping on its
+    // way out, it adds nothing (ContactSolver keeps the flags for one step).
+    if (u_plus >= 0.5 * x / h) {
+      r.accounted_ahead = true;
+    } else {  // a far inconsistent exit: end exactly touching at the next force time
+      u_plus = x / h;
+      r.f_damp = (u0 - w2 * (0.5 * h * x - area2(u_plus)) - u_plus) / b;
+    }
+  }
+  const double t_second = x / u_plus;
+  r.dissipated_J = r.f_damp * h * 0.5 * (u_half + u_plus + (b - h / g.mu) * r.f_damp);
+  r.f_spring = -k * (area_first + area2(u_plus)) / h - g.mu * entry_kick / h;
+  r.phi = (t_first + t_second) / h;
+  return r;
 }
 
 // Pass 2: the dashpots from the rates at the force time predicted with every
@@ -371,8 +490,30 @@ inline double contact_fraction(const PairGeometry& g, double f_spring, double f_
 // holds more than it can give back), and the entry/exit weight. `half` carries the
 // half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
 inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, const PairInput& pred,
-                               const PairGeometry& g, double h, PairState& state, PairResult& out,
-                               bool& sliding) {
+                               const PairGeometry& g, double h, bool accounted,
+                               const PairState* old, PairState& state, PairResult& out,
+                               bool& sliding, bool& ahead, PairEnergy& energy) {
+  sliding = false;
+  ahead = false;
+  out.torque_p.setZero();
+  out.torque_n.setZero();
+  energy = PairEnergy{};
+  energy.elastic = 0.5 * m.k_n * g.x * g.x;
+  // Ended by the last step with its impulse until the exit (NormalImpulse::accounted_ahead),
+  // and still on its way out on the chord: nothing left to add.
+  if (accounted && g.u_n > 0.0 && g.x <= h * g.u_n) {
+    out.force.setZero();
+    if (old) {  // the springs let go: what they held is dissipated
+      const double l2 = std::pow(m.beta * half.sp * half.sn / (half.sp + half.sn), 2);
+      energy.d_t = 0.5 * m.k_t * old->shear.squaredNorm();
+      energy.d_r = 0.5 * m.k_n * l2 * old->roll.squaredNorm();
+      energy.d_q = m.k_t * l2 * old->twist * old->twist;
+    }
+    state.shear.setZero();
+    state.roll.setZero();
+    state.twist = 0.0;
+    return;
+  }
   // The pass-1 geometry with the relative velocity at the predicted rates (eq. 1.3).
   PairGeometry gp = g;
   gp.u = (pred.vn - pred.vp) + g.ln * g.nhat.cross(pred.wn) + g.lp * g.nhat.cross(pred.wp);
@@ -380,21 +521,25 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   gp.u_t = gp.u - gp.u_n * g.nhat;
   const double kappa = half.kappa;
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
-  const double f_spring = -m.k_n * g.x;
-  const double f_damp = dashpot_gain(c_n, 1.0 / g.mu, h, kappa) * gp.u_n;
-  const double phi = contact_fraction(g, f_spring, f_damp, h);
-  // S12 eq. 16, not clipped (SSDEM.md sec. 2); the dashpot weighted by phi.
-  const double f_n = f_spring + phi * f_damp;
+  // The rate after the kick from every non-dashpot force: u^- + h (du/dt)_springs.
+  const NormalImpulse ni = normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, kappa);
+  const double phi = ni.phi;
+  // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
+  const double f_n = ni.f_spring + ni.f_damp;
+  ahead = ni.accounted_ahead;
+  energy.d_n = ni.dissipated_J;
   out.force = f_n * g.nhat;
-  out.torque_p.setZero();
-  out.torque_n.setZero();
-  sliding = false;
   if (m.frictionless()) return;
   // N = |F_N| including damping (PKDGRAV), as applied. The friction terms are weighted by
   // phi while they stick (their springs do not vanish at x = 0); a binding cap is
   // mu N itself, already continuous.
   const double normal_load = std::abs(f_n);
   const double inv_i = inverse_inertia_sum(half);
+  OwnKick own;
+  own.springs = state;
+  own.w_r = inv_i;
+  own.w_t = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(half.mp, half.sp) +
+            g.ln * g.ln / sphere_inertia_kg_m2(half.mn, half.sn);
   const double r_star = half.sp * half.sn / (half.sp + half.sn);
   const double lever = m.beta * r_star, l2 = lever * lever;
   if (m.mu_s > 0.0) {
@@ -453,6 +598,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
     out.torque_p += moment * g.nhat;
     out.torque_n -= moment * g.nhat;
   }
+  friction_energy(m, g, gp.u_t, w_rel, lever, h, out, old, state, energy, &own);
 }
 
 // (i, j) as one integer with the same order as the pair.
@@ -479,6 +625,8 @@ struct ContactSolver::Impl {
   std::optional<ContactHistory> pending;  // from set_history, bound on the next step
   std::vector<Vec3> force, torque_p, torque_n;  // per pair (torques only with friction)
   std::vector<double> overlap_fraction;
+  std::vector<PairEnergy> energy;   // per pair (SSDEM.md sec. 8)
+  std::vector<std::uint8_t> prev_matched;  // per previous contact: found again this step
   std::vector<double> sqrt_mu_sum;  // per particle: sum of sqrt(mu) over its contacts (kappa)
   std::vector<std::uint8_t> flags;  // bit 0 sliding, bit 1 p is the pair's second index
   // Per particle: its pairs as first index (contiguous in the sorted list) and as second.
@@ -487,6 +635,8 @@ struct ContactSolver::Impl {
   std::vector<double> kappa;                    // per pair (trapezoid)
   std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2)
   std::vector<Vec3> acc_springs, ang_acc_springs;  // per particle (trapezoid pass 1)
+  // Trapezoid: id pairs (lower, higher) ended ahead of their exit at the last step, sorted.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ended_ahead;
 
   ContactHistory id_history() const;
   void bind_history(const ContactHistory& h, const Particles& p);
@@ -676,6 +826,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   const auto t1 = clock::now();
   const std::size_t n_pairs = s.pairs.size();
 
+  double ended_t = 0.0, ended_r = 0.0, ended_q = 0.0;  // springs of contacts that ended
   // Find each pair's history: a linear merge of the sorted (i, j) lists when the
   // particle order is unchanged, else bind the id-keyed history first.
   if (friction) {
@@ -695,6 +846,20 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       while (q < n_prev && pair_key(s.prev_pairs[q]) < key) ++q;
       s.match[k] = (q < n_prev && pair_key(s.prev_pairs[q]) == key) ? static_cast<std::int64_t>(q) : -1;
     }
+    // Contacts that ended since the last step: their springs let go (dissipated).
+    s.prev_matched.assign(n_prev, 0);
+    for (std::size_t k = 0; k < n_pairs; ++k)
+      if (s.match[k] >= 0) s.prev_matched[static_cast<std::size_t>(s.match[k])] = 1;
+    for (std::size_t q2 = 0; q2 < n_prev; ++q2) {
+      if (s.prev_matched[q2]) continue;
+      const auto [i, j] = s.prev_pairs[q2];
+      const double ri = p.radius_m[i], rj = p.radius_m[j];
+      const double l2 = std::pow(m.beta * ri * rj / (ri + rj), 2);
+      const PairState& st = s.prev_state[q2];
+      ended_t += 0.5 * m.k_t * st.shear.squaredNorm();
+      ended_r += 0.5 * m.k_n * l2 * st.roll.squaredNorm();
+      ended_q += m.k_t * l2 * st.twist * st.twist;
+    }
     s.state.resize(n_pairs);
   }
   s.force.resize(n_pairs);
@@ -703,6 +868,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
     s.torque_n.resize(n_pairs);
   }
   s.overlap_fraction.resize(n_pairs);
+  s.energy.resize(n_pairs);
   s.flags.resize(n_pairs);
 
   s.build_index(n);
@@ -731,8 +897,8 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       PairState dummy;
       PairResult result;
       bool sliding = false;
-      s.overlap_fraction[k] =
-          pair_law_pkdgrav(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result, sliding);
+      s.overlap_fraction[k] = pair_law_pkdgrav(m, in, dt, old_state(k), friction ? s.state[k] : dummy,
+                                               result, sliding, s.energy[k]);
       s.force[k] = result.force;
       if (friction) {
         s.torque_p[k] = result.torque_p;
@@ -799,25 +965,62 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
       pred.wn += half_h * s.ang_acc_springs[b];
       PairState dummy;
       PairResult result;
-      bool sliding = false;
-      trapezoid_dashpots(m, half, pred, s.geometry[k], dt, friction ? s.state[k] : dummy, result,
-                         sliding);
+      bool sliding = false, ahead = false;
+      const bool accounted =
+          !s.ended_ahead.empty() &&
+          std::binary_search(s.ended_ahead.begin(), s.ended_ahead.end(),
+                             std::pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])));
+      trapezoid_dashpots(m, half, pred, s.geometry[k], dt, accounted, old_state(k),
+                         friction ? s.state[k] : dummy, result, sliding, ahead, s.energy[k]);
       s.force[k] = result.force;
       if (friction) {
         s.torque_p[k] = result.torque_p;
         s.torque_n[k] = result.torque_n;
       }
-      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0));
+      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0));
     }
+    s.ended_ahead.clear();
+    for (std::size_t k = 0; k < n_pairs; ++k)
+      if (s.flags[k] & 4) {
+        const auto [i, j] = s.pairs[k];
+        s.ended_ahead.emplace_back(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
+      }
+    std::sort(s.ended_ahead.begin(), s.ended_ahead.end());
   }
 
   // Diagnostics, in pair order (deterministic).
   stats = ContactStepStats{};
   stats.n_contacts = n_pairs;
   stats.max_network_factor = max_kappa;
+  {
+    // Tunnelling guard: h |v - v_cm| / r per particle (serial, index order).
+    Vec3 mv = Vec3::Zero();
+    double mass = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      mv += p.mass_kg[i] * v_pred[i];
+      mass += p.mass_kg[i];
+    }
+    const Vec3 v_cm = mass > 0.0 ? Vec3(mv / mass) : Vec3(Vec3::Zero());
+    for (std::size_t i = 0; i < n; ++i) {
+      const double q = dt * (v_pred[i] - v_cm).norm() / p.radius_m[i];
+      if (q > stats.max_step_fraction) {
+        stats.max_step_fraction = q;
+        stats.max_step_id = p.id[i];
+      }
+    }
+  }
+  stats.dissipated_tangential_J = ended_t;
+  stats.dissipated_rolling_J = ended_r;
+  stats.dissipated_twisting_J = ended_q;
   stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
   std::int64_t worst = -1, stop = -1;
   for (std::size_t k = 0; k < n_pairs; ++k) {
+    const PairEnergy& e = s.energy[k];
+    stats.dissipated_normal_J += e.d_n;
+    stats.dissipated_tangential_J += e.d_t;
+    stats.dissipated_rolling_J += e.d_r;
+    stats.dissipated_twisting_J += e.d_q;
+    stats.elastic_J += e.elastic;
     const double f = s.overlap_fraction[k];
     const std::size_t bin =
         std::min<std::size_t>(static_cast<std::size_t>(f / 0.01), kOverlapHistogramBins);

@@ -86,6 +86,15 @@ struct ContactStepStats {
   std::uint64_t n_past_warn = 0;          // contacts past overlap_warn_fraction
   std::uint64_t n_sliding = 0;            // contacts whose tangential slider is active
   double max_network_factor = 0.0;        // largest kappa this step (trapezoid scheme; else 0)
+  // Energy (SSDEM.md sec. 8): dissipated this step by the dashpots and sliders of each kind
+  // (with the springs of contacts that ended), and held by all springs after the step.
+  double dissipated_normal_J = 0.0, dissipated_tangential_J = 0.0;
+  double dissipated_rolling_J = 0.0, dissipated_twisting_J = 0.0;
+  double elastic_J = 0.0;
+  // Tunnelling guard: the largest h |v - v_cm| / r over the particles and its id (a pair
+  // closing this fast moves by twice this fraction of a radius per step).
+  double max_step_fraction = 0.0;
+  std::uint64_t max_step_id = 0;
   double search_s = 0.0, forces_s = 0.0;  // wall time
 };
 

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -43,7 +44,9 @@ std::string diagnostics_csv_header() {
   return "time_s,step,wall_s,kinetic_J,spin_J,potential_J,total_J,momentum_x_kg_m_s,"
          "momentum_y_kg_m_s,momentum_z_kg_m_s,angular_momentum_x_kg_m2_s,"
          "angular_momentum_y_kg_m2_s,angular_momentum_z_kg_m2_s,n_contacts,"
-         "max_overlap_fraction,momentum_scale_kg_m_s,angular_momentum_scale_kg_m2_s";
+         "max_overlap_fraction,momentum_scale_kg_m_s,angular_momentum_scale_kg_m2_s,"
+         "contact_elastic_J,dissipated_normal_J,dissipated_tangential_J,dissipated_rolling_J,"
+         "dissipated_twisting_J,dissipated_J,running_max_overlap_fraction";
 }
 
 std::string diagnostics_csv_row(const Diagnostics& d) {
@@ -51,13 +54,15 @@ std::string diagnostics_csv_row(const Diagnostics& d) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%.17g,%llu,%.6f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,"
-                "%.17g,%.17g,%.17g",
+                "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
                 d.time_s, static_cast<unsigned long long>(d.step), d.wall_s, d.kinetic_J, d.spin_J,
                 d.potential_J, d.total_J, d.momentum_kg_m_s.x(), d.momentum_kg_m_s.y(),
                 d.momentum_kg_m_s.z(), d.angular_momentum_kg_m2_s.x(),
                 d.angular_momentum_kg_m2_s.y(), d.angular_momentum_kg_m2_s.z(),
                 static_cast<unsigned long long>(d.n_contacts), d.max_overlap_fraction,
-                d.momentum_scale_kg_m_s, d.angular_momentum_scale_kg_m2_s);
+                d.momentum_scale_kg_m_s, d.angular_momentum_scale_kg_m2_s, d.contact_elastic_J,
+                d.dissipated_normal_J, d.dissipated_tangential_J, d.dissipated_rolling_J,
+                d.dissipated_twisting_J, d.dissipated_J, d.running_max_overlap_fraction);
   return buf;
 }
 
@@ -87,6 +92,15 @@ Diagnostics parse_diagnostics_csv_row(const std::string& line) {
   d.max_overlap_fraction = f[14];
   d.momentum_scale_kg_m_s = f[15];
   d.angular_momentum_scale_kg_m2_s = f[16];
+  if (f.size() >= 24) {  // the contact energy columns (absent in older files)
+    d.contact_elastic_J = f[17];
+    d.dissipated_normal_J = f[18];
+    d.dissipated_tangential_J = f[19];
+    d.dissipated_rolling_J = f[20];
+    d.dissipated_twisting_J = f[21];
+    d.dissipated_J = f[22];
+    d.running_max_overlap_fraction = f[23];
+  }
   return d;
 }
 
@@ -101,6 +115,13 @@ ConservationErrors conservation_errors(const Diagnostics& start, const Diagnosti
   e.angular_momentum =
       l_scale > 0.0 ? (now.angular_momentum_kg_m2_s - start.angular_momentum_kg_m2_s).norm() / l_scale
                     : 0.0;
+  e.momentum_abs_kg_m_s = (now.momentum_kg_m_s - start.momentum_kg_m_s).norm();
+  e.angular_momentum_abs_kg_m2_s = (now.angular_momentum_kg_m2_s - start.angular_momentum_kg_m2_s).norm();
+  // E + elastic + dissipated against its start (integrator/SSDEM.md sec. 8).
+  const double with0 = start.total_J + start.contact_elastic_J + start.dissipated_J;
+  const double with1 = now.total_J + now.contact_elastic_J + now.dissipated_J;
+  const double scale = std::max(e0, now.dissipated_J - start.dissipated_J);
+  e.energy_with_dissipation = scale > 0.0 ? std::abs(with1 - with0) / scale : 0.0;
   return e;
 }
 

@@ -1,5 +1,6 @@
 #include "integrator/leapfrog.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -106,6 +107,18 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   else
     compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
 
+  if (contacts_) {
+    last_step_ = DissipatedEnergy{contact_stats_.dissipated_normal_J,
+                                  contact_stats_.dissipated_tangential_J,
+                                  contact_stats_.dissipated_rolling_J,
+                                  contact_stats_.dissipated_twisting_J};
+    dissipated_.normal_J += contact_stats_.dissipated_normal_J;
+    dissipated_.tangential_J += contact_stats_.dissipated_tangential_J;
+    dissipated_.rolling_J += contact_stats_.dissipated_rolling_J;
+    dissipated_.twisting_J += contact_stats_.dissipated_twisting_J;
+    running_max_overlap_ = std::max(running_max_overlap_, contact_stats_.max_overlap_fraction);
+  }
+
   t0 = std::chrono::steady_clock::now();
   // Closing kick (B1 step 4).
   if (options_.hill_frequency_rad_s) {
@@ -127,6 +140,13 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
     }
   }
   times_.kick_drift_s += seconds_since(t0);
+}
+
+DissipatedEnergy Stepper::dissipated() const {
+  return DissipatedEnergy{dissipated_.normal_J - 0.5 * last_step_.normal_J,
+                          dissipated_.tangential_J - 0.5 * last_step_.tangential_J,
+                          dissipated_.rolling_J - 0.5 * last_step_.rolling_J,
+                          dissipated_.twisting_J - 0.5 * last_step_.twisting_J};
 }
 
 IntegratorState Stepper::integrator_state() const {

@@ -37,6 +37,12 @@ struct PhaseTimes {
   double contact_forces_s = 0.0;
 };
 
+// Energy the contacts dissipated since the run began (SSDEM.md sec. 8), per element.
+struct DissipatedEnergy {
+  double normal_J = 0.0, tangential_J = 0.0, rolling_J = 0.0, twisting_J = 0.0;
+  double total_J() const { return normal_J + tangential_J + rolling_J + twisting_J; }
+};
+
 class Stepper {
  public:
   explicit Stepper(const StepperOptions& options);
@@ -64,6 +70,22 @@ class Stepper {
   ContactSolver* contacts() { return contacts_ ? &*contacts_ : nullptr; }
   const ContactSolver* contacts() const { return contacts_ ? &*contacts_ : nullptr; }
   const ContactStepStats& last_contact_stats() const { return contact_stats_; }
+  // Tallied over every advance (not the initial force evaluation): the force at t_{n+1}
+  // kicks over [t_{n+1/2}, t_{n+3/2}], so the energy dissipated by t_{n+1} (as the kinetic
+  // energy at t_{n+1} sees it) is the tally with half the last step's share taken out.
+  // Set on a resume from the last diagnostics row (so a resumed tally lacks half the share
+  // of the resume step), or handed on to another stepper that continues this one.
+  DissipatedEnergy dissipated() const;
+  void set_dissipated(const DissipatedEnergy& d) { dissipated_ = d; last_step_ = {}; }
+  // The largest contact overlap fraction over the steps since the last reset (every step,
+  // unlike the sampled rows); reset_running_max_overlap starts a new window.
+  double running_max_overlap_fraction() const { return running_max_overlap_; }
+  // Returns the window's maximum and starts a new window (a diagnostics row's read).
+  double take_running_max_overlap_fraction() const {
+    const double v = running_max_overlap_;
+    running_max_overlap_ = 0.0;
+    return v;
+  }
   const PhaseTimes& times() const { return times_; }
 
  private:
@@ -78,6 +100,8 @@ class Stepper {
   std::vector<Vec3> v_pred_, w_pred_, w_half_;
   std::vector<double> potential_;
   ContactStepStats contact_stats_;
+  DissipatedEnergy dissipated_, last_step_;
+  mutable double running_max_overlap_ = 0.0;  // a read-and-reset window (take_...)
   PhaseTimes times_;
 };
 

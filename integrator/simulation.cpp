@@ -24,6 +24,7 @@
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
 #include "core/version.hpp"
+#include "integrator/contact_guards.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/initial_conditions.hpp"
 
@@ -245,6 +246,36 @@ class ProgressPrinter {
   bool line_open_ = false;
 };
 
+// The contact energy columns of a row (integrator/SSDEM.md sec. 8).
+void fill_contact_energy(const Stepper& stepper, Diagnostics& d) {
+  const DissipatedEnergy e = stepper.dissipated();
+  d.contact_elastic_J = stepper.last_contact_stats().elastic_J;
+  d.dissipated_normal_J = e.normal_J;
+  d.dissipated_tangential_J = e.tangential_J;
+  d.dissipated_rolling_J = e.rolling_J;
+  d.dissipated_twisting_J = e.twisting_J;
+  d.dissipated_J = e.total_J();
+  d.running_max_overlap_fraction =
+      std::max(stepper.take_running_max_overlap_fraction(), d.max_overlap_fraction);
+}
+
+// The dissipated energy so far, from the last row of a resumed run's diagnostics.csv.
+DissipatedEnergy dissipated_from_csv(const std::string& csv_text) {
+  DissipatedEnergy e;
+  std::size_t end = csv_text.find_last_not_of('\n');
+  if (end == std::string::npos) return e;
+  const std::size_t begin = csv_text.rfind('\n', end);
+  const std::string line = csv_text.substr(begin == std::string::npos ? 0 : begin + 1,
+                                           end + 1 - (begin == std::string::npos ? 0 : begin + 1));
+  if (line.rfind("time_s", 0) == 0) return e;  // the header only
+  const Diagnostics d = parse_diagnostics_csv_row(line);
+  e.normal_J = d.dissipated_normal_J;
+  e.tangential_J = d.dissipated_tangential_J;
+  e.rolling_J = d.dissipated_rolling_J;
+  e.twisting_J = d.dissipated_twisting_J;
+  return e;
+}
+
 // The run's output: diagnostics rows (kept in state.csv_text, flushed atomically) and
 // snapshots, with the I/O time they take.
 class Recorder {
@@ -261,6 +292,7 @@ class Recorder {
     if (stepper.contacts()) {
       d.n_contacts = stepper.last_contact_stats().n_contacts;
       d.max_overlap_fraction = stepper.last_contact_stats().max_overlap_fraction;
+      fill_contact_energy(stepper, d);
     }
     state_.csv_text += diagnostics_csv_row(d) + "\n";
     if (!state_.first_row) state_.first_row = d;
@@ -341,6 +373,7 @@ class OverlapWarner {
 // the potential for the first diagnostics row).
 void start_stepper(RunState& state, Stepper& stepper) {
   if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
+  if (stepper.contacts() && state.first_row) stepper.set_dissipated(dissipated_from_csv(state.csv_text));
   if (state.integrator) stepper.set_accelerations(*state.integrator, state.particles.size());
   else stepper.compute_initial_accelerations(state.particles, state.step, !state.have_row_at_start);
 }
@@ -356,6 +389,8 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
   const std::function<void(const RunProgress&)> progress =
       options.on_progress ? options.on_progress : std::function<void(const RunProgress&)>(std::ref(printer));
   OverlapWarner overlaps(plan.stepper_options);
+  ContactGuards guards(state.scene.contacts ? &*state.scene.contacts : nullptr, options.strict);
+  if (stepper.contacts()) guards.start(stepper.last_contact_stats(), dt, log);
   const std::uint64_t first_step = state.step;
   std::uint64_t step = state.step;
   try {
@@ -365,9 +400,11 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
       stepper.advance(p, step, diag_next);
       step = next;
       overlaps.check(stepper, step, printer, log);
+      if (stepper.contacts()) guards.check_step(stepper.last_contact_stats(), step, log);
 
       const bool snap_due = plan.is_snapshot_step(step);
       if (diag_next) recorder.add_row(step, dt, stepper, stepper.potential_J_kg());
+      if (diag_next && state.first_row) guards.check_row(*state.first_row, *recorder.last_row(), log);
       if (snap_due) {
         recorder.flush_csv();  // the row of a snapshot step is on disk before the snapshot itself
         recorder.write_snap(step, dt, stepper);
@@ -403,6 +440,17 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
   return step;
 }
 
+// The largest running_max_overlap_fraction in the rows of diagnostics.csv.
+double max_running_overlap(const std::string& csv_text) {
+  double v = 0.0;
+  std::istringstream in(csv_text);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line.rfind("time_s", 0) != 0)
+      v = std::max(v, parse_diagnostics_csv_row(line).running_max_overlap_fraction);
+  return v;
+}
+
 // Wall times, conservation errors and the closing summary lines.
 void summarize_run(const RunState& state, const RunPlan& plan, const Stepper& stepper,
                    const Recorder& recorder, Clock::time_point t_start, std::ostream& log,
@@ -431,7 +479,17 @@ void summarize_run(const RunState& state, const RunPlan& plan, const Stepper& st
     s << "conservation since step " << state.first_row->step << ": |dE|/|E0| = " << result.errors->energy
       << ", |dP|/sum(m|v|) = " << result.errors->momentum << ", |dL|/|L0| = "
       << result.errors->angular_momentum;
-    if (plan.stepper_options.contacts) s << " (contacts dissipate energy)";
+    s << " (|dP| = " << result.errors->momentum_abs_kg_m_s << " kg m/s, |dL| = "
+      << result.errors->angular_momentum_abs_kg_m2_s << " kg m^2/s)";
+    if (plan.stepper_options.contacts) {
+      const Diagnostics& last = *recorder.last_row();
+      s << "; contacts dissipated " << last.dissipated_J - state.first_row->dissipated_J
+        << " J (normal " << last.dissipated_normal_J << ", tangential " << last.dissipated_tangential_J
+        << ", rolling " << last.dissipated_rolling_J << ", twisting " << last.dissipated_twisting_J
+        << "): |d(E + elastic + dissipated)|/max(|E0|, dissipated) = "
+        << result.errors->energy_with_dissipation << "; max overlap over every step "
+        << max_running_overlap(state.csv_text);
+    }
     if (plan.stepper_options.hill_frequency_rad_s)
       s << " (Hill frame: E is the Jacobi integral; P and L are not conserved under tides)";
     s << "\n";
@@ -495,6 +553,13 @@ std::string resolve_initial_path(const Scene& scene) {
 std::uint64_t end_step_for(double t_end_s, double dt_s) {
   // Relative slack so that t_end = k dt up to round-off gives exactly k steps.
   const double steps = t_end_s / dt_s;
+  // 2^53: beyond it step * dt no longer resolves one step (and a uint64 count overflows
+  // further on): refused rather than "finishing" at a wrong time.
+  if (!(steps <= 9007199254740992.0))
+    throw SceneError("[run] t_end_s = " + std::to_string(t_end_s) + " with dt_s = " +
+                     std::to_string(dt_s) + " needs " + std::to_string(steps) +
+                     " steps, more than 2^53 = 9.0e15 (the step count would overflow or the time "
+                     "stop advancing); raise dt_s or lower t_end_s");
   const double n = std::ceil(steps * (1.0 - 1e-12));
   return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(n));
 }

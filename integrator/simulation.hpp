@@ -41,6 +41,7 @@ enum class ProgressMode {
 struct RunOptions {
   int threads = 0;                 // OpenMP threads; 0 leaves the default
   bool check_forces = false;       // compare tree and direct gravity at the start
+  bool strict = false;             // contact guard warnings stop the run (contact_guards.hpp)
   bool force = false;              // start over in a folder that already has snapshots
   ProgressMode progress = ProgressMode::automatic;
   std::ostream* log = nullptr;     // messages and summary; nullptr = std::cerr

@@ -36,6 +36,7 @@
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
 #include "core/version.hpp"
+#include "integrator/contact_guards.hpp"
 #include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
@@ -100,6 +101,7 @@ const std::vector<std::string> kIncluded = {
     "core/snapshot.hpp",
     "core/units.hpp",
     "core/version.hpp",
+    "integrator/contact_guards.hpp",
     "integrator/contact_search.hpp",
     "integrator/contacts.hpp",
     "integrator/diagnostics.hpp",

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "contact_testing.hpp"
@@ -164,7 +165,12 @@ Pressed pressed_line(int n, double eps, double omega_h, ContactScheme scheme, in
   loop.initial_forces();
   Pressed out;
   for (int s = 0; s < steps; ++s) {
-    loop.advance();
+    try {
+      loop.advance();
+    } catch (const Error&) {  // past overlap_stop_fraction: grown without bound
+      out.deviation.resize(static_cast<std::size_t>(steps), std::numeric_limits<double>::infinity());
+      break;
+    }
     double dev = 0.0;
     for (int i = 0; i + 1 < n; ++i) {
       const double x = 2 * r - (loop.p.position_m[i + 1] - loop.p.position_m[i]).norm();
