@@ -409,13 +409,15 @@ struct NormalImpulse {
   double dissipated_J = 0;       // f_damp h (u^- + u^+) / 2: the dashpot's work in the kick
   bool accounted_ahead = false;  // the impulse until the exit includes the next step's
 };
+// since_entry: the time since the contact began on the last drift (0 < since_entry <= h),
+// or 0 when the pair already overlapped one step back.
 inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, double u_full,
-                                    double h, double kappa) {
+                                    double h, double kappa, double since_entry) {
   const double x = g.x, u_half = g.u_n, b = kappa * h / g.mu;  // d u^+ / d f_damp = -b
-  const bool new_contact = x + h * u_half <= 0.0;
+  const bool new_contact = since_entry > 0.0;
   // Start of the contact in the interval: overlap and the area/time of the first half.
   const double x_start = new_contact ? 0.0 : x + 0.5 * h * u_half;
-  const double t_first = new_contact ? x / -u_half : 0.5 * h;
+  const double t_first = new_contact ? since_entry : 0.5 * h;
   const double area_first = new_contact ? 0.5 * x * t_first : 0.5 * h * x;
   // u^+ without this contact's dashpot, with the first half's spring area (exact chord).
   const double u0_raw = u_full + k * (area_first - 0.5 * h * x) / g.mu;
@@ -522,7 +524,24 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   const double kappa = half.kappa;
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
   // The rate after the kick from every non-dashpot force: u^- + h (du/dt)_springs.
-  const NormalImpulse ni = normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, kappa);
+  // The time since the contact began: the drift is a straight chord of the separation,
+  // rho(t_{n+1} - s) = rho - s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n
+  // at the entry (exact for oblique approaches too, where the overlap is not linear in s).
+  double since_entry = 0.0;
+  {
+    const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
+    const double reach = half.sp + half.sn;
+    if ((rho - h * v_rel).squaredNorm() >= reach * reach) {
+      const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
+      const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
+      const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
+      // The positive root (cq < 0), written without cancellation.
+      since_entry = std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a),
+                               1e-300, h);
+    }
+  }
+  const NormalImpulse ni =
+      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, kappa, since_entry);
   const double phi = ni.phi;
   // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
   const double f_n = ni.f_spring + ni.f_damp;

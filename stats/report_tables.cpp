@@ -39,7 +39,7 @@ void write_resolution(ReportContext& c) {
     const std::string rad = std::isnan(particle_radius_m(p)) ? "–" : fixed(particle_radius_m(p) / 1e3, 3);
     std::string dt = p.dt_s ? num(*p.dt_s) : "auto";
     if (!p.dt_s && r->accuracy && r->accuracy->dt_used_s) dt += " (" + fixed(r->accuracy->dt_used_s, 2) + ")";
-    const std::string kn = p.k_n ? sci(p.k_n) : (p.max_overlap ? "max_overlap " + num(*p.max_overlap) : "–");
+    const std::string kn = (p.k_n ? sci(p.k_n) : (p.max_overlap ? "max_overlap " + num(*p.max_overlap) : "–")) + (p.scene_values.count("contacts.scheme") ? ", scheme " + p.scene_values.at("contacts.scheme") : (p.k_n || p.max_overlap ? ", scheme \"trapezoid\"" : ""));  // the contact scheme ([contacts] scheme) beside k_n
     const std::string t_end = p.t_end_s ? sci(p.t_end_s) : "–";
     ++res[{n, rad, dt, kn, t_end}];
   }
@@ -47,7 +47,7 @@ void write_resolution(ReportContext& c) {
   std::vector<Row> rows;
   for (const auto& [k, n] : res)
     rows.push_back({std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k), std::get<4>(k), std::to_string(n)});
-  c.md += markdown_table({"N particles", "particle radius (km)", "dt (s)", "k_n (kg/s²)", "t_end (s)", "runs"}, rows);
+  c.md += markdown_table({"N particles", "particle radius (km)", "dt (s)", "k_n (kg/s²), contact scheme", "t_end (s)", "runs"}, rows);
   c.md += "\n" + paper_resolution_sentence(c.paper) + "Every table row below says how many runs it averages (`n_runs`).\n\n";
   // The planetesimal threshold in mass against the paper's (10 particles of its mass).
   const auto paper_m = headline_value(c.paper, "particle_mass_kg");

@@ -78,8 +78,9 @@ double worst_restitution_error(const ContactModel& model, double m1, double m2, 
                                double r2, double v0, double vt, double h, int phases,
                                ContactScheme scheme) {
   double worst = 0.0;
-  for (int q = 0; q < phases; ++q) {
-    const Collision c = collide(model, m1, m2, r1, r2, v0, vt, h, (q + 0.5) / phases, scheme);
+  // Phases q / phases and (q + 1/2) / phases: the contact also begins right at a force time.
+  for (int q = 0; q < 2 * phases; ++q) {
+    const Collision c = collide(model, m1, m2, r1, r2, v0, vt, h, 0.5 * q / phases, scheme);
     EXPECT_TRUE(c.separated);
     worst = std::max(worst, std::abs(c.restitution / model.eps_n - 1.0));
   }
@@ -200,4 +201,46 @@ TEST(ContactStiffAccuracy, TangentialRestitutionWithinOnePercentAtTwentySteps) {
             << "eps_n " << eps_n << " eps_t " << eps_t << " phase " << q;
       }
     }
+}
+
+// Unequal radii 1:2 (masses 1:8): a pressed pair with a tangential slip slides, sticks and
+// then rolls on each other. The friction impulse J that ends the slip follows from the
+// contact-point inverse mass w = 1/m1 + 1/m2 + l1^2/I1 + l2^2/I2 with the lever arms to the
+// intersection circle (SSDEM.md eq. 1.2): J = m_slip0 / w, so each sphere's final velocity
+// and spin are closed forms (normal load along x, slip along y).
+TEST(ContactStiffAccuracy, UnequalRadiiOneToTwoEndRollingAtTheClosedForm) {
+  const double r1 = 1.0, r2 = 2.0, m1 = 1.0, m2 = 8.0, k = 1.0e4, v_slip = 0.02;
+  const double load = 5.0;  // N, pressing the pair together (x_eq = load / k = 5e-4)
+  for (ContactScheme scheme : {ContactScheme::trapezoid, ContactScheme::pkdgrav}) {
+    ContactModel model = simple_model(k, 0.5, 0.5, 0.5, 0.0, 0.0, 0.5, scheme);
+    model.slip_rule = SlipRule::coulomb;
+    const double x_eq = load / k;
+    Particles p;
+    p.push_back(1, m1, r1, Vec3(0, 0, 0), Vec3(0, 0, 0));
+    p.push_back(2, m2, r2, Vec3(r1 + r2 - x_eq, 0, 0), Vec3(0, v_slip, 0));
+    const double mu = m1 * m2 / (m1 + m2);
+    const double h = contact_time(k, mu, 0.5) / 40.0;
+    KdkLoop loop(p, model, h, [&](const Particles& q, std::span<Vec3> acc) {
+      acc[0].x() += load / q.mass_kg[0];
+      acc[1].x() -= load / q.mass_kg[1];
+    });
+    loop.initial_forces();
+    for (int s = 0; s < 40000; ++s) loop.advance();
+    // Lever arms to the intersection circle at the equilibrium distance.
+    const double d = r1 + r2 - x_eq;
+    const double l1 = (r1 * r1 - r2 * r2 + d * d) / (2 * d), l2 = d - l1;
+    const double i1 = 0.4 * m1 * r1 * r1, i2 = 0.4 * m2 * r2 * r2;
+    const double w = 1 / m1 + 1 / m2 + l1 * l1 / i1 + l2 * l2 / i2;
+    const double j = v_slip / w;  // the impulse on sphere 1 along +y (sphere 2 gets -j)
+    const Vec3 n(1, 0, 0);
+    EXPECT_NEAR(loop.p.velocity_m_s[0].y(), j / m1, 1e-3 * j / m1);
+    EXPECT_NEAR(loop.p.velocity_m_s[1].y(), v_slip - j / m2, 1e-3 * v_slip);
+    // Torques l_i n x F: sphere 1 gets l1 n x (j y) = l1 j z, sphere 2 l2 n x (-(-j y))...
+    EXPECT_NEAR(loop.p.spin_rad_s[0].z(), l1 * j / i1, 1e-3 * l1 * j / i1);
+    EXPECT_NEAR(loop.p.spin_rad_s[1].z(), l2 * j / i2, 1e-3 * l2 * j / i2);
+    // Rolling without slip at the end: the contact-point velocity vanishes.
+    const Vec3 u = loop.p.velocity_m_s[1] - loop.p.velocity_m_s[0] +
+                   l2 * n.cross(loop.p.spin_rad_s[1]) + l1 * n.cross(loop.p.spin_rad_s[0]);
+    EXPECT_LT(std::abs(u.y()), 1e-4 * v_slip) << static_cast<int>(scheme);
+  }
 }
