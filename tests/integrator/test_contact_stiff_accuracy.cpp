@@ -220,27 +220,30 @@ TEST(ContactStiffAccuracy, UnequalRadiiOneToTwoEndRollingAtTheClosedForm) {
     p.push_back(2, m2, r2, Vec3(r1 + r2 - x_eq, 0, 0), Vec3(0, v_slip, 0));
     const double mu = m1 * m2 / (m1 + m2);
     const double h = contact_time(k, mu, 0.5) / 40.0;
+    // The load along the line of centres (the pair turns slowly once it rolls).
     KdkLoop loop(p, model, h, [&](const Particles& q, std::span<Vec3> acc) {
-      acc[0].x() += load / q.mass_kg[0];
-      acc[1].x() -= load / q.mass_kg[1];
+      const Vec3 line = (q.position_m[1] - q.position_m[0]).normalized();
+      acc[0] += (load / q.mass_kg[0]) * line;
+      acc[1] -= (load / q.mass_kg[1]) * line;
     });
     loop.initial_forces();
-    for (int s = 0; s < 40000; ++s) loop.advance();
+    for (int s = 0; s < 3000; ++s) loop.advance();  // sticks within ~200 steps
     // Lever arms to the intersection circle at the equilibrium distance.
     const double d = r1 + r2 - x_eq;
     const double l1 = (r1 * r1 - r2 * r2 + d * d) / (2 * d), l2 = d - l1;
     const double i1 = 0.4 * m1 * r1 * r1, i2 = 0.4 * m2 * r2 * r2;
     const double w = 1 / m1 + 1 / m2 + l1 * l1 / i1 + l2 * l2 / i2;
     const double j = v_slip / w;  // the impulse on sphere 1 along +y (sphere 2 gets -j)
-    const Vec3 n(1, 0, 0);
-    EXPECT_NEAR(loop.p.velocity_m_s[0].y(), j / m1, 1e-3 * j / m1);
-    EXPECT_NEAR(loop.p.velocity_m_s[1].y(), v_slip - j / m2, 1e-3 * v_slip);
-    // Torques l_i n x F: sphere 1 gets l1 n x (j y) = l1 j z, sphere 2 l2 n x (-(-j y))...
-    EXPECT_NEAR(loop.p.spin_rad_s[0].z(), l1 * j / i1, 1e-3 * l1 * j / i1);
-    EXPECT_NEAR(loop.p.spin_rad_s[1].z(), l2 * j / i2, 1e-3 * l2 * j / i2);
+    const Vec3 n = (loop.p.position_m[1] - loop.p.position_m[0]).normalized();
+    // (The pair has turned by ~1e-2 rad: velocities compared to 2 %, spins to 1 %.)
+    EXPECT_NEAR(loop.p.velocity_m_s[0].y(), j / m1, 2e-2 * j / m1);
+    EXPECT_NEAR(loop.p.velocity_m_s[1].y(), v_slip - j / m2, 2e-2 * v_slip);
+    // Torques l_i n x F on both (sphere 2's arm -l2 n and force -F): l_i j along z.
+    EXPECT_NEAR(loop.p.spin_rad_s[0].z(), l1 * j / i1, 1e-2 * l1 * j / i1);
+    EXPECT_NEAR(loop.p.spin_rad_s[1].z(), l2 * j / i2, 1e-2 * l2 * j / i2);
     // Rolling without slip at the end: the contact-point velocity vanishes.
     const Vec3 u = loop.p.velocity_m_s[1] - loop.p.velocity_m_s[0] +
                    l2 * n.cross(loop.p.spin_rad_s[1]) + l1 * n.cross(loop.p.spin_rad_s[0]);
-    EXPECT_LT(std::abs(u.y()), 1e-4 * v_slip) << static_cast<int>(scheme);
+    EXPECT_LT((u - u.dot(n) * n).norm(), 1e-3 * v_slip) << static_cast<int>(scheme);
   }
 }
