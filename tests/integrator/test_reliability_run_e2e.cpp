@@ -147,6 +147,10 @@ TEST(RunReliabilityE2E, SmallTmpfsFillsUpWithOneClearLine) {
   const std::string mnt = tmp.file("small");
   fs::create_directories(mnt);
   if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=160k") != 0) GTEST_SKIP() << "cannot mount a tmpfs (not root?)";
+  struct Unmount {
+    std::string path;
+    ~Unmount() { ::umount(path.c_str()); }
+  } unmount{mnt};
   const std::string scene = tmp.file("long.toml");
   std::ofstream(scene) << kLongScene;
   const std::string dir = mnt + "/run";
@@ -154,7 +158,6 @@ TEST(RunReliabilityE2E, SmallTmpfsFillsUpWithOneClearLine) {
   expect_one_clear_disk_full_line(r, dir, "No space left on device");
   // The snapshots written before the disk filled read back and resume would start there.
   for (const auto& [step, path] : list_run_snapshots(dir)) EXPECT_NO_THROW(read_snapshot(path)) << path;
-  ::umount(mnt.c_str());
 }
 
 TEST(RunReliabilityE2E, SecondRunIntoTheSameFolderIsRefused) {
@@ -179,7 +182,12 @@ TEST(RunReliabilityE2E, SecondRunIntoTheSameFolderIsRefused) {
   // successor takes over.
   const pid_t next = spawn_cairn({"run", "--resume", dir, "--progress", "quiet"}, tmp.file("err2"));
   ASSERT_GT(next, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Once the lock file names it, the resume holds the lock.
+  const std::string lock_file = dir + "/" + kFolderLockFile;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (read_text(lock_file).rfind("pid " + std::to_string(next) + ":", 0) != 0 &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   kill(next, SIGKILL);
   EXPECT_EQ(wait_exit(next, 60.0), 1000 + SIGKILL);
   EXPECT_TRUE(fs::exists(dir + "/" + kFolderLockFile));
@@ -217,7 +225,9 @@ TEST(RunReliabilityE2E, SigtermDuringCloudSetUpIsHonoured) {
   const std::string dir = tmp.file("run");
   const pid_t pid = spawn_cairn({"run", scene, "--out", dir, "--progress", "plain"}, tmp.file("err"));
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The folder is made (handlers installed, scene read) just before the cloud is generated.
+  ASSERT_TRUE(wait_for_file(dir, 120.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid, 30.0), 128 + SIGTERM) << read_text(tmp.file("err"));
   EXPECT_THAT(read_text(tmp.file("err")), HasSubstr("interrupted during set-up"));
