@@ -163,13 +163,27 @@ int main(int argc, char** argv) {
   const double t_old = best_of(repeats, [&] { old_pairs = widened_grid_pairs(s.x, s.r, 0.0); });
   const double t_touch = best_of(repeats, [&] { touch_pairs = find_touching_pairs(s.x, s.r, 0.0); });
   ContactSearchBuffers buffers;
+  buffers.skin_over_radius = 0.0;  // a fresh search every call (no Verlet list)
   const double t_overlap =
       best_of(repeats, [&] { find_overlapping_pairs(s.x, s.r, buffers, overlap_pairs); });
+  // The Verlet list (integrator/SEARCH.md): one rebuild (skin = r_max), then calls that
+  // only filter the list (nothing moved). Same pairs.
+  ContactSearchBuffers list;
+  std::vector<IndexPair> list_pairs;
+  const double t_rebuild = best_of(repeats, [&] {
+    list.reset();
+    find_overlapping_pairs(s.x, s.r, list, list_pairs);
+  });
+  const double t_reuse = best_of(repeats, [&] { find_overlapping_pairs(s.x, s.r, list, list_pairs); });
+  const bool same_list = list_pairs == overlap_pairs;
   const bool same = old_pairs == touch_pairs;
   std::printf("widened grid (baseline)      %.4f s  %zu pairs\n", t_old, old_pairs.size());
   std::printf("find_touching_pairs          %.4f s  %zu pairs  (%s)\n", t_touch, touch_pairs.size(),
               same ? "same pairs" : "PAIRS DIFFER");
   std::printf("find_overlapping_pairs       %.4f s  %zu pairs\n", t_overlap, overlap_pairs.size());
+  std::printf("Verlet list: rebuild         %.4f s  %zu candidates\n", t_rebuild, list.candidates.size());
+  std::printf("Verlet list: reuse (filter)  %.4f s  %zu pairs  (%s)\n", t_reuse, list_pairs.size(),
+              same_list ? "same pairs" : "PAIRS DIFFER");
   std::printf("ratio baseline / touching    %.1fx\n", t_old / t_touch);
-  return same ? 0 : 1;
+  return same && same_list ? 0 : 1;
 }

@@ -10,6 +10,10 @@
 // diagnostics intervals (steps).
 // Usage: bench_step [--scene FILE] [--n N] [--steps S] [--state sparse|collapsed]...
 //                   [--method tree|fmm]... [--theta T] [--fmm-theta T] [--threads T]...
+//                   [--every K]...   (multi-rate: gravity every K steps, [gravity] every_steps)
+// The contact search is the Verlet list (integrator/contact_search.hpp), amortised over
+// the timed steps; "fresh" is one fresh cell-grid search at the final positions, timed
+// in the same run (the search of every step before the list, the baseline).
 // Results: bench/RESULTS.md ("Whole step").
 #include <algorithm>
 #include <chrono>
@@ -29,6 +33,8 @@
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
+#include "core/neighbours.hpp"
+#include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
 #include "integrator/initial_conditions.hpp"
@@ -101,7 +107,7 @@ int main(int argc, char** argv) {
   int steps = 5;
   double theta = -1.0, fmm_theta = -1.0;
   std::vector<std::string> states, methods;
-  std::vector<int> threads;
+  std::vector<int> threads, everys;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     auto next = [&]() -> const char* {
@@ -119,6 +125,7 @@ int main(int argc, char** argv) {
     else if (arg == "--theta") theta = std::atof(next());
     else if (arg == "--fmm-theta") fmm_theta = std::atof(next());
     else if (arg == "--threads") threads.push_back(std::atoi(next()));
+    else if (arg == "--every") everys.push_back(std::atoi(next()));
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
       return 2;
@@ -127,6 +134,7 @@ int main(int argc, char** argv) {
   if (states.empty()) states = {"sparse", "collapsed"};
   if (methods.empty()) methods = {"tree", "fmm"};
   if (threads.empty()) threads = {1, 2};
+  if (everys.empty()) everys = {1};
 
   cairn::Scene scene;
   try {
@@ -152,8 +160,8 @@ int main(int argc, char** argv) {
               scene_path.c_str(), setup.particles.size(), steps, tree_theta, fmm_th);
   std::printf("# seconds per step; output = one snapshot / output interval + one diagnostics row / "
               "diagnostics interval; cpu = process CPU time (all threads)\n");
-  std::printf("%-9s %-5s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s\n", "state", "grav", "thr", "wall_s", "cpu_s",
-              "gravity", "tree", "search", "c_force", "kick", "output", "contacts", "rest");
+  std::printf("%-9s %-5s %3s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s %8s\n", "state", "grav", "k", "thr", "wall_s",
+              "cpu_s", "gravity", "tree", "search", "c_force", "kick", "output", "contacts", "rest", "fresh");
 
   for (const std::string& state : states) {
     cairn::Particles start = setup.particles;
@@ -166,6 +174,7 @@ int main(int argc, char** argv) {
     const double dt = cairn::choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
     const std::uint64_t output_every = cairn::output_every_steps_for(scene.run.output_every_s, dt);
     for (const std::string& method : methods) {
+      for (int every : everys) {
       for (int t : threads) {
 #ifdef _OPENMP
         omp_set_num_threads(t);
@@ -175,6 +184,7 @@ int main(int argc, char** argv) {
         cairn::GravityOptions g;
         g.theta = method == "fmm" ? fmm_th : tree_theta;
         g.fmm = method == "fmm";
+        g.every_steps = every;
         so.gravity = g;
         so.contacts = model;
         cairn::Stepper stepper(so);
@@ -219,13 +229,25 @@ int main(int argc, char** argv) {
         row.output = diag_s / static_cast<double>(std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps)) +
                      snap_s / static_cast<double>(output_every);
         const double rest = row.wall - row.gravity - row.build - row.search - row.forces - row.kick;
-        std::printf("%-9s %-5s %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f\n", state.c_str(),
-                    method.c_str(), t, row.wall + row.output, row.cpu, row.gravity, row.build, row.search,
-                    row.forces, row.kick, row.output, row.contacts_per_particle, rest);
+        // Baseline in the same run: a fresh search (no list) at the final positions, best of 3.
+        double fresh = 1e30;
+        {
+          cairn::NeighbourSearchBuffers nb;
+          std::vector<cairn::IndexPair> pairs;
+          for (int rep = 0; rep < 3; ++rep) {
+            const double f0 = now_s();
+            cairn::find_pairs_within(p.position_m, p.radius_m, cairn::PairReach::overlap, 0.0, nb, pairs);
+            fresh = std::min(fresh, now_s() - f0);
+          }
+        }
+        std::printf("%-9s %-5s %3d %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f %8.4f\n",
+                    state.c_str(), method.c_str(), every, t, row.wall + row.output, row.cpu, row.gravity, row.build,
+                    row.search, row.forces, row.kick, row.output, row.contacts_per_particle, rest, fresh);
         std::printf("# %s %s %d threads: snapshot write %.3f s every %llu steps, diagnostics row %.4f s every %llu steps\n",
                     state.c_str(), method.c_str(), t, snap_s, static_cast<unsigned long long>(output_every), diag_s,
                     static_cast<unsigned long long>(scene.run.diagnostics_every_steps));
         std::fflush(stdout);
+      }
       }
     }
   }

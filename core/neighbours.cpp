@@ -14,21 +14,23 @@ namespace cairn {
 namespace {
 constexpr std::size_t kParallelMinParticles = 4096;
 
-// |a - b| < reach (overlap) or <= reach (touching), reach = (ra + rb) * factor.
+// |a - b| < reach (overlap) or <= reach (touching), reach = (ra + rb) * factor + pad
+// (pad = 0 and factor = 1 leave ra + rb bit for bit: x * 1 + 0 = x).
 template <PairReach Reach>
-inline bool within(const Vec3& a, const Vec3& b, double ra, double rb, double factor) {
-  const double reach = (ra + rb) * factor;
+inline bool within(const Vec3& a, const Vec3& b, double ra, double rb, double factor, double pad) {
+  const double reach = (ra + rb) * factor + pad;
   const double d2 = (a - b).squaredNorm();
   if constexpr (Reach == PairReach::overlap) return d2 < reach * reach;
   else return d2 <= reach * reach;
 }
 
 template <PairReach Reach>
-std::vector<IndexPair> brute_pairs(std::span<const Vec3> x, std::span<const double> r, double factor) {
+std::vector<IndexPair> brute_pairs(std::span<const Vec3> x, std::span<const double> r, double factor,
+                                   double pad) {
   std::vector<IndexPair> pairs;
   for (std::uint32_t i = 0; i < x.size(); ++i)
     for (std::uint32_t j = i + 1; j < x.size(); ++j)
-      if (within<Reach>(x[i], x[j], r[i], r[j], factor)) pairs.emplace_back(i, j);
+      if (within<Reach>(x[i], x[j], r[i], r[j], factor, pad)) pairs.emplace_back(i, j);
   return pairs;
 }
 
@@ -51,7 +53,9 @@ void sort_by_cell(std::span<const Vec3> x, std::span<const double> r, std::size_
   CAIRN_ASSERT(buf.cell_start[n_cells] == n);
   buf.sorted_x.resize(n);
   buf.sorted_r.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  const std::ptrdiff_t n_i = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) if (n_i >= static_cast<std::ptrdiff_t>(kParallelMinParticles))
+  for (std::ptrdiff_t k = 0; k < n_i; ++k) {
     buf.sorted_x[k] = x[buf.members[k]];
     buf.sorted_r[k] = r[buf.members[k]];
   }
@@ -62,7 +66,7 @@ void sort_by_cell(std::span<const Vec3> x, std::span<const double> r, std::size_
 // contiguous block of i; blocks are concatenated in order and each i's partners
 // are sorted, so the output is sorted by (i, j) whatever the number of threads.
 template <PairReach Reach, class CandidatesOf>
-void scan_candidates(std::span<const Vec3> x, std::span<const double> r, double factor,
+void scan_candidates(std::span<const Vec3> x, std::span<const double> r, double factor, double pad,
                      NeighbourSearchBuffers& buf, std::vector<IndexPair>& pairs,
                      const CandidatesOf& candidates_of) {
   const std::size_t n = x.size();
@@ -101,7 +105,7 @@ void scan_candidates(std::span<const Vec3> x, std::span<const double> r, double 
         for (std::uint32_t k = ranges[q].begin; k < ranges[q].end; ++k) {
           const std::uint32_t j = members[k];
           // Both tests evaluated (no early branch on j > i, which mispredicts half the time).
-          const bool hit = (j > i) & within<Reach>(xi, sx[k], ri, sr[k], factor);
+          const bool hit = (j > i) & within<Reach>(xi, sx[k], ri, sr[k], factor, pad);
           if (hit) local.emplace_back(i, j);
         }
       // Insertion sort of this particle's few partners by j.
@@ -123,7 +127,7 @@ void scan_candidates(std::span<const Vec3> x, std::span<const double> r, double 
 }
 
 template <PairReach Reach>
-void search_grid(std::span<const Vec3> x, std::span<const double> r, double factor,
+void search_grid(std::span<const Vec3> x, std::span<const double> r, double factor, double pad,
                  NeighbourSearchBuffers& buf, std::vector<IndexPair>& pairs) {
   const std::size_t n = x.size();
   const double r_max = *std::max_element(r.begin(), r.end());
@@ -132,10 +136,10 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  // Cell side = the largest reach 2 r_max (1 + tolerance), so partners lie in the 27 cells around.
-  const double cell = 2.0 * r_max * factor;
+  // Cell side = the largest reach 2 r_max (1 + tolerance) + pad, so partners lie in the 27 cells around.
+  const double cell = 2.0 * r_max * factor + pad;
   if (!(cell > 0.0) || !std::isfinite(cell)) {
-    pairs = brute_pairs<Reach>(x, r, factor);
+    pairs = brute_pairs<Reach>(x, r, factor, pad);
     return;
   }
   const double inv_cell = 1.0 / cell;
@@ -150,14 +154,16 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
       8.0 * static_cast<double>(n)) {
     // Compact set: a dense grid, whose three cells of a row are contiguous in `members`.
     auto clamp = [](std::int64_t c, std::int64_t n_cells) { return std::min(c, n_cells - 1); };
-    for (std::size_t i = 0; i < n; ++i)
+    const std::ptrdiff_t n_i = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) if (n_i >= static_cast<std::ptrdiff_t>(kParallelMinParticles))
+    for (std::ptrdiff_t i = 0; i < n_i; ++i)
       buf.cell_of[i] = static_cast<std::uint32_t>(
           (clamp(cell_coord(x[i].z(), lo.z()), nz) * ny + clamp(cell_coord(x[i].y(), lo.y()), ny)) * nx +
           clamp(cell_coord(x[i].x(), lo.x()), nx));
     sort_by_cell(x, r, static_cast<std::size_t>(nx * ny * nz), buf);
     const std::uint32_t* start = buf.cell_start.data();
     const std::uint32_t* cell_of = buf.cell_of.data();
-    scan_candidates<Reach>(x, r, factor, buf, pairs, [&](std::uint32_t i, Range* ranges) {
+    scan_candidates<Reach>(x, r, factor, pad, buf, pairs, [&](std::uint32_t i, Range* ranges) {
       const std::int64_t c = cell_of[i];
       const std::int64_t cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
       const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
@@ -187,7 +193,9 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
   };
   buf.coords.resize(3 * n);
   std::int64_t* coords = buf.coords.data();
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::ptrdiff_t n_i = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) if (n_i >= static_cast<std::ptrdiff_t>(kParallelMinParticles))
+  for (std::ptrdiff_t i = 0; i < n_i; ++i) {
     coords[3 * i] = cell_coord(x[i].x(), lo.x());
     coords[3 * i + 1] = cell_coord(x[i].y(), lo.y());
     coords[3 * i + 2] = cell_coord(x[i].z(), lo.z());
@@ -195,7 +203,7 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
   }
   sort_by_cell(x, r, n_slots, buf);
   const std::uint32_t* start = buf.cell_start.data();
-  scan_candidates<Reach>(x, r, factor, buf, pairs, [&](std::uint32_t i, Range* ranges) {
+  scan_candidates<Reach>(x, r, factor, pad, buf, pairs, [&](std::uint32_t i, Range* ranges) {
     const std::int64_t cx = coords[3 * i], cy = coords[3 * i + 1], cz = coords[3 * i + 2];
     std::uint32_t slots[27];
     int count = 0;
@@ -219,8 +227,8 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
 std::vector<IndexPair> find_pairs_within_brute(std::span<const Vec3> x, std::span<const double> r,
                                                PairReach reach, double tolerance) {
   const double factor = 1.0 + tolerance;
-  return reach == PairReach::overlap ? brute_pairs<PairReach::overlap>(x, r, factor)
-                                     : brute_pairs<PairReach::touching>(x, r, factor);
+  return reach == PairReach::overlap ? brute_pairs<PairReach::overlap>(x, r, factor, 0.0)
+                                     : brute_pairs<PairReach::touching>(x, r, factor, 0.0);
 }
 
 void find_pairs_within(std::span<const Vec3> x, std::span<const double> r, PairReach reach,
@@ -230,8 +238,22 @@ void find_pairs_within(std::span<const Vec3> x, std::span<const double> r, PairR
   if (x.size() < 2) return;
   // (r_i + r_j) * 1.0 is exact, so tolerance 0 tests the plain sum of radii.
   const double factor = 1.0 + tolerance;
-  if (reach == PairReach::overlap) search_grid<PairReach::overlap>(x, r, factor, buf, pairs);
-  else search_grid<PairReach::touching>(x, r, factor, buf, pairs);
+  if (reach == PairReach::overlap) search_grid<PairReach::overlap>(x, r, factor, 0.0, buf, pairs);
+  else search_grid<PairReach::touching>(x, r, factor, 0.0, buf, pairs);
+}
+
+void find_pairs_within_skin(std::span<const Vec3> x, std::span<const double> r, double skin_m,
+                            NeighbourSearchBuffers& buf, std::vector<IndexPair>& pairs) {
+  CAIRN_ASSERT(x.size() == r.size() && x.size() < (std::size_t{1} << 32));
+  CAIRN_ASSERT(skin_m >= 0.0 && std::isfinite(skin_m));
+  pairs.clear();
+  if (x.size() < 2) return;
+  search_grid<PairReach::overlap>(x, r, 1.0, skin_m, buf, pairs);
+}
+
+std::vector<IndexPair> find_pairs_within_skin_brute(std::span<const Vec3> x, std::span<const double> r,
+                                                    double skin_m) {
+  return brute_pairs<PairReach::overlap>(x, r, 1.0, skin_m);
 }
 
 std::vector<IndexPair> find_touching_pairs(std::span<const Vec3> x, std::span<const double> r,

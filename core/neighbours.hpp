@@ -40,6 +40,17 @@ std::vector<IndexPair> find_pairs_within_brute(std::span<const Vec3> position_m,
                                                std::span<const double> radius_m, PairReach reach,
                                                double tolerance);
 
+// Every pair (i < j) with |x_i - x_j| < r_i + r_j + skin_m (skin_m >= 0), sorted by (i, j),
+// each pair once, independent of the thread count: the candidates of a Verlet neighbour
+// list (integrator/contact_search.hpp). skin_m = 0 gives find_pairs_within's overlaps.
+void find_pairs_within_skin(std::span<const Vec3> position_m, std::span<const double> radius_m,
+                            double skin_m, NeighbourSearchBuffers& buffers,
+                            std::vector<IndexPair>& pairs_out);
+
+// O(N^2) oracle with the same contract.
+std::vector<IndexPair> find_pairs_within_skin_brute(std::span<const Vec3> position_m,
+                                                    std::span<const double> radius_m, double skin_m);
+
 // Every pair (i < j) with |x_i - x_j| <= (r_i + r_j)(1 + tolerance), sorted by
 // (i, j). Each pair once; deterministic; independent of the thread count.
 std::vector<IndexPair> find_touching_pairs(std::span<const Vec3> position_m,

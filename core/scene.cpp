@@ -290,6 +290,10 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin,
                     "tree, momentum exact); integrator/GRAVITY.md"});
   g.use_direct = method == "direct";
   g.use_fmm = method == "fmm";
+  g.every_steps = r.integer("every_steps", g.every_steps, scene_range::every_steps,
+                            {"steps", "multi-rate stepping: gravity is evaluated once every this many steps and "
+                                      "applied as two kicks of every_steps dt / 2 (impulse / r-RESPA), contacts "
+                                      "every step; 1 = gravity every step (integrator/GRAVITY.md sec. 8)"});
   r.finish();
   return g;
 }

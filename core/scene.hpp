@@ -40,6 +40,7 @@ inline constexpr KeyRange f_rotation{0.0, 10.0}, spacing_margin{0.0, 10.0};
 inline constexpr KeyRange reference_n_particles{1.0, 1.0e12}, reference_k_n = positive;
 // [gravity]
 inline constexpr KeyRange theta{0.0, 1.0};
+inline constexpr KeyRange every_steps{1.0, 1000.0};
 // [contacts]
 inline constexpr KeyRange k_n = positive, reference_speed_m_s = positive;
 inline constexpr KeyRange max_overlap{0.0, 0.5, true};
@@ -77,6 +78,7 @@ struct GravityParams {
   double theta = 0.5;                    // opening angle; 0 = exact
   bool use_direct = false;               // method = "direct" (O(N^2), tests and small N)
   bool use_fmm = false;                  // method = "fmm" (dual tree, momentum exact)
+  std::uint64_t every_steps = 1;         // multi-rate: gravity once per this many steps (1 = every step)
 };
 
 enum class SlipRule { pkdgrav, coulomb };

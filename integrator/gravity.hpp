@@ -24,6 +24,9 @@ struct GravityOptions {
   bool simd = true;          // AVX-512 list kernels where the CPU has them (else portable scalar)
   bool fmm = false;          // dual-tree mutual interactions (falcON-like, momentum exact; GRAVITY.md 7)
   int fmm_leaf_size = 32;    // fmm: a cell with more particles than this is split
+  // Multi-rate stepping (Stepper, leapfrog.hpp; GRAVITY.md 8): gravity once every this many
+  // steps, in scene_range::every_steps; 1 = every step. Gravity::compute ignores it.
+  int every_steps = 1;
 };
 
 struct GravityCounters {

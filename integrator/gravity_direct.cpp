@@ -100,6 +100,9 @@ void validate(const GravityOptions& options) {
   if (options.group_size < 1 || options.group_size > 4096)
     throw Error("gravity: group_size = " + std::to_string(options.group_size) +
                 " is outside [1, 4096]");
+  if (!scene_range::every_steps.contains(static_cast<double>(options.every_steps)))
+    throw Error("gravity: every_steps = " + std::to_string(options.every_steps) + " is out of range (allowed " +
+                scene_range::every_steps.describe("every_steps") + ")");
 }
 
 }  // namespace cairn

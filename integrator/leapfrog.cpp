@@ -19,7 +19,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 Stepper::Stepper(const StepperOptions& options) : options_(options) {
   if (!(options_.dt_s > 0.0)) throw Error("leapfrog: the step must be positive");
-  if (options_.gravity) gravity_.emplace(*options_.gravity);
+  if (options_.gravity) {
+    gravity_.emplace(*options_.gravity);
+    gravity_every_ = options_.gravity->every_steps;
+  }
   if (options_.contacts) contacts_.emplace(*options_.contacts);
 }
 
@@ -29,7 +32,12 @@ void Stepper::compute_forces(const Particles& p, std::span<const Vec3> v_pred,
   const std::size_t n = p.size();
   acc_.resize(n);
   ang_acc_.assign(n, Vec3::Zero());
-  if (gravity_) {
+  if (gravity_ && gravity_every_ > 1) {
+    // Multi-rate (leapfrog.hpp): acc_ holds the fast forces only; gravity goes to
+    // acc_slow_ when this force time closes an outer step.
+    if (gravity_due_ || want_potential) compute_slow(p, want_potential, !gravity_due_);
+    acc_.assign(n, Vec3::Zero());
+  } else if (gravity_) {
     if (want_potential) potential_.resize(n);
     // Gravity::compute overwrites acc_ (gravity.hpp).
     gravity_->compute(p.position_m, p.mass_kg, p.radius_m, acc_,
@@ -52,10 +60,24 @@ void Stepper::compute_forces(const Particles& p, std::span<const Vec3> v_pred,
   }
 }
 
+// Gravity at the positions in p into acc_slow_ (or, with scratch, only the potential,
+// leaving acc_slow_ as it is).
+void Stepper::compute_slow(const Particles& p, bool want_potential, bool scratch) {
+  const std::size_t n = p.size();
+  if (want_potential) potential_.resize(n);
+  std::vector<Vec3>& out = scratch ? acc_scratch_ : acc_slow_;
+  out.resize(n);
+  gravity_->compute(p.position_m, p.mass_kg, p.radius_m, out,
+                    want_potential ? std::span<double>(potential_) : std::span<double>());
+  if (!scratch) slow_stale_ = false;
+}
+
 void Stepper::compute_initial_accelerations(const Particles& p, std::uint64_t step,
                                             bool want_potential) {
+  gravity_due_ = true;  // multi-rate: a_slow at the start as well
   // At the start the best force-time velocities are the current ones.
   compute_forces(p, p.velocity_m_s, p.spin_rad_s, p.spin_rad_s, step, want_potential);
+  gravity_due_ = false;
   if (options_.hill_frequency_rad_s) {
     const double omega = *options_.hill_frequency_rad_s;
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -71,9 +93,17 @@ void Stepper::set_accelerations(const IntegratorState& state, std::size_t n_part
                 std::to_string(n_particles) + " particles");
   acc_ = state.acceleration_m_s2;
   ang_acc_ = state.angular_acceleration_rad_s2;
+  // Multi-rate: the snapshot holds the fast accelerations; gravity at an outer-step
+  // boundary is recomputed from the positions by the next advance (bit for bit the
+  // evaluation the run made there: Gravity is a pure function of the positions).
+  slow_stale_ = true;
 }
 
 void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
+  if (gravity_ && gravity_every_ > 1) {
+    advance_multirate(p, step, want_potential);
+    return;
+  }
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   // compute_initial_accelerations or set_accelerations (which checks the size) came first.
   CAIRN_ASSERT(acc_.size() == p.size());
@@ -123,6 +153,73 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       p.velocity_m_s[i] += half_h * acc_[i];
+      p.spin_rad_s[i] += half_h * ang_acc_[i];
+    }
+  }
+  times_.kick_drift_s += seconds_since(t0);
+}
+
+// Impulse (r-RESPA) splitting, Tuckerman, Berne & Martyna (1992) J. Chem. Phys. 97, 1990:
+// with K = k h, the outer step is  kick K/2 a_slow ; k inner KDK steps of the fast forces
+// (contacts, tides) ; a_slow at the new positions ; kick K/2 a_slow. Written per inner
+// step n -> n+1: the outer step opens where n % k == 0 and closes where (n+1) % k == 0,
+// so the run's outer steps are fixed by the step number (restarts at any n are exact).
+void Stepper::advance_multirate(Particles& p, std::uint64_t step, bool want_potential) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+  CAIRN_ASSERT(acc_.size() == p.size());
+  const std::uint64_t k = static_cast<std::uint64_t>(gravity_every_);
+  const bool opens = step % k == 0, closes = (step + 1) % k == 0;
+  if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, false);
+  const double h = options_.dt_s;
+  const double half_h = 0.5 * h;
+  const double half_K = 0.5 * h * static_cast<double>(k);
+  v_pred_.resize(p.size());
+  w_pred_.resize(p.size());
+  w_half_.resize(p.size());
+
+  auto t0 = std::chrono::steady_clock::now();
+  // Predicted velocity at the force time (pkdgrav scheme): the opening gravity kick of
+  // this step, if any, plus the fast forces over h. (Not the closing kick: it needs the
+  // previous a_slow, which a restart inside an outer step does not have.)
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Vec3& v = p.velocity_m_s[i];
+    Vec3& w = p.spin_rad_s[i];
+    if (opens) v += half_K * acc_slow_[i];  // outer opening kick K/2 a_slow
+    v_pred_[i] = v + h * acc_[i];
+    w_pred_[i] = w + h * ang_acc_[i];
+    v += half_h * acc_[i];               // inner kick h/2 a_fast
+    w += half_h * ang_acc_[i];
+    w_half_[i] = w;
+    p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
+  }
+  times_.kick_drift_s += seconds_since(t0);
+
+  gravity_due_ = closes;
+  if (options_.contacts && options_.contacts->scheme == ContactScheme::trapezoid)
+    compute_forces(p, p.velocity_m_s, w_half_, w_half_, step, want_potential);
+  else
+    compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
+  gravity_due_ = false;
+
+  t0 = std::chrono::steady_clock::now();
+  if (options_.hill_frequency_rad_s) {
+    const double omega = *options_.hill_frequency_rad_s;
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      Vec3& v = p.velocity_m_s[i];
+      // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}) [+ K/2 a_slow], solved exactly (tides.hpp).
+      Vec3 b = v + half_h * acc_[i];
+      if (closes) b += half_K * acc_slow_[i];
+      v = solve_coriolis_half_kick(omega, h, b);
+      acc_[i] += hill_coriolis_acceleration(omega, v);
+      p.spin_rad_s[i] += half_h * ang_acc_[i];
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      p.velocity_m_s[i] += half_h * acc_[i];
+      if (closes) p.velocity_m_s[i] += half_K * acc_slow_[i];  // outer closing kick K/2 a_slow
       p.spin_rad_s[i] += half_h * ang_acc_[i];
     }
   }

@@ -10,6 +10,12 @@
 //   closing kick  v += h/2 a_{n+1}, w += h/2 dw_{n+1}  (Coriolis implicit, tides.hpp)
 // Spins are state and are kicked like velocities. The accelerations at the current
 // time are kept, so a restart from them continues bit for bit.
+// Multi-rate ([gravity] every_steps = k > 1, GravityOptions::every_steps): gravity on an
+// outer step of k steps (impulse / r-RESPA: kick k h/2 a_grav where step % k == 0, the
+// k inner steps above with the fast forces only, gravity at the new positions and a
+// closing kick k h/2 a_grav where (step + 1) % k == 0); the kept accelerations
+// (integrator_state) are then the fast ones, and a restart recomputes gravity from the
+// positions at an outer-step boundary. k = 1 is the scheme above, bit for bit.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -70,6 +76,8 @@ class Stepper {
   // Non-Coriolis accelerations F and angular accelerations at the positions in p.
   void compute_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
                       std::span<const Vec3> w_half, std::uint64_t step, bool want_potential);
+  void compute_slow(const Particles& p, bool want_potential, bool scratch);
+  void advance_multirate(Particles& p, std::uint64_t step, bool want_potential);
 
   StepperOptions options_;
   std::optional<Gravity> gravity_;
@@ -77,6 +85,10 @@ class Stepper {
   std::vector<Vec3> acc_, ang_acc_;        // a_n (Coriolis included), dw_n
   std::vector<Vec3> v_pred_, w_pred_, w_half_;
   std::vector<double> potential_;
+  // Multi-rate state: gravity every gravity_every_ steps into acc_slow_.
+  int gravity_every_ = 1;
+  bool gravity_due_ = false, slow_stale_ = true;
+  std::vector<Vec3> acc_slow_, acc_scratch_;
   ContactStepStats contact_stats_;
   PhaseTimes times_;
 };

@@ -181,6 +181,7 @@ RunPlan plan_run(const RunState& state) {
     g.theta = scene.gravity->theta;
     g.fmm = scene.gravity->use_fmm;
     g.direct = scene.gravity->use_direct;
+    g.every_steps = static_cast<int>(scene.gravity->every_steps);
     plan.stepper_options.gravity = g;
   }
   plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);

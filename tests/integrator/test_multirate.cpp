@@ -1,0 +1,286 @@
+// Multi-rate stepping ([gravity] every_steps = k, leapfrog.hpp, GRAVITY.md sec. 8):
+// without fast forces it is the leapfrog of step k h; the potential asked for between
+// gravity evaluations is that of the current positions; momentum stays exact with fmm;
+// runs interrupted mid outer step and at its boundary resume bit for bit.
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "core/error.hpp"
+#include "core/particles.hpp"
+#include "core/scene.hpp"
+#include "core/snapshot.hpp"
+#include "core/units.hpp"
+#include "integrator/leapfrog.hpp"
+#include "integrator/simulation.hpp"
+
+namespace cairn {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double G = units::G_SI;
+
+Particles kepler_pair() {
+  // m2 on an e = 0.3 orbit about m1 (a = 1e6 m), barycentre at rest.
+  const double m1 = 1.0e20, m2 = 3.0e19, a = 1.0e6, e = 0.3, mu = G * (m1 + m2);
+  const double rp = a * (1 - e), vp = std::sqrt(mu * (1 + e) / rp), mt = m1 + m2;
+  Particles p;
+  p.push_back(0, m1, 1.0, Vec3(-m2 / mt * rp, 0, 0), Vec3(0, -m2 / mt * vp, 0));
+  p.push_back(1, m2, 1.0, Vec3(m1 / mt * rp, 0, 0), Vec3(0, m1 / mt * vp, 0));
+  return p;
+}
+
+StepperOptions gravity_only(double dt, int every, bool direct = true) {
+  StepperOptions o;
+  o.dt_s = dt;
+  GravityOptions g;
+  g.direct = direct;
+  g.every_steps = every;
+  o.gravity = g;
+  return o;
+}
+
+// With gravity the only force, the impulse scheme kicks K/2, drifts k times by h (= one
+// drift of K = k h, up to rounding) and kicks K/2: the leapfrog of step K.
+TEST(MultiRate, WithoutFastForcesItIsTheLeapfrogOfTheOuterStep) {
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+  const double period = 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
+  const double K = period / 400.0;
+  for (int k : {2, 5}) {
+    Particles a = kepler_pair(), b = kepler_pair();
+    Stepper inner(gravity_only(K / k, k)), outer(gravity_only(K, 1));
+    inner.compute_initial_accelerations(a, 0, false);
+    outer.compute_initial_accelerations(b, 0, false);
+    std::uint64_t step = 0;
+    for (int m = 0; m < 800; ++m) {  // two orbits
+      for (int j = 0; j < k; ++j) inner.advance(a, step++, false);
+      outer.advance(b, static_cast<std::uint64_t>(m), false);
+    }
+    const double scale = 1e6;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_LT((a.position_m[i] - b.position_m[i]).norm() / scale, 1e-9) << k;
+      EXPECT_LT((a.velocity_m_s[i] - b.velocity_m_s[i]).norm() / b.velocity_m_s[i].norm(), 1e-9) << k;
+    }
+    EXPECT_EQ(inner.gravity()->counters().evaluations, 1u + 800u) << "one evaluation per outer step";
+  }
+}
+
+// Between gravity evaluations a step that asks for the potential gets that of the
+// current positions (a fresh evaluation), and leaves the kicks alone.
+TEST(MultiRate, PotentialBetweenEvaluationsIsThatOfTheCurrentPositions) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n01;
+  Particles p;
+  for (int i = 0; i < 300; ++i)
+    p.push_back(i, 1e15, 100.0, 1e5 * Vec3(n01(rng), n01(rng), n01(rng)), Vec3(n01(rng), n01(rng), n01(rng)));
+  Particles q = p;
+  StepperOptions o = gravity_only(10.0, 4, false);
+  Stepper with(o), without(o);
+  with.compute_initial_accelerations(p, 0, false);
+  without.compute_initial_accelerations(q, 0, false);
+  for (std::uint64_t s = 0; s < 6; ++s) {
+    with.advance(p, s, s == 1);  // step 1 -> 2 is inside the first outer step
+    without.advance(q, s, false);
+    if (s == 1) {
+      Gravity g(*o.gravity);
+      std::vector<Vec3> acc(p.size());
+      std::vector<double> phi(p.size());
+      g.compute(p.position_m, p.mass_kg, p.radius_m, acc, phi);
+      ASSERT_EQ(with.potential_J_kg().size(), p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(with.potential_J_kg()[i], phi[i]);
+    }
+  }
+  EXPECT_EQ(p.position_m, q.position_m);
+  EXPECT_EQ(p.velocity_m_s, q.velocity_m_s);
+}
+
+// A cold clump of touching spheres with fmm gravity (momentum exact) and contacts at
+// k = 4: the gravity kicks and the contact kicks each conserve momentum, so the total
+// stays at round-off.
+TEST(MultiRate, MomentumStaysExactWithFmmGravity) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Particles p;
+  const double r = 1000.0, m = 4.0 / 3.0 * units::pi * r * r * r * 1000.0;
+  std::uint64_t id = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 6; ++k)
+        p.push_back(id++, m, r, 2050.0 * Vec3(i, j, k) + 20.0 * Vec3(u(rng), u(rng), u(rng)),
+                    0.05 * Vec3(u(rng), u(rng), u(rng)));
+  StepperOptions o = gravity_only(7.0, 4, false);
+  o.gravity->fmm = true;
+  ContactParams cp;
+  cp.k_n = 1e9;
+  o.contacts = make_contact_model(cp, p);
+  Stepper s(o);
+  s.compute_initial_accelerations(p, 0, false);
+  auto momentum = [&] {
+    Vec3 P = Vec3::Zero();
+    double scale = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      P += p.mass_kg[i] * p.velocity_m_s[i];
+      scale += p.mass_kg[i] * p.velocity_m_s[i].norm();
+    }
+    return std::pair{P, scale};
+  };
+  const auto [P0, scale0] = momentum();
+  std::uint64_t contacts = 0;
+  for (std::uint64_t step = 0; step < 200; ++step) {
+    s.advance(p, step, false);
+    contacts += s.last_contact_stats().n_contacts;
+  }
+  const auto [P1, scale1] = momentum();
+  EXPECT_GT(contacts, 1000u);  // the clump is held by its contacts
+  EXPECT_LT((P1 - P0).norm() / std::max(scale0, scale1), 1e-13);
+}
+
+// ---- Restarts through the run loop (cairn run / --resume) ----
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) {
+    path = fs::temp_directory_path() / ("cairn_test_multirate_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string sub(const std::string& s) const { return (path / s).string(); }
+};
+
+RunOptions quiet() {
+  static std::ostringstream sink;
+  RunOptions o;
+  o.progress = ProgressMode::quiet;
+  o.log = &sink;
+  return o;
+}
+
+// 100 spheres falling inward onto each other (frictional contacts within tens of steps).
+std::string write_clump(const std::string& path) {
+  Snapshot snap;
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  const double r = 1000.0, m = 4.0 / 3.0 * units::pi * r * r * r * 1000.0;
+  std::uint64_t id = 100;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 4; ++k) {
+        const Vec3 x = 2300.0 * Vec3(i - 2.0, j - 2.0, k - 1.5) + 100.0 * Vec3(u(rng), u(rng), u(rng));
+        snap.particles.push_back(id++, m, r, x, -x / 3000.0 + Vec3(u(rng), u(rng), u(rng)),
+                                 1e-3 * Vec3(u(rng), u(rng), u(rng)));
+      }
+  write_snapshot(path, snap);
+  return path;
+}
+
+std::string clump_scene(const std::string& initial, int every) {
+  return "initial = \"" + initial + "\"\n"
+         "[run]\nt_end_s = 700.0\ndt_s = 7.0\noutput_every_s = 350.0\nseed = 3\ndiagnostics_every_steps = 10\n"
+         "[gravity]\ntheta = 0.5\nevery_steps = " + std::to_string(every) + "\n"
+         "[contacts]\nk_n = 1.0e9\neps_n = 0.5\neps_t = 0.5\nmu_s = 0.5\nmu_r = 0.5\nmu_t = 0.5\n";
+}
+
+Snapshot snap_at(const std::string& dir, std::uint64_t step) {
+  return read_snapshot((fs::path(dir) / snapshot_file_name(step)).string());
+}
+
+void expect_same_state(const Snapshot& a, const Snapshot& b, bool contacts) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.particles.position_m, b.particles.position_m);
+  EXPECT_EQ(a.particles.velocity_m_s, b.particles.velocity_m_s);
+  EXPECT_EQ(a.particles.spin_rad_s, b.particles.spin_rad_s);
+  ASSERT_TRUE(a.integrator && b.integrator);
+  EXPECT_EQ(a.integrator->acceleration_m_s2, b.integrator->acceleration_m_s2);
+  EXPECT_EQ(a.integrator->angular_acceleration_rad_s2, b.integrator->angular_acceleration_rad_s2);
+  if (!contacts) return;
+  ASSERT_TRUE(a.contacts && b.contacts);
+  EXPECT_EQ(a.contacts->id_a, b.contacts->id_a);
+  EXPECT_EQ(a.contacts->shear_m, b.contacts->shear_m);
+}
+
+// 2n steps against n + resume + n, at k = 5: stops at step 37 (inside an outer step)
+// and 40 (a boundary, where the resume recomputes gravity from the positions), on the
+// frictional clump; and on a rotating cloud in the Hill frame (the Coriolis half-kick),
+// stopped at 23 and 25.
+TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
+  TempDir tmp("restart");
+  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  const std::string hill =
+      "[run]\nt_end_s = 2.0e4\ndt_s = 500.0\noutput_every_s = 1.0e4\nseed = 5\ndiagnostics_every_steps = 10\n"
+      "[cloud]\nn_particles = 300\nf_rotation = 0.8\n[gravity]\ntheta = 0.5\nevery_steps = 5\n[tides]\nenabled = true\n";
+  struct Case {
+    std::string name, text;
+    std::uint64_t stops[2], compare[2];
+    bool contacts;
+  };
+  const Case cases[] = {{"clump", clump_scene(ics, 5), {37, 40}, {50, 100}, true},
+                        {"hill", hill, {23, 25}, {40, 40}, false}};
+  for (const Case& c : cases) {
+    const Scene scene = parse_scene_text(c.text, c.name + ".toml");
+    ASSERT_TRUE(scene.gravity && scene.gravity->every_steps == 5u);
+    run_simulation(scene, tmp.sub(c.name + "_full"), quiet());
+    for (std::uint64_t stop_at : c.stops) {
+      const std::string dir = tmp.sub(c.name + "_split" + std::to_string(stop_at));
+      RunOptions stop = quiet();
+      stop.should_stop = [stop_at](std::uint64_t step) { return step == stop_at; };
+      const RunResult first = run_simulation(scene, dir, stop);
+      ASSERT_TRUE(first.interrupted) << c.name;
+      if (c.contacts) {
+        const Snapshot at_stop = snap_at(dir, stop_at);
+        ASSERT_TRUE(at_stop.contacts.has_value());
+        ASSERT_GT(at_stop.contacts->size(), 0u) << "no contacts at the restart point";
+      }
+      resume_simulation(dir, quiet());
+      for (std::uint64_t at : c.compare) {
+        SCOPED_TRACE(c.name + " stopped at " + std::to_string(stop_at) + ", compared at " + std::to_string(at));
+        expect_same_state(snap_at(tmp.sub(c.name + "_full"), at), snap_at(dir, at), c.contacts);
+      }
+    }
+  }
+}
+
+// Multi-rate changes the trajectory (it is not k = 1), but not by much on this clump:
+// a run at k = 5 ends within a small fraction of the particle radius of k = 1's.
+TEST(MultiRate, ChangesTheRunAndStaysClose) {
+  TempDir tmp("close");
+  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  run_simulation(parse_scene_text(clump_scene(ics, 1), "k1.toml"), tmp.sub("k1"), quiet());
+  run_simulation(parse_scene_text(clump_scene(ics, 5), "k5.toml"), tmp.sub("k5"), quiet());
+  const Snapshot a = snap_at(tmp.sub("k1"), 50), b = snap_at(tmp.sub("k5"), 50);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.particles.size(); ++i)
+    worst = std::max(worst, (a.particles.position_m[i] - b.particles.position_m[i]).norm());
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LT(worst, 0.1 * 1000.0);
+}
+
+TEST(MultiRate, SceneKeyIsRangeChecked) {
+  const std::string base = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\nn_particles = 10\n[gravity]\n";
+  EXPECT_EQ(parse_scene_text(base, "a.toml").gravity->every_steps, 1u);
+  EXPECT_EQ(parse_scene_text(base + "every_steps = 20\n", "a.toml").gravity->every_steps, 20u);
+  for (const char* bad : {"every_steps = 0\n", "every_steps = 2.5\n", "every_steps = 5000\n"}) {
+    try {
+      parse_scene_text(base + bad, "bad.toml");
+      ADD_FAILURE() << bad;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("every_steps"), std::string::npos) << e.what();
+    }
+  }
+  GravityOptions g;
+  g.every_steps = 0;
+  EXPECT_THROW(validate(g), Error);
+}
+
+}  // namespace
+}  // namespace cairn
