@@ -36,6 +36,15 @@ int thread_id() {
 #endif
 }
 
+// The team's actual size (it may be smaller than asked for): the blocks are split by it.
+int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
 // The two largest of a set of non-negative values (NaN counts as +inf).
 struct TopTwo {
   double first = 0.0, second = 0.0;
@@ -64,7 +73,7 @@ TopTwo largest_displacements_sq(std::span<const Vec3> x, std::span<const double>
 #endif
   {
     const int t = thread_id();
-    const int nt = n_threads;
+    const int nt = team_size();
     TopTwo top;
     const std::size_t begin = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
     const std::size_t end = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
@@ -100,9 +109,10 @@ void filter_overlapping(std::span<const Vec3> x, std::span<const double> r, Cont
 #endif
   {
     const int t = thread_id();
+    const int nt = team_size();
     std::vector<IndexPair>& local = buf.per_thread[static_cast<std::size_t>(t)];
-    const std::size_t begin = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(n_threads);
-    const std::size_t end = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(n_threads);
+    const std::size_t begin = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t end = m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
     for (std::size_t k = begin; k < end; ++k) {
       const auto [i, j] = cand[k];
       const double reach = (r[i] + r[j]) * 1.0 + 0.0;  // as `within` (factor 1, pad 0)
