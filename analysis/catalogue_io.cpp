@@ -211,7 +211,8 @@ std::string growth_csv(const std::vector<GrowthRow>& rows) {
 
 namespace {
 
-void write_catalogue_h5(const std::string& path, const std::string& final_path, const Catalogue& c) {
+void write_catalogue_h5(const std::string& path, const std::string& final_path, const Catalogue& c,
+                        const OutputProvenance& made_by) {
   h5::Handle file = h5::create_file(path);
   const hid_t root = file.get();
   h5::write_attr(root, "format", std::string(kCatalogueFormat));
@@ -225,6 +226,9 @@ void write_catalogue_h5(const std::string& path, const std::string& final_path, 
   h5::write_attr(root, "frame", c.frame);
   h5::write_attr(root, "contacts_source", c.contacts_source);
   h5::write_attr(root, "code_version", version_line());
+  h5::write_attr(root, "git_commit", git_commit());
+  h5::write_attr(root, "command_line", made_by.command_line);
+  h5::write_attr(root, "source", made_by.input);
   {
     h5::Handle g = h5::create_group(root, "particles", final_path);
     h5::write_dataset(g.get(), "id", c.particle_id, "1", final_path);
@@ -244,7 +248,11 @@ void write_catalogue_h5(const std::string& path, const std::string& final_path, 
 
 }  // namespace
 
-void write_catalogue(const std::string& dir, const Catalogue& c) {
+std::vector<std::string> catalogue_file_names() {
+  return {"aggregates.csv", "systems.csv", "binaries.csv", "orbits.csv", "summary.csv", "catalogue.h5"};
+}
+
+void write_catalogue(const std::string& dir, const Catalogue& c, const OutputProvenance& made_by) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw FileError(dir, "", "cannot create the catalogue folder: " + ec.message());
@@ -255,7 +263,8 @@ void write_catalogue(const std::string& dir, const Catalogue& c) {
   write_text_file_atomically((d / "orbits.csv").string(), orbits_csv(c));
   write_text_file_atomically((d / "summary.csv").string(), summary_csv(c));
   const std::string h5_path = (d / "catalogue.h5").string();
-  write_file_atomically(h5_path, [&](const std::string& tmp) { write_catalogue_h5(tmp, h5_path, c); });
+  write_file_atomically(h5_path, [&](const std::string& tmp) { write_catalogue_h5(tmp, h5_path, c, made_by); });
+  write_output_provenance(dir, made_by, catalogue_file_names());
 }
 
 }  // namespace cairn

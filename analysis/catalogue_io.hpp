@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "analysis/catalogue.hpp"
+#include "analysis/output_provenance.hpp"
 
 namespace cairn {
 
@@ -19,8 +20,12 @@ std::string orbits_csv(const Catalogue& c);
 std::string summary_csv(const Catalogue& c);
 
 // Creates `dir` if needed and writes aggregates.csv, systems.csv, binaries.csv,
-// orbits.csv, summary.csv and catalogue.h5 into it. Throws FileError.
-void write_catalogue(const std::string& dir, const Catalogue& c);
+// orbits.csv, summary.csv and catalogue.h5 into it, and provenance.json listing them
+// (analysis/output_provenance.hpp; catalogue.h5 also carries the command_line, git_commit
+// and source attributes). Throws FileError.
+void write_catalogue(const std::string& dir, const Catalogue& c, const OutputProvenance& made_by = {});
+// The files write_catalogue writes, in that order.
+std::vector<std::string> catalogue_file_names();
 
 // One line of DIR/growth.csv (the run's time series).
 struct GrowthRow {

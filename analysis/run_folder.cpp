@@ -80,12 +80,17 @@ void analyze_run_folder(const std::string& run_directory, const std::string& out
     if (history.size() + 1 > K) history.erase(history.begin());
     const bool last = k + 1 == files.size();
     if (final_only && !last) continue;
-    write_catalogue((out / snapshot_stem(files[k])).string(), c);
-    if (last) write_catalogue(out.string(), c);
+    write_catalogue((out / snapshot_stem(files[k])).string(), c, {o.command_line, files[k]});
+    if (last) write_catalogue(out.string(), c, {o.command_line, files[k]});
     growth.push_back(growth_row(c));
     if (progress) progress(k + 1, files.size(), files[k], c);
   }
-  if (!final_only) write_text_file_atomically((out / "growth.csv").string(), growth_csv(growth));
+  if (final_only) return;
+  write_text_file_atomically((out / "growth.csv").string(), growth_csv(growth));
+  // OUT holds the final catalogue and the run's growth curve: its record names the run folder.
+  std::vector<std::string> written = catalogue_file_names();
+  written.push_back("growth.csv");
+  write_output_provenance(out.string(), {o.command_line, run_directory}, written);
 }
 
 }  // namespace cairn

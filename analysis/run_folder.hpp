@@ -22,6 +22,7 @@ struct SnapshotAnalysisOptions {
   std::optional<double> cloud_mass_kg;     // overrides /cloud
   std::optional<double> a_sun_m;           // overrides /cloud
   std::optional<Vec3> reference_axis;      // overrides /cloud's angular momentum direction
+  std::string command_line;                // recorded in every catalogue folder written (provenance.json)
 };
 
 // One line for the user ("note: ..." or "warning: ..."); empty function: dropped.
@@ -49,7 +50,9 @@ using RunFolderProgress =
 // when final_only, into out_directory as described above. Each snapshot is checked
 // against the ones before it: a pair counts as bound when bound in the last K =
 // o.params.persistence.required_snapshots analysed snapshots (final_only analyses the
-// last K and writes only the final one). Throws FileError when the folder holds no snapshot.
+// last K and writes only the final one). Every folder written gets its provenance.json
+// (o.command_line; the per-snapshot ones name their snapshot, OUT's the run folder and lists
+// growth.csv). Throws FileError when the folder holds no snapshot.
 void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
                         const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
                         const RunFolderProgress& progress);

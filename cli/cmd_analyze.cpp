@@ -13,6 +13,7 @@
 #include "analysis/persistence.hpp"
 #include "analysis/run_folder.hpp"
 #include "cli/commands.hpp"
+#include "cli/provenance.hpp"
 #include "render/xdmf.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -93,6 +94,7 @@ SnapshotAnalysisOptions analysis_options(const AnalyzeOptions& o) {
   if (*o.mass_flag) a.cloud_mass_kg = o.cloud_mass_kg;
   if (*o.a_sun_flag) a.a_sun_m = o.a_sun_au * units::AU_m;
   if (*o.axis_flag) a.reference_axis = parse_axis(o.reference_axis);
+  a.command_line = command_line();
   return a;
 }
 
@@ -115,7 +117,7 @@ void run_analyze(const AnalyzeOptions& o) {
     const std::string out =
         o.out.empty() ? (input.parent_path() / (snapshot_stem(o.input) + "_catalogue")).string() : o.out;
     const Catalogue c = analyze_snapshot_file(o.input, options, true, print_line);
-    write_catalogue(out, c);
+    write_catalogue(out, c, {options.command_line, o.input});
     report("", o.input, c);
     std::cerr << "catalogue written to " << out << "\n";
     return;
@@ -143,8 +145,9 @@ void add_analyze_command(CLI::App& app) {
       "analyze",
       "Catalogue one snapshot or every snapshot of a run: aggregates (touching spheres), planetesimals\n"
       "(>= --min-particles), bound systems and mutual orbits, spins and shapes. Writes aggregates.csv,\n"
-      "systems.csv, binaries.csv, orbits.csv, summary.csv and catalogue.h5. For a RUN_DIR: DIR/<snapshot>/\n"
-      "per snapshot, the final one also in DIR/, and DIR/growth.csv.");
+      "systems.csv, binaries.csv, orbits.csv, summary.csv, catalogue.h5 and provenance.json (this command,\n"
+      "the cairn version and commit). For a RUN_DIR: DIR/<snapshot>/ per snapshot, the final one also in\n"
+      "DIR/, and DIR/growth.csv.");
   sub->add_option("input", o->input, "snapshot file (any supported format) or run folder")->required();
   sub->add_option("--out", o->out,
                   "output folder (default: RUN_DIR/catalogue, or <stem>_catalogue/ next to a SNAPSHOT)");

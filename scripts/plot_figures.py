@@ -1,11 +1,16 @@
 #!/usr/bin/python3
 """Draw the report's pictures from the figure CSVs that `cairn report` writes.
 
-Usage: /usr/bin/python3 scripts/plot_figures.py SUITE/report/figures
+Usage: python3 scripts/plot_figures.py SUITE/report/figures
+       python3 scripts/plot_figures.py --check     (can this interpreter draw? prints the versions)
 
 One PNG per figure, named like its CSV (fig_<name>.png), written atomically. The data
-never depends on this script: it only reads the CSVs (columns in stats/REPORT.md).
-Exit status: 0 all drawn, 1 some figure failed (named on stderr), 2 no matplotlib.
+never depends on this script: it only reads the CSVs (columns in stats/REPORT.md). Each
+PNG records the report's command line and the cairn version (PNG text chunks Source and
+Software, from the environment variables CAIRN_COMMAND_LINE and CAIRN_VERSION that
+`cairn report` sets).
+Exit status: 0 all drawn (or --check passed), 1 some figure failed (named on stderr),
+2 matplotlib or numpy missing.
 """
 import csv
 import math
@@ -13,14 +18,14 @@ import os
 import sys
 from collections import defaultdict
 
-try:
+try:  # the modules this script needs (`--check` reports them)
+    import numpy
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-except ImportError:
-    print("matplotlib is not installed for %s (Debian: apt-get install python3-matplotlib)" % sys.executable,
-          file=sys.stderr)
+except ImportError as e:
+    print("%s cannot draw: %s (Debian: apt-get install python3-matplotlib)" % (sys.executable, e), file=sys.stderr)
     sys.exit(2)
 
 
@@ -41,9 +46,17 @@ def num(s):
 def save(fig, figdir, stem):
     final = os.path.join(figdir, stem + ".png")
     tmp = os.path.join(figdir, "." + stem + ".png.tmp")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png", metadata=png_metadata())
     plt.close(fig)
     os.replace(tmp, final)
+
+
+def png_metadata():
+    """Who made the picture: the report's command line and the cairn version, when given."""
+    meta = {"Software": os.environ.get("CAIRN_VERSION") or "cairn scripts/plot_figures.py"}
+    if os.environ.get("CAIRN_COMMAND_LINE"):
+        meta["Source"] = os.environ["CAIRN_COMMAND_LINE"]
+    return meta
 
 
 def no_data(ax, what="no data"):
@@ -436,6 +449,10 @@ FIGURES = [
 
 
 def main(argv):
+    if len(argv) == 2 and argv[1] == "--check":
+        print("Python %s, matplotlib %s, numpy %s" % (sys.version.split()[0], matplotlib.__version__,
+                                                       numpy.__version__))
+        return 0
     if len(argv) != 2 or not os.path.isdir(argv[1]):
         print("usage: plot_figures.py SUITE/report/figures", file=sys.stderr)
         return 1

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "core/error.hpp"
+#include "core/version.hpp"
 #include "stats/report_sections.hpp"
 
 namespace cairn::stats {
@@ -66,11 +68,47 @@ constexpr Section report_sections[] = {
 
 }  // namespace
 
+namespace report_detail {
+
+std::string provenance_sentence(const std::string& command_line) {
+  const std::string by = command_line.empty() ? std::string("a library call (stats::write_report)")
+                                              : "`" + command_line + "`";
+  return "Written by " + by + " with " + version_line() + "; `provenance.json` lists every file of this folder.\n\n";
+}
+
+std::vector<RunData> load_report_runs(const std::string& directory, bool single_run) {
+  if (!single_run) return load_suite_runs(directory);
+  std::error_code ec;
+  const auto canonical = std::filesystem::weakly_canonical(std::filesystem::absolute(directory), ec);
+  RunData run = load_run(ec ? directory : canonical.string());  // "runs/x/" and "." still name the run
+  if (!run.analysed)
+    throw Error(directory + ": " + run.problem + "; run `cairn analyze " + directory +
+                "` first (a run folder needs scene.toml and catalogue/ with aggregates.csv, systems.csv, "
+                "binaries.csv)");
+  std::vector<RunData> runs;
+  runs.push_back(std::move(run));
+  return runs;
+}
+
+}  // namespace report_detail
+
+bool is_single_run_folder(const std::string& directory) {
+  namespace fs = std::filesystem;
+  const fs::path d(directory);
+  std::error_code ec;
+  if (fs::is_directory(d / "runs", ec)) return false;
+  return fs::exists(d / "scene.toml", ec) || fs::is_directory(d / "catalogue", ec);
+}
+
 ReportSummary write_report(const std::string& suite_directory, const ReportOptions& options) {
   ReportContext context(suite_directory, options);
   for (Section section : report_sections) section(context);
   context.text("report.md", context.md);
+  const OutputProvenance provenance{options.command_line, suite_directory};
+  write_output_provenance(context.report_dir.string(), provenance, context.files);
   ReportSummary summary;
+  summary.provenance = provenance;
+  summary.single_run = context.single_run;
   summary.n_runs = context.all_runs.size();
   summary.n_analysed = context.runs.size();
   summary.report_path = (context.report_dir / "report.md").string();

@@ -103,7 +103,10 @@ std::optional<long long> paper_run_count(const PaperValues& paper, const std::op
 }
 
 ReportContext::ReportContext(const std::string& suite, const ReportOptions& options)
-    : o(options), suite_directory(suite), all_runs(load_suite_runs(suite)) {
+    : o(options),
+      suite_directory(suite),
+      single_run(is_single_run_folder(suite)),
+      all_runs(load_report_runs(suite, single_run)) {
   for (const auto& r : all_runs)
     if (r.analysed) runs.push_back(&r);
   if (runs.empty())

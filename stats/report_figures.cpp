@@ -313,11 +313,14 @@ void write_figures_and_pictures(ReportContext& c) {
     std::error_code ec;
     fs::remove(figures_dir / (f.stem + ".png"), ec);
   }
-  const std::string picture_problem =
-      c.o.make_pictures ? c.o.make_pictures(figures_dir.string()) : std::string("no plotting step in this build");
+  const PictureOutcome pictures =
+      c.o.make_pictures ? c.o.make_pictures(figures_dir.string()) : PictureOutcome("no plotting step in this build");
   c.md += "\n## Figures\n\nOne CSV per figure in `figures/` (columns named; see stats/REPORT.md); the pictures are drawn "
           "from those CSVs by scripts/plot_figures.py.\n\n";
-  if (!picture_problem.empty()) c.md += "**Pictures not drawn:** " + picture_problem + ". Every CSV is still written.\n\n";
+  if (!pictures.problem.empty())
+    c.md += "**Pictures not drawn:** " + pictures.problem + ". Every CSV is still written.\n\n";
+  else if (!pictures.drawn_by.empty())
+    c.md += "Pictures drawn by " + pictures.drawn_by + ".\n\n";
   for (const auto& note : c.figure_notes) c.md += note + "\n\n";
   for (const auto& f : c.figures) {
     c.md += "### " + f.title + "\n\nData: ";

@@ -61,10 +61,18 @@ struct FigureEntry {
   std::vector<std::string> csv_files;
 };
 
+// The runs of a report: every SUITE/runs/NAME, or the one run of a run folder
+// (is_single_run_folder); a single run that is not analysed is an Error saying what to run.
+std::vector<RunData> load_report_runs(const std::string& directory, bool single_run);
+
+// "Written by `COMMAND` with cairn V (commit C); ... provenance.json." for report.md's head.
+std::string provenance_sentence(const std::string& command_line);
+
 struct ReportContext {
   ReportContext(const std::string& suite_directory, const ReportOptions& options);
   const ReportOptions& o;
-  std::string suite_directory;
+  std::string suite_directory;                               // or the run folder when single_run
+  bool single_run = false;                                   // is_single_run_folder(suite_directory)
   std::vector<RunData> all_runs;                             // every run folder
   std::vector<const RunData*> runs;                          // the analysed ones
   std::vector<std::string> varied_keys;                      // varied_scene_keys(runs)

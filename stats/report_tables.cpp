@@ -11,10 +11,17 @@ namespace cairn::stats::report_detail {
 namespace fs = std::filesystem;
 
 void write_title(ReportContext& c) {
-  c.md += "# Cairn suite report\n\n";
-  c.md += "Suite folder: `" + fs::absolute(c.suite_directory).lexically_normal().string() + "`. ";
-  c.md += std::to_string(c.runs.size()) + " analysed run(s) of " + std::to_string(c.all_runs.size()) +
-          " run folder(s).\n\n";
+  const std::string folder = fs::absolute(c.suite_directory).lexically_normal().string();
+  if (c.single_run) {
+    c.md += "# Cairn run report\n\n";
+    c.md += "Run folder: `" + folder + "`: one run, so every table below has n_runs = 1 and no standard error.\n\n";
+  } else {
+    c.md += "# Cairn suite report\n\n";
+    c.md += "Suite folder: `" + folder + "`. ";
+    c.md += std::to_string(c.runs.size()) + " analysed run(s) of " + std::to_string(c.all_runs.size()) +
+            " run folder(s).\n\n";
+  }
+  c.md += provenance_sentence(c.o.command_line);
 }
 
 namespace {
