@@ -228,7 +228,7 @@ void write_catalogue_h5(const std::string& path, const std::string& final_path, 
   h5::write_attr(root, "code_version", version_line());
   h5::write_attr(root, "git_commit", git_commit());
   h5::write_attr(root, "command_line", made_by.command_line);
-  h5::write_attr(root, "source", made_by.input);
+  h5::write_attr(root, "source", recorded_input_path(made_by.input));
   {
     h5::Handle g = h5::create_group(root, "particles", final_path);
     h5::write_dataset(g.get(), "id", c.particle_id, "1", final_path);

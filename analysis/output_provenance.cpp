@@ -9,15 +9,20 @@
 
 namespace cairn {
 
+std::string recorded_input_path(const std::string& input) {
+  if (input.empty()) return input;
+  std::error_code ec;
+  const auto absolute = std::filesystem::weakly_canonical(std::filesystem::absolute(input), ec);
+  return ec ? input : absolute.string();
+}
+
 std::string output_provenance_json(const OutputProvenance& p, const std::vector<std::string>& files) {
   nlohmann::ordered_json j;
   j["command_line"] = p.command_line;
   j["code_version"] = version_line();
   j["version"] = version();
   j["git_commit"] = git_commit();
-  std::error_code ec;  // the input as an absolute path when it exists, as given otherwise
-  const auto absolute = std::filesystem::weakly_canonical(std::filesystem::absolute(p.input), ec);
-  j["input"] = p.input.empty() || ec ? p.input : absolute.string();
+  j["input"] = recorded_input_path(p.input);
   j["files"] = files;
   return j.dump(2) + "\n";
 }

@@ -14,8 +14,11 @@ struct OutputProvenance {
 
 inline constexpr const char* kProvenanceFileName = "provenance.json";
 
+// The input as recorded: made absolute (symbolic links resolved) when it exists, else as given.
+std::string recorded_input_path(const std::string& input);
+
 // The record as JSON: command_line, code_version ("cairn 0.1.0 (commit abc123)"), version,
-// git_commit, input (made absolute), and `files` (names relative to the folder, in the order given).
+// git_commit, input (recorded_input_path), and `files` (names relative to the folder, in the order given).
 std::string output_provenance_json(const OutputProvenance& p, const std::vector<std::string>& files);
 
 // Writes directory/provenance.json atomically. Throws FileError.

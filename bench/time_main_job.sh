@@ -24,7 +24,7 @@ scripts/main-job "$work/demo" 2>&1 | while IFS= read -r line; do
 done > "$work/main-job.log"
 t1=$(stamp); c1=$(cpu)
 t_report=$(grep -m1 ' report: .*report\.md' "$work/main-job.log" | cut -d' ' -f1)
-t_build=$(grep -m1 'Built target cairn' "$work/main-job.log" | cut -d' ' -f1)
+t_build=$(grep -m1 -E 'Built target cairn$' "$work/main-job.log" | cut -d' ' -f1)
 cmake --build build/release -j2 > "$work/rest-of-build.log" 2>&1
 t2=$(stamp); c2=$(cpu)
 awk -v t0="$t0" -v tb="$t_build" -v tr="$t_report" -v t1="$t1" -v t2="$t2" -v c0="$c0" -v c1="$c1" -v c2="$c2" \

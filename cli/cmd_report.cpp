@@ -76,14 +76,14 @@ std::string find_on_path(const std::string& name) {
 
 // An interpreter to try: how the user configured it (for report.md) and its path ("" when absent).
 struct PythonCandidate {
-  std::string how;   // "--python X", "$CAIRN_PYTHON", "python3 on PATH", kSystemPython
+  std::string how;   // "--python", "$CAIRN_PYTHON", "python3 on PATH", kSystemPython
   std::string path;
 };
 
 // --python given: exactly that one. Otherwise the configured interpreter ($CAIRN_PYTHON, else
 // the python3 first on PATH), then kSystemPython when it is another file.
 std::vector<PythonCandidate> python_candidates(const ReportCommandOptions& o) {
-  if (!o.python.empty()) return {{"--python " + o.python, o.python}};
+  if (!o.python.empty()) return {{"--python", o.python}};
   std::vector<PythonCandidate> out;
   const char* env = std::getenv("CAIRN_PYTHON");
   if (env && *env)

@@ -11,7 +11,9 @@ namespace cairn::stats::report_detail {
 namespace fs = std::filesystem;
 
 void write_title(ReportContext& c) {
-  const std::string folder = fs::absolute(c.suite_directory).lexically_normal().string();
+  // One run: its folder as load_report_runs resolved it ("runs/x/" and "." name the run itself).
+  const std::string folder = c.single_run ? c.all_runs.front().directory
+                                          : fs::absolute(c.suite_directory).lexically_normal().string();
   if (c.single_run) {
     c.md += "# Cairn run report\n\n";
     c.md += "Run folder: `" + folder + "`: one run, so every table below has n_runs = 1 and no standard error.\n\n";

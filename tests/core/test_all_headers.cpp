@@ -16,6 +16,7 @@
 #include "analysis/csv_writer.hpp"
 #include "analysis/hierarchy.hpp"
 #include "analysis/orbits.hpp"
+#include "analysis/output_provenance.hpp"
 #include "analysis/persistence.hpp"
 #include "analysis/run_folder.hpp"
 #include "analysis/spin.hpp"
@@ -80,6 +81,7 @@ const std::vector<std::string> kIncluded = {
     "analysis/csv_writer.hpp",
     "analysis/hierarchy.hpp",
     "analysis/orbits.hpp",
+    "analysis/output_provenance.hpp",
     "analysis/persistence.hpp",
     "analysis/run_folder.hpp",
     "analysis/spin.hpp",
