@@ -253,7 +253,7 @@ class MemoryH5File {
   hid_t id_ = -1;
 };
 
-std::string catalogue_h5_image(const std::string& final_path, const Catalogue& c) {
+std::string catalogue_h5_image(const std::string& final_path, const Catalogue& c, const OutputProvenance& made_by) {
   h5::QuietErrors quiet;  // failures become one FileError, not HDF5's error stack
   MemoryH5File file(final_path);
   const hid_t root = file.get();
@@ -268,6 +268,9 @@ std::string catalogue_h5_image(const std::string& final_path, const Catalogue& c
   h5::write_attr(root, "frame", c.frame);
   h5::write_attr(root, "contacts_source", c.contacts_source);
   h5::write_attr(root, "code_version", version_line());
+  h5::write_attr(root, "git_commit", git_commit());
+  h5::write_attr(root, "command_line", made_by.command_line);
+  h5::write_attr(root, "source", recorded_input_path(made_by.input));
   {
     h5::Handle g = h5::create_group(root, "particles", final_path);
     h5::write_dataset(g.get(), "id", c.particle_id, "1", final_path);
@@ -334,7 +337,11 @@ void write_files_together(const std::filesystem::path& dir,
 
 }  // namespace
 
-void write_catalogue(const std::string& dir, const Catalogue& c) {
+std::vector<std::string> catalogue_file_names() {
+  return {"aggregates.csv", "systems.csv", "binaries.csv", "orbits.csv", "summary.csv", "catalogue.h5"};
+}
+
+void write_catalogue(const std::string& dir, const Catalogue& c, const OutputProvenance& made_by) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw FileError(dir, "", "cannot create the catalogue folder: " + ec.message());
@@ -344,7 +351,9 @@ void write_catalogue(const std::string& dir, const Catalogue& c) {
                            {"binaries.csv", binaries_csv(c)},
                            {"orbits.csv", orbits_csv(c)},
                            {"summary.csv", summary_csv(c)},
-                           {"catalogue.h5", catalogue_h5_image((d / "catalogue.h5").string(), c)}});
+                           {"catalogue.h5", catalogue_h5_image((d / "catalogue.h5").string(), c, made_by)}});
+  write_output_provenance(dir, made_by, catalogue_file_names());
+
 }
 
 }  // namespace cairn

@@ -22,6 +22,7 @@ struct SnapshotAnalysisOptions {
   std::optional<double> cloud_mass_kg;     // overrides /cloud
   std::optional<double> a_sun_m;           // overrides /cloud
   std::optional<Vec3> reference_axis;      // overrides /cloud's angular momentum direction
+  std::string command_line;                // recorded in every catalogue folder written (provenance.json)
 };
 
 // One line for the user ("note: ..." or "warning: ..."); empty function: dropped.
@@ -52,8 +53,10 @@ using RunFolderProgress =
 // last K and writes only the final one). A snapshot that cannot be read (FileError:
 // truncated, corrupt) is skipped with a "warning: skipped FILE (cannot be read: ...)"
 // message and left out of growth.csv and of the persistence history; the final catalogue
-// is the last readable snapshot's. Throws FileError when the folder holds no snapshot or
-// none of them can be read.
+// is the last readable snapshot's. Every folder written gets its
+// provenance.json (o.command_line; the per-snapshot ones name their snapshot, OUT's the run
+// folder and lists growth.csv). Throws FileError when the folder holds no snapshot or none
+// of them can be read.
 void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
                         const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
                         const RunFolderProgress& progress);
