@@ -109,10 +109,11 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
 
   // Counts implied by the catalogues.
   std::map<std::string, double> planetesimals, binaries;  // per run
-  std::size_t n_shapes = 0, n_binaries_total = 0, n_with_period = 0;
+  std::size_t n_shapes = 0, n_binaries_total = 0, n_with_period = 0, n_with_aggregates = 0;
   for (const auto& n : names) {
     const fs::path cat = out / "runs" / n / "catalogue";
     const Table a = read(cat / "aggregates.csv");
+    if (!a.rows.empty()) ++n_with_aggregates;  // the figure has a row per run with a largest body
     std::map<std::string, long> n_of;
     for (const auto& r : a.rows) {
       const long np = std::stol(r[a.col("n_particles")]);
@@ -177,7 +178,8 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
     read(rep / "figures" / f);
   EXPECT_EQ(read(rep / "figures" / "fig_accretion_vs_mass_ratio.csv").rows.size(), n_binaries_total);
   EXPECT_EQ(read(rep / "figures" / "fig_spin_vs_diameter.csv").rows.size(), n_with_period);
-  EXPECT_EQ(read(rep / "figures" / "fig_period_vs_accretion_largest.csv").rows.size(), 3u);
+  EXPECT_EQ(read(rep / "figures" / "fig_period_vs_accretion_largest.csv").rows.size(), n_with_aggregates);
+  EXPECT_GE(n_with_aggregates, 1u);  // the tiny suite still grows something
   EXPECT_FALSE(read(rep / "figures" / "fig_growth_largest.csv").rows.empty());
 
   expect_contains(read_text(rep / "report.md"), {"Table 2", "Table 3", "Table 4", "Table 5", "accuracy against cost"});
