@@ -112,7 +112,7 @@ void run_analyze(const AnalyzeOptions& o) {
   std::cerr << "catalogues written to " << out.string() << "\n";
   if (o.out.empty()) {  // the XDMF points into RUN_DIR/catalogue/<stem>/ for the aggregate ids
     try {
-      std::cerr << "ParaView/VisIt time series: " << render::write_xdmf(o.input).path << "\n";
+      std::cerr << "ParaView/VisIt time series: " << render::write_xdmf(o.input, {}, command_line()).path << "\n";
     } catch (const std::exception& e) {
       std::cerr << "note: no snapshots.xmf written: " << e.what() << "\n";
     }

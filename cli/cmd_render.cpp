@@ -12,6 +12,7 @@
 
 #include "analysis/catalogue.hpp"
 #include "cli/commands.hpp"
+#include "cli/provenance.hpp"
 #include "cli/option_checks.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -120,7 +121,7 @@ void run_render(const RenderArgs& a) {
     AggregateParams p;
     p.min_particles = a.min_particles;
     p.contact_tolerance = a.contact_tolerance;
-    const render::XdmfResult r = render::write_xdmf(a.input, p);
+    const render::XdmfResult r = render::write_xdmf(a.input, p, command_line());
     std::cerr << r.path << ": " << r.n_snapshots << " snapshots; aggregate ids from the catalogue for "
               << r.n_from_catalogue << ", from sidecar files in xdmf/ for " << r.n_from_sidecar << "\n";
     return;

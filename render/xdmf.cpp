@@ -9,6 +9,7 @@
 #include "core/hdf5_util.hpp"
 #include "core/snapshot.hpp"
 #include "core/text.hpp"
+#include "core/version.hpp"
 
 namespace cairn::render {
 
@@ -36,7 +37,7 @@ std::string item(const std::string& dims, const std::string& type, int precision
 
 }  // namespace
 
-XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params) {
+XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params, const std::string& command_line) {
   validate(params);
   if (!fs::is_directory(run_dir)) throw FileError(run_dir, "", "is not a run folder");
   std::vector<std::string> files;
@@ -51,8 +52,11 @@ XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params)
   x.precision(17);
   x << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
        "<!-- Written by cairn render (xdmf option): points into the run's HDF5 snapshots (nothing copied). -->\n"
-       "<Xdmf Version=\"3.0\">\n <Domain>\n"
-       "  <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+       "<Xdmf Version=\"3.0\">\n <Domain>\n";
+  x << "  <Information Name=\"written_by\" Value=\"" << escape_markup(version_line()) << "\"/>\n";
+  if (!command_line.empty())
+    x << "  <Information Name=\"command_line\" Value=\"" << escape_markup(command_line) << "\"/>\n";
+  x << "  <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const std::string& file : files) {
     const Snapshot snap = read_snapshot(file);
     const std::size_t n = snap.particles.size();

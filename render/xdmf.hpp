@@ -19,7 +19,10 @@ struct XdmfResult {
 // aggregate_id (scalars). Aggregate ids come from the run's catalogue when `cairn
 // analyze` wrote one for that snapshot with the same particle ids; otherwise they are
 // computed with `params` (analysis/aggregates.hpp) into a small sidecar file.
+// The file records what wrote it: <Information Name="written_by"> (cairn version and
+// commit) and <Information Name="command_line"> (`command_line`, when not empty).
 // Throws FileError for a folder without Cairn HDF5 snapshots.
-XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params = {});
+XdmfResult write_xdmf(const std::string& run_dir, const AggregateParams& params = {},
+                      const std::string& command_line = "");
 
 }  // namespace cairn::render

@@ -99,6 +99,11 @@ TEST(RenderE2E, XdmfAndGalleryModes) {
   auto r = testing::run_program(cairn("render " + run.string() + " --xdmf"));
   ASSERT_EQ(r.exit_code, 0) << r.text;
   EXPECT_TRUE(fs::exists(run / "snapshots.xmf"));
+  // Provenance: the version line and the command line (its "--" inside an attribute).
+  const std::string xmf = testing::read_text(run / "snapshots.xmf");
+  EXPECT_NE(xmf.find("<Information Name=\"written_by\" Value=\"cairn "), std::string::npos) << xmf;
+  EXPECT_NE(xmf.find("<Information Name=\"command_line\" Value=\""), std::string::npos) << xmf;
+  EXPECT_NE(xmf.find(" --xdmf\"/>"), std::string::npos) << xmf;
   r = testing::run_program(cairn("render " + (run / "snap_000000.h5").string() + " --gallery " +
                                  (run / "gallery").string() + " --gallery-count 2 --gallery-size 96"));
   ASSERT_EQ(r.exit_code, 0) << r.text;
