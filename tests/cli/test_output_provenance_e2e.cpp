@@ -18,6 +18,7 @@
 #include "testing/csv_file.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/tiny_scene.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::read_text;
@@ -25,22 +26,9 @@ using cairn::testing::run_cairn;
 
 namespace {
 
-constexpr const char* kTinyScene = R"([run]
-t_end_s = 2.0e4
-dt_s = "auto"
-output_every_s = 1.0e4
 
-[cloud]
-n_particles = 60
-radius_over_rhill = 0.3
-f_rotation = 0.4
-
-[contacts]
-k_n = 1.0e12
-steps_per_collision = 10
-)";
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return cairn::testing::shell_quoted(p); }
+using cairn::testing::kTinyScene;
 
 nlohmann::json read_json(const fs::path& p) {
   EXPECT_TRUE(fs::exists(p)) << p;

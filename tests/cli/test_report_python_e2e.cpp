@@ -13,28 +13,16 @@
 
 #include "testing/csv_file.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/tiny_scene.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::read_text;
 
 namespace {
 
-constexpr const char* kTinyScene = R"([run]
-t_end_s = 2.0e4
-dt_s = "auto"
-output_every_s = 1.0e4
 
-[cloud]
-n_particles = 60
-radius_over_rhill = 0.3
-f_rotation = 0.4
-
-[contacts]
-k_n = 1.0e12
-steps_per_collision = 10
-)";
-
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return cairn::testing::shell_quoted(p); }
+using cairn::testing::kTinyScene;
 
 // `env -u CAIRN_PYTHON ENV cairn ARGS` (ENV: "NAME=value ..."), output to log; the exit code.
 int cairn_with(const std::string& env, const std::string& args, const fs::path& log) {
