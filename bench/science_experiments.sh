@@ -9,7 +9,8 @@
 #   asun1   a_sun = 1 AU, N = 1000, 5 t_ff              (seeds 4-6)
 #   asun05  a_sun = 0.5 AU, N = 1000, 5 t_ff            (seeds 4-6)
 #   len20   a_sun = 0.2 AU, N = 1000, 20 t_ff; also analysed at 5 and 10 t_ff (seeds 4-6)
-#   ladderN data/suites/ladder.toml's N group at reference_k_n = 1e11: N = 500, 1000, 2000, 4000 (seeds 1-12)
+#   ladderN data/suites/ladder.toml's N group as shipped: N = 500, 1000, 2000, 4000 (seeds 1-12);
+#           skipped when OUT/ladder/runs already holds them (e.g. a symlink to a whole ladder run)
 #   analysis  persistence K = 1 / 5 (default 3) and planetesimal threshold 5 / 20 particles (default 10)
 #             on every finished run (analysis only, catalogue-K1/, catalogue-K5/, catalogue-n5/, catalogue-n20/)
 #   summary   bench/science_summary.py OUT > OUT/summary.md
@@ -18,10 +19,12 @@
 # Every point is the ladder's base (data/suites/ladder.toml: the stiffness rule of
 # core/resolution.hpp, [cloud] scale_contacts_with_n) with one change. Seeds 4-6 are the
 # ladder's N = 1000 seeds, so a point at N = 1000 starts from the same cloud as sN-N1000.
-# a_sun: the free-fall time goes as a_sun^(3/2) (t_ff = 1.50e6 s at 1 AU, paper.toml), and the
-# infall speeds as a_sun^(-1/2), so reference_k_n is scaled as 1 / a_sun to keep the same
-# fractional overlaps as at 0.2 AU (x_max / r ~ v / sqrt(k_n)); then dt ~ sqrt(a_sun) and the
-# step count of a run of 5 t_ff goes as a_sun.
+# Stiffness: the shipped ladder's reference_k_n = 5.03e11 at 0.2 AU (max_overlap = 0.2 at the
+# 90 m/s impacts measured there; issue 21). a_sun: the free-fall time goes as a_sun^(3/2)
+# (t_ff = 1.50e6 s at 1 AU, paper.toml), and the infall speeds as a_sun^(-1/2), so
+# reference_k_n is scaled as 1 / a_sun to keep the same fractional overlaps as at 0.2 AU
+# (x_max / r ~ v / sqrt(k_n); 1.006e11 at 1 AU, the paper's k_n); then dt ~ sqrt(a_sun) and
+# the step count of a run of 5 t_ff goes as a_sun.
 # Runs with nice, OMP_NUM_THREADS=1, one run at a time per step (--jobs 1); run two STEPs in
 # two shells to use two cores. Cost measured on the 2-core machine: see bench/RESULTS.md.
 set -euo pipefail
@@ -102,19 +105,16 @@ truncate_runs() {
 
 for step in "${steps[@]}"; do
   case $step in
-    base) point base 0.2 1.0e11 6.7e5 1.34e5 ;;
-    asun1) point asun1 1.0 2.0e10 7.50e6 1.50e6 ;;
-    asun05) point asun05 0.5 4.0e10 2.65e6 5.30e5 ;;
+    base) point base 0.2 5.03e11 6.7e5 1.34e5 ;;
+    asun1) point asun1 1.0 1.006e11 7.50e6 1.50e6 ;;
+    asun05) point asun05 0.5 2.012e11 2.65e6 5.30e5 ;;
     len20)
-      point len20 0.2 1.0e11 2.684e6 1.342e5
+      point len20 0.2 5.03e11 2.684e6 1.342e5
       truncate_runs len20 6.71e5 t5
       truncate_runs len20 1.342e6 t10 ;;
     ladderN)
-      # The ladder at the stiffness these experiments use (reference_k_n = 1e11, the value
-      # data/suites/ladder.toml had before issue 21 raised it), whatever the shipped file says now.
-      awk '/^reference_k_n/ {next} {print} /^scale_contacts_with_n/ {print "reference_k_n = 1.0e11"}' \
-        "$here/data/suites/ladder.toml" > "$out/ladder-k1e11.toml"
-      nice "$cairn" suite "$out/ladder-k1e11.toml" --out "$out/ladder" --jobs 1 --no-report \
+      if ls "$out"/ladder/runs/sN-N4000-r03 > /dev/null 2>&1; then continue; fi
+      nice "$cairn" suite "$here/data/suites/ladder.toml" --out "$out/ladder" --jobs 1 --no-report \
         $(for n in 500 1000 2000 4000; do for r in 01 02 03; do echo --only sN-N$n-r$r; done; done) ;;
     analysis)
       for run in "$out"/*/runs/*/; do

@@ -44,7 +44,9 @@ def run_stats(run_dir, catalogue, min_particles):
     peak = 0.0
     diag = rows(os.path.join(run_dir, "diagnostics.csv"))
     if diag:
-        peak = max(float(d["max_overlap_fraction"]) for d in diag)
+        # The running maximum between rows (every step's worst pair) where the run wrote it.
+        column = "running_max_overlap_fraction" if "running_max_overlap_fraction" in diag[0] else "max_overlap_fraction"
+        peak = max(float(d[column]) for d in diag)
     return dict(floor=contact_floor(run_dir), a=a_over, mm=float(mm["a_over_RHill"]) if mm else None, shapes=shapes, n_p=n_planetesimals,
                 n_b=len({b["system_id"] for b in binaries}), largest=largest, peak=peak)
 
