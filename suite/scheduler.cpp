@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,10 @@
 #include <ostream>
 #include <thread>
 
+#include "core/astro.hpp"
+#include "core/scene.hpp"
+#include "integrator/contacts.hpp"
+#include "integrator/simulation.hpp"
 #include "suite/process.hpp"
 #include "suite/suite_runner.hpp"
 
@@ -29,6 +34,29 @@ std::string exit_text(const ProcessResult& r) {
   return r.started ? "exited " + std::to_string(r.exit_code) : r.error;
 }
 
+// Relative cost of one run (start_order): N log2 N per step times the number of steps.
+double estimated_cost(const stats::SuiteRun& run) {
+  try {
+    const Scene scene = parse_scene_text(run.scene_text, run.name);
+    if (!scene.cloud || scene.cloud->n_particles < 2) return 0.0;
+    const CloudParams& c = *scene.cloud;
+    double dt_s = scene.run.dt_s.value_or(0.0);
+    if (scene.contacts) {
+      const double m_kg = c.mass_kg / static_cast<double>(c.n_particles);
+      const double r_m = sphere_radius_m(m_kg, c.particle_density_kg_m3);
+      Particles pair;
+      pair.push_back(1, m_kg, r_m, Vec3(0, 0, 0), Vec3::Zero(), Vec3::Zero());
+      pair.push_back(2, m_kg, r_m, Vec3(4 * r_m, 0, 0), Vec3::Zero(), Vec3::Zero());
+      dt_s = choose_timestep_s(*scene.contacts, make_contact_model(*scene.contacts, pair), scene.run.dt_s);
+    }
+    if (!(dt_s > 0.0)) return 0.0;
+    const double n = static_cast<double>(c.n_particles);
+    return n * std::log2(n) * static_cast<double>(end_step_for(scene.run.t_end_s, dt_s));
+  } catch (const std::exception&) {
+    return 0.0;  // `cairn run` reports a bad scene itself, naming the key
+  }
+}
+
 // Shared by the workers of one run_suite_locally call.
 struct Pool {
   const std::vector<stats::SuiteRun>& runs;
@@ -38,6 +66,7 @@ struct Pool {
   const ForwardStopSignals& stop;
   std::vector<std::string> env;
   std::vector<RunStage> stages;
+  std::vector<std::size_t> order;  // start_order(runs)
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   std::atomic<std::size_t> n_done{0};
@@ -91,11 +120,21 @@ struct Pool {
   }
 
   void work() {
-    for (std::size_t i = next++; i < runs.size() && stop.received() == 0; i = next++) run_one(i);
+    for (std::size_t k = next++; k < runs.size() && stop.received() == 0; k = next++) run_one(order[k]);
   }
 };
 
 }  // namespace
+
+std::vector<std::size_t> start_order(const std::vector<stats::SuiteRun>& runs) {
+  std::vector<double> cost;
+  cost.reserve(runs.size());
+  for (const auto& run : runs) cost.push_back(estimated_cost(run));
+  std::vector<std::size_t> order(runs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost[a] > cost[b]; });
+  return order;
+}
 
 LocalRunOutcome run_suite_locally(const std::vector<stats::SuiteRun>& runs, const std::string& suite_directory,
                                   const LocalRunOptions& options, std::ostream& out) {
@@ -103,7 +142,7 @@ LocalRunOutcome run_suite_locally(const std::vector<stats::SuiteRun>& runs, cons
   const int jobs = std::max(1, std::min<int>(options.jobs > 0 ? options.jobs : static_cast<int>(hardware),
                                              static_cast<int>(runs.size())));
   ForwardStopSignals stop;  // before the workers start: they inherit the blocked signals
-  Pool pool{runs, suite_directory, options, out, stop, {}, {}, {}, {}, {}, {}};
+  Pool pool{runs, suite_directory, options, out, stop, {}, {}, start_order(runs), {}, {}, {}, {}};
   // Each run gets an equal share of the cores unless the user fixed OMP_NUM_THREADS;
   // results do not depend on it (reproducible by construction).
   if (!std::getenv("OMP_NUM_THREADS"))

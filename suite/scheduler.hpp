@@ -22,8 +22,16 @@ struct LocalRunOutcome {
   int stop_signal = 0;             // SIGINT / SIGTERM received: runs were stopped, not failed
 };
 
+// The order in which a local pool starts the runs: the most expensive first (longest
+// processing time first, so the last free slot does not wait alone on one long run), ties in
+// suite order. The cost estimate is N log2 N per step times the steps to t_end, with the
+// step that `cairn run` would choose (dt_s, or tau / steps_per_collision of a pair of the
+// cloud's equal particles); a run whose scene does not give N or a step costs 0. The order
+// changes no result: each run's seed and folder come from its place in the suite.
+std::vector<std::size_t> start_order(const std::vector<stats::SuiteRun>& runs);
+
 // Runs every run of `runs` that is not analysed (the suite folder must be laid out),
-// printing one progress line per event to `out`. SIGINT / SIGTERM received meanwhile are
+// in start_order, printing one progress line per event to `out`. SIGINT / SIGTERM received meanwhile are
 // passed on to the running children, which write their final snapshot; no new run starts
 // and the call returns once every child has exited, with stop_signal set. A failed run
 // does not stop the others (failed.txt is written in its folder).
