@@ -124,12 +124,11 @@ void run_analyze(const AnalyzeOptions& o) {
 void add_analyze_command(CLI::App& app) {
   auto o = std::make_shared<AnalyzeOptions>();
   auto* sub = app.add_subcommand(
-      "analyze",
-      "Catalogue one snapshot or every snapshot of a run: aggregates (touching spheres), planetesimals\n"
-      "(>= --min-particles), bound systems and mutual orbits, spins and shapes. Writes aggregates.csv,\n"
-      "systems.csv, binaries.csv, orbits.csv, summary.csv, catalogue.h5 and provenance.json (this command,\n"
-      "the cairn version and commit). For a RUN_DIR: DIR/<snapshot>/ per snapshot, the final one also in\n"
-      "DIR/, and DIR/growth.csv.");
+      "analyze", R"help(Catalogue one snapshot or every snapshot of a run: aggregates (touching spheres), planetesimals
+(>= --min-particles), bound systems and mutual orbits, spins and shapes. Writes aggregates.csv,
+systems.csv, binaries.csv, orbits.csv, summary.csv, catalogue.h5 and provenance.json (this command,
+the cairn version and commit). For a RUN_DIR: DIR/<snapshot>/ per snapshot, the final one also in
+DIR/, and DIR/growth.csv.)help");
   sub->add_option("input", o->input, "snapshot file (any supported format) or run folder")->required();
   sub->add_option("--out", o->out,
                   "output folder (default: RUN_DIR/catalogue, or <stem>_catalogue/ next to a SNAPSHOT)");

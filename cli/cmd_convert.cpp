@@ -126,15 +126,14 @@ void convert(const ConvertArgs& a) {
 
 void add_convert_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "convert",
-      "Convert a snapshot: any readable format (PKDGRAV ss, tipsy, REBOUND binary or\n"
-      "Simulationarchive, Cairn HDF5; detected by content) -> Cairn HDF5, and Cairn HDF5 ->\n"
-      "PKDGRAV ss (standard records, G = 1, AU, M_sun). The output is written atomically and an\n"
-      "existing file is replaced only with --force.\n"
-      "Unit flags give the foreign file's code units (read or written); by default PKDGRAV's\n"
-      "AU and M_sun, with the time unit derived from G. The output records its source, format,\n"
-      "unit decisions, this command line and the cairn version: /provenance in a Cairn file, the\n"
-      "sidecar OUT.provenance.json beside an ss file (docs/snapshot.md).");
+      "convert", R"help(Convert a snapshot: any readable format (PKDGRAV ss, tipsy, REBOUND binary or
+Simulationarchive, Cairn HDF5; detected by content) -> Cairn HDF5, and Cairn HDF5 ->
+PKDGRAV ss (standard records, G = 1, AU, M_sun). The output is written atomically and an
+existing file is replaced only with --force.
+Unit flags give the foreign file's code units (read or written); by default PKDGRAV's
+AU and M_sun, with the time unit derived from G. The output records its source, format,
+unit decisions, this command line and the cairn version: /provenance in a Cairn file, the
+sidecar OUT.provenance.json beside an ss file (docs/snapshot.md).)help");
   auto a = std::make_shared<ConvertArgs>();
   sub->add_option("IN", a->in, "input snapshot file")->required()->check(CLI::ExistingFile);
   sub->add_option("OUT", a->out, "output file (with --all: a folder for snap_NNNNNN.h5 files)")->required();

@@ -10,10 +10,9 @@ namespace cairn::cli {
 
 void add_docs_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "docs",
-      "Print a generated reference in Markdown: `cairn docs cli` (docs/cli.md, every subcommand and\n"
-      "option) or `cairn docs scene` (docs/scene.md, every scene key). tests/cli/test_docs_e2e.cpp\n"
-      "fails when the committed files differ from this output.");
+      "docs", R"help(Print a generated reference in Markdown: `cairn docs cli` (docs/cli.md, every subcommand and
+option) or `cairn docs scene` (docs/scene.md, every scene key). tests/cli/test_docs_e2e.cpp
+fails when the committed files differ from this output.)help");
   sub->require_subcommand(1);
   auto* cli = sub->add_subcommand("cli", "the command-line reference (docs/cli.md)");
   cli->callback([&app] { std::cout << cli_reference_markdown(app); });

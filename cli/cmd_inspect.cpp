@@ -192,10 +192,9 @@ void inspect(const std::string& path, bool as_json) {
 
 void add_inspect_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "inspect",
-      "Validate a snapshot (Cairn HDF5 or another code's file) and print N, time, total mass,\n"
-      "centre of mass, bounding radius, extent, kinetic and spin energy, which optional groups it\n"
-      "holds, its contact count, and the aggregates of the catalogue `cairn analyze` wrote beside it.");
+      "inspect", R"help(Validate a snapshot (Cairn HDF5 or another code's file) and print N, time, total mass,
+centre of mass, bounding radius, extent, kinetic and spin energy, which optional groups it
+holds, its contact count, and the aggregates of the catalogue `cairn analyze` wrote beside it.)help");
   auto file = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   sub->add_option("FILE", *file, "snapshot file")->required();

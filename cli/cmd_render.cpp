@@ -150,11 +150,10 @@ void run_render(const RenderArgs& a) {
 void add_render_command(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   auto* sub = app.add_subcommand(
-      "render",
-      "Pictures of the particles: shaded spheres of a SNAPSHOT (--out PNG), a movie of a RUN_DIR\n"
-      "(--movie MP4, needs ffmpeg), an XDMF file for ParaView/VisIt (RUN_DIR --xdmf), the shape\n"
-      "gallery of the largest bodies (SNAPSHOT or RUN_DIR --gallery DIR), or report.html from a report.md\n"
-      "(--html REPORT_MD). Options: render/RENDER.md.");
+      "render", R"help(Pictures of the particles: shaded spheres of a SNAPSHOT (--out PNG), a movie of a RUN_DIR
+(--movie MP4, needs ffmpeg), an XDMF file for ParaView/VisIt (RUN_DIR --xdmf), the shape
+gallery of the largest bodies (SNAPSHOT or RUN_DIR --gallery DIR), or report.html from a report.md
+(--html REPORT_MD). Options: render/RENDER.md.)help");
   sub->add_option("input", a->input, "snapshot file (any supported format) or run folder");
   sub->add_option("--out,-o", a->out, "PNG to write (one snapshot)");
   sub->add_option("--movie", a->movie, "MP4 to write from every snapshot of RUN_DIR (fixed camera)");

@@ -172,12 +172,11 @@ stats::PictureOutcome make_pictures(const ReportCommandOptions& o, const std::st
 void add_report_command(CLI::App& app) {
   auto o = std::make_shared<ReportCommandOptions>();
   auto* sub = app.add_subcommand(
-      "report",
-      "Write SUITE/report/: the paper's tables 2-5 (CSV and Markdown beside the published values),\n"
-      "one CSV per results figure, the pictures (matplotlib) and report.md, from each run's\n"
-      "scene.toml and catalogue/. Given one run folder (RUN/scene.toml, RUN/catalogue/), the same\n"
-      "report of that run alone in RUN/report/ (n_runs = 1). report/provenance.json lists every file\n"
-      "with this command, the cairn version and commit.");
+      "report", R"help(Write SUITE/report/: the paper's tables 2-5 (CSV and Markdown beside the published values),
+one CSV per results figure, the pictures (matplotlib) and report.md, from each run's
+scene.toml and catalogue/. Given one run folder (RUN/scene.toml, RUN/catalogue/), the same
+report of that run alone in RUN/report/ (n_runs = 1). report/provenance.json lists every file
+with this command, the cairn version and commit.)help");
   sub->add_option("SUITE", o->suite_directory,
                   "suite folder with runs/NAME/scene.toml and runs/NAME/catalogue/, or one run folder")
       ->required();

@@ -124,12 +124,11 @@ void run(const RunArgs& a) {
 void add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   auto* sub = app.add_subcommand(
-      "run",
-      "Run a scene: write DIR/scene.toml, DIR/snap_NNNNNN.h5 (every output_every_s and at the end)\n"
-      "and DIR/diagnostics.csv. `cairn run --resume DIR` continues from the newest complete snapshot,\n"
-      "bit for bit. SIGINT/SIGTERM/SIGHUP/SIGQUIT/SIGUSR1 write a final snapshot and exit with\n"
-      "128 + the signal number (during the set-up, before any file is written, they exit at once).\n"
-      "One writer per folder: a second run into a folder in use is refused (DIR/.cairn.lock).");
+      "run", R"help(Run a scene: write DIR/scene.toml, DIR/snap_NNNNNN.h5 (every output_every_s and at the end)
+and DIR/diagnostics.csv. `cairn run --resume DIR` continues from the newest complete snapshot,
+bit for bit. SIGINT/SIGTERM/SIGHUP/SIGQUIT/SIGUSR1 write a final snapshot and exit with
+128 + the signal number (during the set-up, before any file is written, they exit at once).
+One writer per folder: a second run into a folder in use is refused (DIR/.cairn.lock).)help");
   sub->add_option("scene", args->scene, "scene file (TOML; every key in docs/scene.md)");
   sub->add_option("--out,-o", args->out, "run folder to create (refused if it holds an earlier run: snapshots, diagnostics.csv or another scene.toml)");
   sub->add_option("--resume", args->resume, "continue the run in this folder");

@@ -118,13 +118,12 @@ void shape(const ShapeOptions& o) {
 void add_shape_command(CLI::App& app) {
   auto opt = std::make_shared<ShapeOptions>();
   auto* sub = app.add_subcommand(
-      "shape",
-      "Stresses in a uniform ellipsoid spinning about its short axis, and the least friction angle\n"
-      "(Mohr-Coulomb, zero cohesion) that holds it. Needs 0 <= beta <= gamma < 1 and Omega >= 0.\n"
-      "Each value may be a range START:STOP:STEP (`--beta 0:0.9:0.1`): then CSV, one row per\n"
-      "(beta, gamma, Omega), Omega fastest, pairs with beta > gamma skipped; columns beta, gamma,\n"
-      "Omega, E_a, E_b, E_c, sigma_a_sigma0, sigma_b_sigma0, sigma_c_sigma0 (stresses in units of\n"
-      "sigma_0), phi_min_deg (empty when no cohesionless state holds).");
+      "shape", R"help(Stresses in a uniform ellipsoid spinning about its short axis, and the least friction angle
+(Mohr-Coulomb, zero cohesion) that holds it. Needs 0 <= beta <= gamma < 1 and Omega >= 0.
+Each value may be a range START:STOP:STEP (`--beta 0:0.9:0.1`): then CSV, one row per
+(beta, gamma, Omega), Omega fastest, pairs with beta > gamma skipped; columns beta, gamma,
+Omega, E_a, E_b, E_c, sigma_a_sigma0, sigma_b_sigma0, sigma_c_sigma0 (stresses in units of
+sigma_0), phi_min_deg (empty when no cohesionless state holds).)help");
   sub->add_option("--beta", opt->beta, "prolateness 1 - b/a, or START:STOP:STEP")->required();
   sub->add_option("--gamma", opt->gamma, "oblateness 1 - c/a, or START:STOP:STEP")->required();
   sub->add_option("--omega", opt->omega, "scaled spin Omega = omega / sqrt(4 pi G rho / 3), or START:STOP:STEP")

@@ -12,11 +12,10 @@ namespace cairn::cli {
 void add_suite_command(CLI::App& app) {
   auto o = std::make_shared<suite::SuiteCommandOptions>();
   auto* sub = app.add_subcommand(
-      "suite",
-      "Run a suite of collapse runs (a base scene x a parameter grid x runs per point), analyse\n"
-      "each run and write the report. Resumable: analysed runs are skipped, interrupted ones resumed.\n"
-      "SIGINT/SIGTERM/SIGHUP stop the running runs cleanly (final snapshots) and exit with 128 + the signal.\n"
-      "`cairn suite DIR --status` shows where every run of a suite folder is.");
+      "suite", R"help(Run a suite of collapse runs (a base scene x a parameter grid x runs per point), analyse
+each run and write the report. Resumable: analysed runs are skipped, interrupted ones resumed.
+SIGINT/SIGTERM/SIGHUP stop the running runs cleanly (final snapshots) and exit with 128 + the signal.
+`cairn suite DIR --status` shows where every run of a suite folder is.)help");
   sub->add_option("SUITE", o->suite, "suite file, or demo / quick / paper (data/suites/); with --status: the suite folder")
       ->capture_default_str();
   sub->add_option("--out", o->out, "suite folder to write (runs/NAME/..., report/)");

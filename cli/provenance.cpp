@@ -70,27 +70,19 @@ ProvenanceRecord conversion_provenance(const std::string& source_path, const Loa
 }
 
 std::string provenance_json(const ProvenanceRecord& p) {
-  nlohmann::ordered_json j;
-  j["command_line"] = p.command_line;
-  j["code_version"] = p.code_version;
-  j["source_path"] = p.source_path;
-  j["source_format"] = p.source_format;
-  j["source_variant"] = p.source_variant;
-  j["source_snapshot_index"] = p.source_snapshot_index;
-  j["source_n_snapshots"] = p.source_n_snapshots;
   // JSON has no inf or NaN: a missing or non-finite number is written as null (the unit
   // flags refuse non-finite values, so a null means "not known").
   const auto number = [](const std::optional<double>& x) {
     return x && std::isfinite(*x) ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
   };
-  j["length_unit_m"] = number(p.length_unit_m);
-  j["mass_unit_kg"] = number(p.mass_unit_kg);
-  j["time_unit_s"] = number(p.time_unit_s);
-  j["G_code"] = number(p.G_code);
-  j["length_unit_source"] = p.length_unit_source;
-  j["mass_unit_source"] = p.mass_unit_source;
-  j["time_unit_source"] = p.time_unit_source;
-  j["notes"] = p.notes;
+  const nlohmann::ordered_json j = {
+      {"command_line", p.command_line}, {"code_version", p.code_version}, {"source_path", p.source_path},
+      {"source_format", p.source_format}, {"source_variant", p.source_variant},
+      {"source_snapshot_index", p.source_snapshot_index}, {"source_n_snapshots", p.source_n_snapshots},
+      {"length_unit_m", number(p.length_unit_m)}, {"mass_unit_kg", number(p.mass_unit_kg)},
+      {"time_unit_s", number(p.time_unit_s)}, {"G_code", number(p.G_code)},
+      {"length_unit_source", p.length_unit_source}, {"mass_unit_source", p.mass_unit_source},
+      {"time_unit_source", p.time_unit_source}, {"notes", p.notes}};
   // A file name that is not UTF-8 is written with U+FFFD for its bad bytes instead of
   // nlohmann-json's exception (an "internal error").
   return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
