@@ -30,12 +30,12 @@
 #endif
 
 #include "core/error.hpp"
+#include "integrator/gravity_cell.hpp"
 #include "integrator/gravity_lists.hpp"
 
 namespace cairn {
 namespace {
 
-constexpr int kBits = 21;  // bits per axis of the Morton key
 constexpr std::size_t kMinParticlesForThreads = 20000;
 // A pair of cells that fails the acceptance test and has at most this many particle
 // pairs is summed exactly instead of being split further (a split costs opening tests
@@ -66,21 +66,11 @@ struct Cell {
   double mass;
   double quad[6];       // traceless, about com, kg m^2
   double lo[3], hi[3];  // box of particle centres
-  double rb;            // bound on |x - com|
+  double b_max;         // bound on |x - com|
   double r_max;         // largest radius
   std::uint32_t begin, end, first_child, n_children;
   std::uint32_t parent;  // the root is its own parent
 };
-
-std::uint64_t spread3(std::uint64_t v) {
-  v &= 0x1fffffULL;
-  v = (v | (v << 32)) & 0x1f00000000ffffULL;
-  v = (v | (v << 16)) & 0x1f0000ff0000ffULL;
-  v = (v | (v << 8)) & 0x100f00f00f00f00fULL;
-  v = (v | (v << 4)) & 0x10c30c30c30c30c3ULL;
-  v = (v | (v << 2)) & 0x1249249249249249ULL;
-  return v;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -128,55 +118,7 @@ struct FmmGravity::Impl {
 void FmmGravity::Impl::build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
                              std::span<const double> radius_m) {
   const std::size_t n = position_m.size();
-  Vec3 lo = position_m[0], hi = position_m[0];
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!position_m[i].allFinite())
-      throw Error("gravity: particle " + std::to_string(i) + " has a non-finite position");
-    lo = lo.cwiseMin(position_m[i]);
-    hi = hi.cwiseMax(position_m[i]);
-  }
-  const Vec3 centre = 0.5 * (lo + hi);
-  double half = 0.5 * (hi - lo).maxCoeff();
-  half = half > 0.0 ? half * (1.0 + 1e-9) : 1.0;
-  const double scale = static_cast<double>(1u << kBits) / (2.0 * half);
-  const double top = static_cast<double>((1u << kBits) - 1u);
-  keyed.resize(n);
-  const std::size_t half_n = n / 2;
-  [[maybe_unused]] int threads = 1;
-#ifdef _OPENMP
-  if (n >= kMinParticlesForThreads) threads = std::min(2, omp_get_max_threads());
-#endif
-  // Two halves sorted on their own threads, then merged: (key, index) pairs are unique,
-  // so the order does not depend on the thread count.
-#pragma omp parallel for num_threads(threads) schedule(static, 1)
-  for (int part = 0; part < 2; ++part) {
-    const std::size_t b = part == 0 ? 0 : half_n, e = part == 0 ? half_n : n;
-    for (std::size_t i = b; i < e; ++i) {
-      std::uint64_t key = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double c = std::clamp(std::floor((position_m[i][a] - centre[a] + half) * scale), 0.0, top);
-        key |= spread3(static_cast<std::uint64_t>(c)) << (2 - a);
-      }
-      keyed[i] = {key, static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keyed.begin() + static_cast<std::ptrdiff_t>(b), keyed.begin() + static_cast<std::ptrdiff_t>(e));
-  }
-  std::inplace_merge(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(half_n), keyed.end());
-  original.resize(n);
-  x.resize(n);
-  y.resize(n);
-  z.resize(n);
-  m.resize(n);
-  r.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t i = keyed[k].second;
-    original[k] = i;
-    x[k] = position_m[i].x() - centre.x();
-    y[k] = position_m[i].y() - centre.y();
-    z[k] = position_m[i].z() - centre.z();
-    m[k] = mass_kg[i];
-    r[k] = radius_m[i];
-  }
+  gravity_cell::sort_morton(position_m, mass_kg, radius_m, {keyed, original, x, y, z, m, r});
   cells.clear();
   cells.reserve(n / 4 + 16);
   cells.push_back(Cell{});
@@ -195,8 +137,8 @@ void FmmGravity::Impl::split(std::uint32_t index, int level) {
   const std::uint32_t b = cells[index].begin, e = cells[index].end;
   cells[index].n_children = 0;
   cells[index].first_child = 0;
-  if ((e - b) > static_cast<std::uint32_t>(options.fmm_leaf_size) && level < kBits) {
-    const int shift = 3 * (kBits - 1 - level);
+  if ((e - b) > static_cast<std::uint32_t>(options.fmm_leaf_size) && level < gravity_cell::kMortonBits) {
+    const int shift = 3 * (gravity_cell::kMortonBits - 1 - level);
     std::array<std::uint32_t, 9> bound{};
     bound[0] = b;
     std::uint32_t k = b;
@@ -223,86 +165,7 @@ void FmmGravity::Impl::split(std::uint32_t index, int level) {
 }
 
 void FmmGravity::Impl::finish(std::uint32_t index) {
-  Cell& c = cells[index];
-  for (int a = 0; a < 3; ++a) {
-    c.lo[a] = INFINITY;
-    c.hi[a] = -INFINITY;
-  }
-  c.mass = 0.0;
-  c.r_max = 0.0;
-  double mx = 0.0, my = 0.0, mz = 0.0;
-  if (c.n_children == 0) {
-    for (std::uint32_t k = c.begin; k < c.end; ++k) {
-      c.mass += m[k];
-      mx += m[k] * x[k];
-      my += m[k] * y[k];
-      mz += m[k] * z[k];
-      const double p[3] = {x[k], y[k], z[k]};
-      for (int a = 0; a < 3; ++a) {
-        c.lo[a] = std::min(c.lo[a], p[a]);
-        c.hi[a] = std::max(c.hi[a], p[a]);
-      }
-      c.r_max = std::max(c.r_max, r[k]);
-    }
-  } else {
-    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) {
-      const Cell& ch = cells[q];
-      c.mass += ch.mass;
-      mx += ch.mass * ch.com[0];
-      my += ch.mass * ch.com[1];
-      mz += ch.mass * ch.com[2];
-      for (int a = 0; a < 3; ++a) {
-        c.lo[a] = std::min(c.lo[a], ch.lo[a]);
-        c.hi[a] = std::max(c.hi[a], ch.hi[a]);
-      }
-      c.r_max = std::max(c.r_max, ch.r_max);
-    }
-  }
-  // The expansion centre is the centre of mass (no dipole term); massless cells use the
-  // box centre. It is not clamped: the dipole about it must vanish for exact momentum.
-  if (c.mass > 0.0) {
-    c.com[0] = mx / c.mass;
-    c.com[1] = my / c.mass;
-    c.com[2] = mz / c.mass;
-  } else {
-    for (int a = 0; a < 3; ++a) c.com[a] = 0.5 * (c.lo[a] + c.hi[a]);
-  }
-  for (double& q : c.quad) q = 0.0;
-  // Q_ab = sum m (3 s_a s_b - s^2 delta_ab) about com; children by the parallel-axis theorem.
-  auto add_point = [&c](double mass, double sx, double sy, double sz) {
-    const double s2 = sx * sx + sy * sy + sz * sz;
-    c.quad[0] += mass * (3.0 * sx * sx - s2);
-    c.quad[1] += mass * (3.0 * sx * sy);
-    c.quad[2] += mass * (3.0 * sx * sz);
-    c.quad[3] += mass * (3.0 * sy * sy - s2);
-    c.quad[4] += mass * (3.0 * sy * sz);
-    c.quad[5] += mass * (3.0 * sz * sz - s2);
-  };
-  double rb = 0.0;
-  if (c.n_children == 0) {
-    for (std::uint32_t k = c.begin; k < c.end; ++k) {
-      const double sx = x[k] - c.com[0], sy = y[k] - c.com[1], sz = z[k] - c.com[2];
-      add_point(m[k], sx, sy, sz);
-      rb = std::max(rb, std::sqrt(sx * sx + sy * sy + sz * sz));
-    }
-  } else {
-    for (std::uint32_t q = c.first_child; q < c.first_child + c.n_children; ++q) {
-      const Cell& ch = cells[q];
-      const double sx = ch.com[0] - c.com[0], sy = ch.com[1] - c.com[1], sz = ch.com[2] - c.com[2];
-      add_point(ch.mass, sx, sy, sz);
-      for (int k = 0; k < 6; ++k) c.quad[k] += ch.quad[k];
-      rb = std::max(rb, std::sqrt(sx * sx + sy * sy + sz * sz) + ch.rb);
-    }
-    double corner2 = 0.0;  // the farthest box corner is a second bound
-    for (int a = 0; a < 3; ++a) {
-      const double d = std::max(std::abs(c.com[a] - c.lo[a]), std::abs(c.hi[a] - c.com[a]));
-      corner2 += d * d;
-    }
-    rb = std::min(rb, std::sqrt(corner2));
-  }
-  double extent = 0.0;
-  for (int a = 0; a < 3; ++a) extent = std::max(extent, c.hi[a] - c.lo[a]);
-  c.rb = rb * (1.0 + 1e-12) + 1e-12 * extent;  // guard against rounding in the sums
+  gravity_cell::finish(cells[index], cells, {x, y, z, m, r}, false);
 }
 
 // Mutual far-field interaction of cells a and b (GRAVITY.md 7.2). With R = z_a - z_b and
@@ -468,7 +331,7 @@ void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib, WalkOut& out
     const double g = std::max({0.0, A.lo[a] - B.hi[a], B.lo[a] - A.hi[a]});
     gap2 += g * g;
   }
-  const double rsum = A.rb + B.rb;
+  const double rsum = A.b_max + B.b_max;
   const double contact = A.r_max + B.r_max;
   // Accept: (r_b(A) + r_b(B)) < theta |z_A - z_B|, and no particle pair of A x B can touch.
   if (rsum * rsum < theta2 * r2 && gap2 > contact * contact) {
@@ -483,7 +346,7 @@ void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib, WalkOut& out
     return;
   }
   // Split the larger cell (a leaf is never split).
-  if (!leaf_a && (leaf_b || A.rb >= B.rb)) {
+  if (!leaf_a && (leaf_b || A.b_max >= B.b_max)) {
     for (std::uint32_t c = A.first_child; c < A.first_child + A.n_children; ++c) interact(c, ib, out);
   } else {
     for (std::uint32_t c = B.first_child; c < B.first_child + B.n_children; ++c) interact(ia, c, out);

@@ -35,14 +35,26 @@ std::size_t CellList::bytes() const { return 10 * x_m.capacity() * sizeof(double
 
 // ---------------------------------------------------------------- scalar forms
 
+namespace {
+
+struct Separation {
+  double dx, dy, dz, r2;  // s = x_source - x_target (m) and |s|^2 (m^2)
+};
+
+Separation separation(const SourceColumns& list, std::size_t j, const Target& target) {
+  const double dx = list.x_m[j] - target.x_m;
+  const double dy = list.y_m[j] - target.y_m;
+  const double dz = list.z_m[j] - target.z_m;
+  return {dx, dy, dz, dx * dx + dy * dy + dz * dz};
+}
+
+}  // namespace
+
 Sums sum_particles_scalar(const ParticleList& list, const Target& target, bool want_potential) {
   Sums s;
   const std::size_t n = list.size();
   for (std::size_t j = 0; j < n; ++j) {
-    const double dx = list.x_m[j] - target.x_m;
-    const double dy = list.y_m[j] - target.y_m;
-    const double dz = list.z_m[j] - target.z_m;
-    const double r2 = dx * dx + dy * dy + dz * dz;
+    const auto [dx, dy, dz, r2] = separation(list, j, target);
     const double h = target.radius_m + list.radius_m[j];
     double g, phi;
     if (r2 <= h * h) {
@@ -71,10 +83,7 @@ Sums sum_cells_scalar(const CellList& list, const Target& target, bool want_pote
   for (std::size_t j = 0; j < n; ++j) {
     // s = com - x_target. Quadrupole expansion (GRAVITY.md section 2):
     // a = G [M s/r^3 - Q s/r^5 + (5/2)(s.Q.s) s/r^7],  Phi = -G [M/r + (s.Q.s)/(2 r^5)].
-    const double dx = list.x_m[j] - target.x_m;
-    const double dy = list.y_m[j] - target.y_m;
-    const double dz = list.z_m[j] - target.z_m;
-    const double r2 = dx * dx + dy * dy + dz * dz;
+    const auto [dx, dy, dz, r2] = separation(list, j, target);
     const double inv_r = 1.0 / std::sqrt(r2);
     const double inv_r2 = inv_r * inv_r;
     const double inv_r3 = inv_r * inv_r2;
@@ -119,6 +128,17 @@ __attribute__((target("avx512f,fma"))) inline __m512d rsqrt_newton2(__m512d x) {
   y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_x, _mm512_mul_pd(y, y), three_halves));
   y = _mm512_mul_pd(y, _mm512_fnmadd_pd(half_x, _mm512_mul_pd(y, y), three_halves));
   return y;
+}
+
+// The sums over the eight lanes of each accumulator.
+template <bool kPotential>
+__attribute__((target("avx512f,fma"))) inline Sums lane_sums(__m512d ax, __m512d ay, __m512d az, __m512d phi) {
+  Sums s;
+  s.ax = _mm512_reduce_add_pd(ax);
+  s.ay = _mm512_reduce_add_pd(ay);
+  s.az = _mm512_reduce_add_pd(az);
+  if constexpr (kPotential) s.phi = _mm512_reduce_add_pd(phi);
+  return s;
 }
 
 __attribute__((target("avx512f,fma"))) inline __mmask8 tail_mask(std::size_t remaining) {
@@ -176,12 +196,7 @@ __attribute__((target("avx512f,fma"))) Sums particles_avx512(const ParticleList&
     az = _mm512_mask3_fmadd_pd(g, dz, az, active);
     if constexpr (kPotential) phi_sum = _mm512_mask_add_pd(phi_sum, active, phi_sum, phi);
   }
-  Sums s;
-  s.ax = _mm512_reduce_add_pd(ax);
-  s.ay = _mm512_reduce_add_pd(ay);
-  s.az = _mm512_reduce_add_pd(az);
-  if constexpr (kPotential) s.phi = _mm512_reduce_add_pd(phi_sum);
-  return s;
+  return lane_sums<kPotential>(ax, ay, az, phi_sum);
 }
 
 // Loads 8 list entries; a masked (tail) load zeroes the lanes beyond the list end.
@@ -253,12 +268,7 @@ __attribute__((target("avx512f,fma"))) Sums cells_avx512(const CellList& list, c
     cells_chunk<kPotential, false>(list, j, 0xFF, xi, yi, zi, ax, ay, az, phi_sum);
   if (j < n)
     cells_chunk<kPotential, true>(list, j, tail_mask(n - j), xi, yi, zi, ax, ay, az, phi_sum);
-  Sums s;
-  s.ax = _mm512_reduce_add_pd(ax);
-  s.ay = _mm512_reduce_add_pd(ay);
-  s.az = _mm512_reduce_add_pd(az);
-  if constexpr (kPotential) s.phi = _mm512_reduce_add_pd(phi_sum);
-  return s;
+  return lane_sums<kPotential>(ax, ay, az, phi_sum);
 }
 
 }  // namespace

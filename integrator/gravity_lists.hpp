@@ -11,42 +11,48 @@
 
 namespace cairn::gravity_lists {
 
-// Structure-of-arrays list of source particles (positions in the tree's frame).
-// The arrays are kept at their capacity; entries [0, size()) are valid.
-struct ParticleList {
-  std::vector<double> x_m, y_m, z_m, mass_kg, radius_m;
-  std::vector<std::int64_t> index;  // the source's index (compared with the target's own)
+// The columns both lists hold: source positions (tree frame, m) and masses (kg). The
+// arrays are kept at their capacity; entries [0, size()) are valid.
+struct SourceColumns {
+  std::vector<double> x_m, y_m, z_m, mass_kg;
   void clear() { n = 0; }
-  void push(double x, double y, double z, double m, double r, std::int64_t i) {
-    if (n == x_m.size()) grow();
+  std::size_t size() const { return n; }
+
+ protected:
+  // Entry n's position and mass (the caller has grown the columns and fills its own).
+  void put(double x, double y, double z, double m) {
     x_m[n] = x;
     y_m[n] = y;
     z_m[n] = z;
     mass_kg[n] = m;
+  }
+  std::size_t n = 0;
+};
+
+// Structure-of-arrays list of source particles.
+struct ParticleList : SourceColumns {
+  std::vector<double> radius_m;
+  std::vector<std::int64_t> index;  // the source's index (compared with the target's own)
+  void push(double x, double y, double z, double m, double r, std::int64_t i) {
+    if (n == x_m.size()) grow();
+    put(x, y, z, m);
     radius_m[n] = r;
     index[n] = i;
     ++n;
   }
-  std::size_t size() const { return n; }
   std::size_t bytes() const;
 
  private:
   void grow();
-  std::size_t n = 0;
 };
 
 // Structure-of-arrays list of accepted cells: centre of mass, mass and the
 // traceless quadrupole Q_ab = sum m (3 y_a y_b - |y|^2 delta_ab), y = x - com.
-struct CellList {
-  std::vector<double> x_m, y_m, z_m, mass_kg;
+struct CellList : SourceColumns {
   std::vector<double> qxx, qxy, qxz, qyy, qyz, qzz;  // kg m^2
-  void clear() { n = 0; }
   void push(double x, double y, double z, double m, const double q[6]) {
     if (n == x_m.size()) grow();
-    x_m[n] = x;
-    y_m[n] = y;
-    z_m[n] = z;
-    mass_kg[n] = m;
+    put(x, y, z, m);
     qxx[n] = q[0];
     qxy[n] = q[1];
     qxz[n] = q[2];
@@ -55,12 +61,10 @@ struct CellList {
     qzz[n] = q[5];
     ++n;
   }
-  std::size_t size() const { return n; }
   std::size_t bytes() const;
 
  private:
   void grow();
-  std::size_t n = 0;
 };
 
 // Unit-free sums: acceleration = G * (ax, ay, az); potential = -G * phi.

@@ -28,18 +28,18 @@
 
 #include "core/error.hpp"
 #include "integrator/gravity.hpp"
+#include "integrator/gravity_cell.hpp"
 #include "integrator/gravity_fmm.hpp"
 #include "integrator/gravity_lists.hpp"
 
 namespace cairn {
 namespace {
 
-constexpr int kMortonBits = 21;  // bits per axis in a 63-bit key
+using gravity_cell::kMortonBits;
 // An accepted cell with this few particles is summed particle by particle: a
 // quadrupole term costs about three pair terms.
 constexpr std::uint32_t kCellAsParticles = 2;
-// Below these sizes the build and the walk run on one thread (same results either way).
-constexpr std::size_t kMinParticlesForThreadedBuild = 20000;
+// Below this size the walk runs on one thread (same results either way).
 constexpr std::size_t kMinGroupsForThreads = 32;
 
 struct Node {
@@ -62,17 +62,6 @@ struct WalkNode {
   double r_max;             // largest radius, m
   std::uint32_t begin, end, first_child, n_children;
 };
-
-// Spreads the low 21 bits of v so that bit k moves to bit 3k.
-std::uint64_t spread_bits(std::uint64_t v) {
-  v &= 0x1fffffULL;
-  v = (v | (v << 32)) & 0x1f00000000ffffULL;
-  v = (v | (v << 16)) & 0x1f0000ff0000ffULL;
-  v = (v | (v << 8)) & 0x100f00f00f00f00fULL;
-  v = (v | (v << 4)) & 0x10c30c30c30c30c3ULL;
-  v = (v | (v << 2)) & 0x1249249249249249ULL;
-  return v;
-}
 
 double elapsed_s(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -122,60 +111,7 @@ struct Gravity::Impl {
 void Gravity::Impl::build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
                           std::span<const double> radius_m) {
   const std::size_t n = position_m.size();
-  // Root cube: centre of the bounding box, half-width slightly above the largest half-extent.
-  Vec3 lo = position_m[0], hi = position_m[0];
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!position_m[i].allFinite())
-      throw Error("gravity: particle " + std::to_string(i) + " has a non-finite position");
-    lo = lo.cwiseMin(position_m[i]);
-    hi = hi.cwiseMax(position_m[i]);
-  }
-  const Vec3 centre = 0.5 * (lo + hi);
-  double half = 0.5 * (hi - lo).maxCoeff();
-  half = half > 0.0 ? half * (1.0 + 1e-9) : 1.0;
-  const double scale = static_cast<double>(1u << kMortonBits) / (2.0 * half);
-  const double top = static_cast<double>((1u << kMortonBits) - 1u);
-
-  keyed.resize(n);
-  auto key_of = [&](std::size_t i) {
-    std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      double cell = std::floor((position_m[i][a] - centre[a] + half) * scale);
-      cell = std::clamp(cell, 0.0, top);
-      key |= spread_bits(static_cast<std::uint64_t>(cell)) << (2 - a);
-    }
-    return key;
-  };
-  // Keys and sort of each half on its own thread, then one merge. (key, index) pairs
-  // are unique, so the sorted order is unique and independent of the thread count.
-  const std::size_t half_n = n / 2;
-  [[maybe_unused]] int build_threads = 1;  // read by the OpenMP pragma only
-#ifdef _OPENMP
-  if (n >= kMinParticlesForThreadedBuild) build_threads = std::min(2, omp_get_max_threads());
-#endif
-#pragma omp parallel for num_threads(build_threads) schedule(static, 1)
-  for (int part = 0; part < 2; ++part) {
-    const std::size_t b = part == 0 ? 0 : half_n, e = part == 0 ? half_n : n;
-    for (std::size_t i = b; i < e; ++i) keyed[i] = {key_of(i), static_cast<std::uint32_t>(i)};
-    std::sort(keyed.begin() + static_cast<std::ptrdiff_t>(b), keyed.begin() + static_cast<std::ptrdiff_t>(e));
-  }
-  std::inplace_merge(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(half_n), keyed.end());
-
-  original.resize(n);
-  x.resize(n);
-  y.resize(n);
-  z.resize(n);
-  m.resize(n);
-  r.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t i = keyed[k].second;
-    original[k] = i;
-    x[k] = position_m[i].x() - centre.x();
-    y[k] = position_m[i].y() - centre.y();
-    z[k] = position_m[i].z() - centre.z();
-    m[k] = mass_kg[i];
-    r[k] = radius_m[i];
-  }
+  gravity_cell::sort_morton(position_m, mass_kg, radius_m, {keyed, original, x, y, z, m, r});
 
   nodes.clear();
   nodes.reserve(n / 2 + 16);
@@ -246,94 +182,7 @@ void Gravity::Impl::build_node(std::uint32_t index, int level) {
 
 // Multipoles, bounding box, b_max and r_max of a node whose children are done.
 void Gravity::Impl::finish_node(std::uint32_t index) {
-  Node& node = nodes[index];
-  const std::uint32_t b = node.begin, e = node.end;
-  for (int a = 0; a < 3; ++a) {
-    node.lo[a] = INFINITY;
-    node.hi[a] = -INFINITY;
-  }
-  for (double& q : node.quad) q = 0.0;
-  node.mass = 0.0;
-  node.r_max = 0.0;
-  double mx = 0.0, my = 0.0, mz = 0.0;
-  if (node.n_children == 0) {
-    for (std::uint32_t k = b; k < e; ++k) {
-      node.mass += m[k];
-      mx += m[k] * x[k];
-      my += m[k] * y[k];
-      mz += m[k] * z[k];
-      node.lo[0] = std::min(node.lo[0], x[k]);
-      node.hi[0] = std::max(node.hi[0], x[k]);
-      node.lo[1] = std::min(node.lo[1], y[k]);
-      node.hi[1] = std::max(node.hi[1], y[k]);
-      node.lo[2] = std::min(node.lo[2], z[k]);
-      node.hi[2] = std::max(node.hi[2], z[k]);
-      node.r_max = std::max(node.r_max, r[k]);
-    }
-  } else {
-    for (std::uint32_t c = node.first_child; c < node.first_child + node.n_children; ++c) {
-      const Node& child = nodes[c];
-      node.mass += child.mass;
-      mx += child.mass * child.com[0];
-      my += child.mass * child.com[1];
-      mz += child.mass * child.com[2];
-      for (int a = 0; a < 3; ++a) {
-        node.lo[a] = std::min(node.lo[a], child.lo[a]);
-        node.hi[a] = std::max(node.hi[a], child.hi[a]);
-      }
-      node.r_max = std::max(node.r_max, child.r_max);
-    }
-  }
-  if (node.mass > 0.0) {
-    node.com[0] = mx / node.mass;
-    node.com[1] = my / node.mass;
-    node.com[2] = mz / node.mass;
-  } else {
-    for (int a = 0; a < 3; ++a) node.com[a] = 0.5 * (node.lo[a] + node.hi[a]);
-  }
-  // Rounding can put the centre of mass a hair outside the box; clamp it in.
-  for (int a = 0; a < 3; ++a) node.com[a] = std::clamp(node.com[a], node.lo[a], node.hi[a]);
-
-  // Traceless quadrupole about com: Q_ab = sum m (3 y_a y_b - y^2 delta_ab) over
-  // particles, or, by the parallel-axis theorem, sum over children of
-  // Q_child + M_child (3 s_a s_b - s^2 delta_ab), s = com_child - com (GRAVITY.md section 2).
-  auto add_point = [&node](double mass, double sx, double sy, double sz) {
-    const double s2 = sx * sx + sy * sy + sz * sz;
-    node.quad[0] += mass * (3.0 * sx * sx - s2);
-    node.quad[1] += mass * (3.0 * sx * sy);
-    node.quad[2] += mass * (3.0 * sx * sz);
-    node.quad[3] += mass * (3.0 * sy * sy - s2);
-    node.quad[4] += mass * (3.0 * sy * sz);
-    node.quad[5] += mass * (3.0 * sz * sz - s2);
-  };
-  double b_max = 0.0;
-  if (node.n_children == 0) {
-    for (std::uint32_t k = b; k < e; ++k) {
-      const double sx = x[k] - node.com[0], sy = y[k] - node.com[1], sz = z[k] - node.com[2];
-      add_point(m[k], sx, sy, sz);
-      b_max = std::max(b_max, std::sqrt(sx * sx + sy * sy + sz * sz));
-    }
-  } else {
-    for (std::uint32_t c = node.first_child; c < node.first_child + node.n_children; ++c) {
-      const Node& child = nodes[c];
-      const double sx = child.com[0] - node.com[0], sy = child.com[1] - node.com[1],
-                   sz = child.com[2] - node.com[2];
-      add_point(child.mass, sx, sy, sz);
-      for (int q = 0; q < 6; ++q) node.quad[q] += child.quad[q];
-      b_max = std::max(b_max, std::sqrt(sx * sx + sy * sy + sz * sz) + child.b_max);
-    }
-    // The farthest corner of the bounding box is a second valid bound.
-    double corner2 = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      const double d = std::max(node.com[a] - node.lo[a], node.hi[a] - node.com[a]);
-      corner2 += d * d;
-    }
-    b_max = std::min(b_max, std::sqrt(corner2));
-  }
-  // Guard the bound against rounding in the sums above (relative 1e-12 of the box size).
-  double extent = 0.0;
-  for (int a = 0; a < 3; ++a) extent = std::max(extent, node.hi[a] - node.lo[a]);
-  node.b_max = b_max * (1.0 + 1e-12) + 1e-12 * extent;
+  gravity_cell::finish(nodes[index], nodes, {x, y, z, m, r}, true);
 }
 
 // Nodes [first_node, end_node) are consecutive siblings: one group.

@@ -45,6 +45,7 @@
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
 #include "integrator/gravity.hpp"
+#include "integrator/gravity_cell.hpp"
 #include "integrator/gravity_fmm.hpp"
 #include "integrator/gravity_kernel.hpp"
 #include "integrator/gravity_lists.hpp"
@@ -114,6 +115,7 @@ const std::vector<std::string> kIncluded = {
     "integrator/contacts.hpp",
     "integrator/diagnostics.hpp",
     "integrator/gravity.hpp",
+    "integrator/gravity_cell.hpp",
     "integrator/gravity_fmm.hpp",
     "integrator/gravity_kernel.hpp",
     "integrator/gravity_lists.hpp",
