@@ -100,30 +100,42 @@ void Stepper::set_accelerations(const IntegratorState& state, std::size_t n_part
   slow_stale_ = true;
 }
 
+// Kick-drift-kick (ssdem.md B1). Multi-rate, the impulse (r-RESPA) splitting of Tuckerman,
+// Berne & Martyna (1992) J. Chem. Phys. 97, 1990: with K = k h, the outer step is  kick K/2
+// a_slow ; k inner KDK steps of the fast forces (contacts, tides) ; a_slow at the new
+// positions ; kick K/2 a_slow. Written per inner step n -> n+1: the outer step opens where
+// n % k == 0 and closes where (n+1) % k == 0, so the run's outer steps are fixed by the step
+// number (restarts at any n are exact). With k = 1 there is no outer kick: acc_ holds every
+// force.
 void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
-  if (gravity_ && gravity_every_ > 1) {
-    advance_multirate(p, step, want_potential);
-    return;
-  }
+  const bool multirate = gravity_ && gravity_every_ > 1;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   // compute_initial_accelerations or set_accelerations (which checks the size) came first.
   CAIRN_ASSERT(acc_.size() == p.size());
+  const std::uint64_t k = multirate ? static_cast<std::uint64_t>(gravity_every_) : 1;
+  const bool opens = multirate && step % k == 0, closes = multirate && (step + 1) % k == 0;
+  if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, false);
   const double h = options_.dt_s;
   const double half_h = 0.5 * h;
+  const double half_K = 0.5 * h * static_cast<double>(k);
   v_pred_.resize(p.size());
   w_pred_.resize(p.size());
   w_half_.resize(p.size());
 
   auto t0 = std::chrono::steady_clock::now();
-  // Opening kick and drift (ssdem.md B1 steps 1-2); element-wise, so the result does
-  // not depend on how the loop is split over threads.
+  // Opening kick and drift (B1 steps 1-2), with the predicted velocity at the force time
+  // (pkdgrav scheme): the opening gravity kick of this step, if any, plus the fast forces
+  // over h. (Not the closing kick: it needs the previous a_slow, which a restart inside an
+  // outer step does not have.) Element-wise, so the result does not depend on how the
+  // loop is split over threads.
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     Vec3& v = p.velocity_m_s[i];
     Vec3& w = p.spin_rad_s[i];
+    if (opens) v += half_K * acc_slow_[i];  // outer opening kick K/2 a_slow
     v_pred_[i] = v + h * acc_[i];        // v_pred = v_n + h a_n
     w_pred_[i] = w + h * ang_acc_[i];    // w_pred = w_n + h dw_n
-    v += half_h * acc_[i];               // v_{n+1/2}
+    v += half_h * acc_[i];               // v_{n+1/2} (inner kick h/2 a_fast)
     w += half_h * ang_acc_[i];           // w_{n+1/2}
     w_half_[i] = w;
     p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
@@ -132,12 +144,16 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
 
   // The trapezoid contact scheme's dashpots and spring increments take the half-step
   // velocities and spins (integrator/SSDEM.md sec. 5); pkdgrav's the predicted ones.
+  gravity_due_ = closes;
   if (options_.contacts && options_.contacts->scheme == ContactScheme::trapezoid)
     compute_forces(p, p.velocity_m_s, w_half_, w_half_, step, want_potential);
   else
     compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
+  gravity_due_ = false;
 
-  if (contacts_) {
+  // The energy tally is kept by single-rate steps only (as before multi-rate and the
+  // tally were merged into one function).
+  if (contacts_ && !multirate) {
     last_step_ = DissipatedEnergy{contact_stats_.dissipated_normal_J,
                                   contact_stats_.dissipated_tangential_J,
                                   contact_stats_.dissipated_rolling_J,
@@ -150,14 +166,15 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   }
 
   t0 = std::chrono::steady_clock::now();
-  // Closing kick (B1 step 4).
+  // Closing kick (B1 step 4), with the outer closing kick K/2 a_slow where the outer step closes.
   if (options_.hill_frequency_rad_s) {
     const double omega = *options_.hill_frequency_rad_s;
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       Vec3& v = p.velocity_m_s[i];
-      // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}), solved exactly (tides.hpp).
-      const Vec3 b = v + half_h * acc_[i];
+      // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}) [+ K/2 a_slow], solved exactly (tides.hpp).
+      Vec3 b = v + half_h * acc_[i];
+      if (closes) b += half_K * acc_slow_[i];
       v = solve_coriolis_half_kick(omega, h, b);
       acc_[i] += hill_coriolis_acceleration(omega, v);  // a_{n+1} = F + C v_{n+1}
       p.spin_rad_s[i] += half_h * ang_acc_[i];
@@ -166,6 +183,7 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       p.velocity_m_s[i] += half_h * acc_[i];
+      if (closes) p.velocity_m_s[i] += half_K * acc_slow_[i];
       p.spin_rad_s[i] += half_h * ang_acc_[i];
     }
   }
@@ -177,73 +195,6 @@ DissipatedEnergy Stepper::dissipated() const {
                           dissipated_.tangential_J - 0.5 * last_step_.tangential_J,
                           dissipated_.rolling_J - 0.5 * last_step_.rolling_J,
                           dissipated_.twisting_J - 0.5 * last_step_.twisting_J};
-}
-
-// Impulse (r-RESPA) splitting, Tuckerman, Berne & Martyna (1992) J. Chem. Phys. 97, 1990:
-// with K = k h, the outer step is  kick K/2 a_slow ; k inner KDK steps of the fast forces
-// (contacts, tides) ; a_slow at the new positions ; kick K/2 a_slow. Written per inner
-// step n -> n+1: the outer step opens where n % k == 0 and closes where (n+1) % k == 0,
-// so the run's outer steps are fixed by the step number (restarts at any n are exact).
-void Stepper::advance_multirate(Particles& p, std::uint64_t step, bool want_potential) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-  CAIRN_ASSERT(acc_.size() == p.size());
-  const std::uint64_t k = static_cast<std::uint64_t>(gravity_every_);
-  const bool opens = step % k == 0, closes = (step + 1) % k == 0;
-  if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, false);
-  const double h = options_.dt_s;
-  const double half_h = 0.5 * h;
-  const double half_K = 0.5 * h * static_cast<double>(k);
-  v_pred_.resize(p.size());
-  w_pred_.resize(p.size());
-  w_half_.resize(p.size());
-
-  auto t0 = std::chrono::steady_clock::now();
-  // Predicted velocity at the force time (pkdgrav scheme): the opening gravity kick of
-  // this step, if any, plus the fast forces over h. (Not the closing kick: it needs the
-  // previous a_slow, which a restart inside an outer step does not have.)
-#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    Vec3& v = p.velocity_m_s[i];
-    Vec3& w = p.spin_rad_s[i];
-    if (opens) v += half_K * acc_slow_[i];  // outer opening kick K/2 a_slow
-    v_pred_[i] = v + h * acc_[i];
-    w_pred_[i] = w + h * ang_acc_[i];
-    v += half_h * acc_[i];               // inner kick h/2 a_fast
-    w += half_h * ang_acc_[i];
-    w_half_[i] = w;
-    p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
-  }
-  times_.kick_drift_s += seconds_since(t0);
-
-  gravity_due_ = closes;
-  if (options_.contacts && options_.contacts->scheme == ContactScheme::trapezoid)
-    compute_forces(p, p.velocity_m_s, w_half_, w_half_, step, want_potential);
-  else
-    compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
-  gravity_due_ = false;
-
-  t0 = std::chrono::steady_clock::now();
-  if (options_.hill_frequency_rad_s) {
-    const double omega = *options_.hill_frequency_rad_s;
-#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      Vec3& v = p.velocity_m_s[i];
-      // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}) [+ K/2 a_slow], solved exactly (tides.hpp).
-      Vec3 b = v + half_h * acc_[i];
-      if (closes) b += half_K * acc_slow_[i];
-      v = solve_coriolis_half_kick(omega, h, b);
-      acc_[i] += hill_coriolis_acceleration(omega, v);
-      p.spin_rad_s[i] += half_h * ang_acc_[i];
-    }
-  } else {
-#pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      p.velocity_m_s[i] += half_h * acc_[i];
-      if (closes) p.velocity_m_s[i] += half_K * acc_slow_[i];  // outer closing kick K/2 a_slow
-      p.spin_rad_s[i] += half_h * ang_acc_[i];
-    }
-  }
-  times_.kick_drift_s += seconds_since(t0);
 }
 
 IntegratorState Stepper::integrator_state() const {

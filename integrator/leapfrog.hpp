@@ -99,7 +99,6 @@ class Stepper {
   void compute_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
                       std::span<const Vec3> w_half, std::uint64_t step, bool want_potential);
   void compute_slow(const Particles& p, bool want_potential, bool scratch);
-  void advance_multirate(Particles& p, std::uint64_t step, bool want_potential);
 
   StepperOptions options_;
   std::optional<Gravity> gravity_;

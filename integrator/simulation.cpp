@@ -25,6 +25,7 @@
 #include "core/folder_lock.hpp"
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "core/version.hpp"
 #include "integrator/contact_guards.hpp"
@@ -610,15 +611,6 @@ bool holds_other_scene(const std::string& path, const std::string& text) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str() != text;
-}
-
-std::string utc_now_text() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 // DIR/provenance.txt gains one line per invocation (rewritten atomically).
