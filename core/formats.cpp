@@ -52,6 +52,12 @@ std::optional<std::uint64_t> step_from_name(const std::string& path) {
 }
 
 // Shared by every foreign format: validation that accepts point masses, and notes.
+// A foreign file's result so far: its format, variant and which optional arrays it holds.
+LoadedSnapshot loaded_as(const std::string& format, const std::string& variant, bool has_velocity,
+                         bool has_spin) {
+  return LoadedSnapshot{.format = format, .variant = variant, .has_velocity = has_velocity, .has_spin = has_spin};
+}
+
 void finish_foreign(LoadedSnapshot& out, const std::string& path) {
   const Particles& p = out.snapshot.particles;
   check_particles(p, path, ParticleChecks{.require_positive_radius = false});
@@ -65,10 +71,7 @@ void finish_foreign(LoadedSnapshot& out, const std::string& path) {
 LoadedSnapshot from_ss(const std::string& path, std::span<const std::uint8_t> bytes,
                        const LoadOptions& options) {
   SsFile f = parse_ss(bytes, path);
-  LoadedSnapshot out;
-  out.format = "pkdgrav-ss";
-  out.variant = f.variant;
-  out.has_velocity = out.has_spin = !f.reduced;
+  LoadedSnapshot out = loaded_as("pkdgrav-ss", f.variant, !f.reduced, !f.reduced);
   out.notes.push_back("PKDGRAV ss, " + f.variant + " (" + std::string(byte_order_name(f.order)) + ", " +
                       std::to_string(f.particles.size()) + " records); ids are record indices (iOrder)");
   if (f.reduced)
@@ -122,11 +125,7 @@ LoadedSnapshot from_ss(const std::string& path, std::span<const std::uint8_t> by
 LoadedSnapshot from_tipsy(const std::string& path, std::span<const std::uint8_t> bytes,
                           const LoadOptions& options) {
   TipsyFile t = parse_tipsy(bytes, path);
-  LoadedSnapshot out;
-  out.format = "tipsy";
-  out.variant = t.variant;
-  out.has_velocity = true;
-  out.has_spin = false;
+  LoadedSnapshot out = loaded_as("tipsy", t.variant, true, false);
   out.notes.push_back("tipsy " + t.variant + ": " + std::to_string(t.n_gas) + " gas, " +
                       std::to_string(t.n_dark) + " dark, " + std::to_string(t.n_star) +
                       " star records (in that order; ids are record indices); radius = eps (dark, star) "
@@ -152,11 +151,7 @@ LoadedSnapshot from_tipsy(const std::string& path, std::span<const std::uint8_t>
 LoadedSnapshot from_rebound(const std::string& path, std::span<const std::uint8_t> bytes,
                             const ReboundIndex& idx, std::size_t k, const LoadOptions& options) {
   ReboundSnapshot s = decode_rebound(bytes, path, idx, k);
-  LoadedSnapshot out;
-  out.format = "rebound";
-  out.variant = "sa-v" + std::to_string(idx.sa_version);
-  out.has_velocity = true;
-  out.has_spin = false;
+  LoadedSnapshot out = loaded_as("rebound", "sa-v" + std::to_string(idx.sa_version), true, false);
   out.snapshot_index = k;
   out.n_snapshots_in_file = idx.snapshots.size();
   out.notes.push_back("REBOUND " + idx.version + " " + (idx.named_fields ? "named" : "typed") +

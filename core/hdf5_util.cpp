@@ -187,40 +187,51 @@ void write_attr_vec3(hid_t obj, const std::string& name, const Vec3& value) {
     throw Error("HDF5: cannot write attribute " + name);
 }
 
-std::optional<double> read_attr_double(hid_t obj, const std::string& name) {
+namespace {
+
+// A one-value attribute and its file type, when the attribute exists, holds one value and its
+// type class is `cls` (or `also`).
+struct ScalarAttr {
+  Handle attr, type;
+};
+std::optional<ScalarAttr> open_scalar_attr(hid_t obj, const std::string& name, H5T_class_t cls,
+                                           H5T_class_t also = H5T_NO_CLASS) {
   auto a = open_attr(obj, name);
   if (!a || attr_points(a->get()) != 1) return std::nullopt;
   Handle type(H5Aget_type(a->get()), H5Tclose);
-  const H5T_class_t cls = H5Tget_class(type.get());
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER) return std::nullopt;
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c != cls && (also == H5T_NO_CLASS || c != also)) return std::nullopt;
+  return ScalarAttr{std::move(*a), std::move(type)};
+}
+
+}  // namespace
+
+std::optional<double> read_attr_double(hid_t obj, const std::string& name) {
+  const auto a = open_scalar_attr(obj, name, H5T_FLOAT, H5T_INTEGER);
   double v = 0.0;
-  if (H5Aread(a->get(), H5T_NATIVE_DOUBLE, &v) < 0) return std::nullopt;
+  if (!a || H5Aread(a->attr.get(), H5T_NATIVE_DOUBLE, &v) < 0) return std::nullopt;
   return v;
 }
 
 std::optional<std::int64_t> read_attr_int(hid_t obj, const std::string& name) {
-  auto a = open_attr(obj, name);
-  if (!a || attr_points(a->get()) != 1) return std::nullopt;
-  Handle type(H5Aget_type(a->get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_INTEGER) return std::nullopt;
+  const auto a = open_scalar_attr(obj, name, H5T_INTEGER);
   std::int64_t v = 0;
-  if (H5Aread(a->get(), H5T_NATIVE_INT64, &v) < 0) return std::nullopt;
+  if (!a || H5Aread(a->attr.get(), H5T_NATIVE_INT64, &v) < 0) return std::nullopt;
   return v;
 }
 
 std::optional<std::string> read_attr_string(hid_t obj, const std::string& name) {
-  auto a = open_attr(obj, name);
-  if (!a || attr_points(a->get()) != 1) return std::nullopt;
-  Handle type(H5Aget_type(a->get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
+  const auto a = open_scalar_attr(obj, name, H5T_STRING);
+  if (!a) return std::nullopt;
+  const Handle& type = a->type;
   if (H5Tis_variable_str(type.get()) > 0) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
     char* p = nullptr;
-    if (H5Aread(a->get(), mem.get(), &p) < 0 || p == nullptr) return std::nullopt;
+    if (H5Aread(a->attr.get(), mem.get(), &p) < 0 || p == nullptr) return std::nullopt;
     std::string s(p);
-    Handle space(H5Aget_space(a->get()), H5Sclose);
+    Handle space(H5Aget_space(a->attr.get()), H5Sclose);
     H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, &p);
     return s;
   }
@@ -228,7 +239,7 @@ std::optional<std::string> read_attr_string(hid_t obj, const std::string& name) 
   std::string s(size, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), size);
-  if (H5Aread(a->get(), mem.get(), s.data()) < 0) return std::nullopt;
+  if (H5Aread(a->attr.get(), mem.get(), s.data()) < 0) return std::nullopt;
   const auto end = s.find('\0');
   if (end != std::string::npos) s.resize(end);
   return s;
@@ -330,6 +341,20 @@ void read_all(hid_t ds, hid_t mem_type, void* out, std::size_t n, const std::str
     throw FileError(file, path, "cannot read (corrupt or truncated file?)");
 }
 
+// Opens dataset `name` of N entries ([N], or [N,3] when vec3) of class `cls`, checking its
+// shape, its length against expected_n (when >= 0) and its size against the file's.
+Handle open_column(hid_t parent, const std::string& name, const std::string& file, const std::string& path,
+                   long long expected_n, const std::string& n_from, bool vec3, H5T_class_t cls, Shape& s) {
+  Handle ds = open_checked(parent, name, file, path, s);
+  if (vec3 ? (s.rank != 2 || s.dims[1] != 3) : s.rank != 1)
+    throw FileError(file, path, "has shape " + shape_text(s) + (vec3 ? ", expected [N,3]" : ", expected [N]"));
+  if (s.cls != cls)
+    throw FileError(file, path, cls == H5T_FLOAT ? "must hold floating-point numbers" : "must hold integers");
+  check_length(s, file, path, expected_n, n_from);
+  check_fits_in_file(ds.get(), s, file, path);
+  return ds;
+}
+
 }  // namespace
 
 void write_dataset(hid_t parent, const std::string& name, const std::vector<double>& v,
@@ -358,11 +383,7 @@ std::vector<double> read_doubles(hid_t parent, const std::string& name, const st
                                  const std::string& path, long long expected_n,
                                  const std::string& n_from) {
   Shape s;
-  Handle ds = open_checked(parent, name, file, path, s);
-  if (s.rank != 1) throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N]");
-  if (s.cls != H5T_FLOAT) throw FileError(file, path, "must hold floating-point numbers");
-  check_length(s, file, path, expected_n, n_from);
-  check_fits_in_file(ds.get(), s, file, path);
+  const Handle ds = open_column(parent, name, file, path, expected_n, n_from, false, H5T_FLOAT, s);
   std::vector<double> v(s.dims[0]);
   read_all(ds.get(), H5T_NATIVE_DOUBLE, v.data(), v.size(), file, path);
   return v;
@@ -372,11 +393,7 @@ std::vector<std::uint64_t> read_uint64s(hid_t parent, const std::string& name,
                                         const std::string& file, const std::string& path,
                                         long long expected_n, const std::string& n_from) {
   Shape s;
-  Handle ds = open_checked(parent, name, file, path, s);
-  if (s.rank != 1) throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N]");
-  if (s.cls != H5T_INTEGER) throw FileError(file, path, "must hold integers");
-  check_length(s, file, path, expected_n, n_from);
-  check_fits_in_file(ds.get(), s, file, path);
+  const Handle ds = open_column(parent, name, file, path, expected_n, n_from, false, H5T_INTEGER, s);
   std::vector<std::uint64_t> v(s.dims[0]);
   if (s.is_signed) {
     std::vector<std::int64_t> tmp(s.dims[0]);
@@ -395,12 +412,7 @@ std::vector<std::uint64_t> read_uint64s(hid_t parent, const std::string& name,
 std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, const std::string& file,
                              const std::string& path, long long expected_n, const std::string& n_from) {
   Shape s;
-  Handle ds = open_checked(parent, name, file, path, s);
-  if (s.rank != 2 || s.dims[1] != 3)
-    throw FileError(file, path, "has shape " + shape_text(s) + ", expected [N,3]");
-  if (s.cls != H5T_FLOAT) throw FileError(file, path, "must hold floating-point numbers");
-  check_length(s, file, path, expected_n, n_from);
-  check_fits_in_file(ds.get(), s, file, path);
+  const Handle ds = open_column(parent, name, file, path, expected_n, n_from, true, H5T_FLOAT, s);
   std::vector<Vec3> v(s.dims[0]);
   read_all(ds.get(), H5T_NATIVE_DOUBLE, v.data(), v.size(), file, path);
   return v;

@@ -263,18 +263,10 @@ bool is_cairn_snapshot(const std::string& path) {
   return format && *format == kSnapshotFormat;
 }
 
-Snapshot read_snapshot(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw FileError(path, "", "no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path, "", "not a regular file");
-  if (const auto problem = h5::truncation_problem(path)) throw FileError(path, "", *problem);
-  {
-    h5::QuietErrors quiet;
-    if (H5Fis_hdf5(path.c_str()) <= 0) throw FileError(path, "", "not an HDF5 file");
-  }
-  h5::Handle f = h5::open_file_readonly(path);
-  const hid_t root = f.get();
+namespace {
 
+// The root's `format` and `format_version`: a Cairn snapshot this cairn can read.
+void check_format(hid_t root, const std::string& path) {
   const auto format = h5::read_attr_string(root, "format");
   if (!format)
     throw FileError(path, "/", "no `format` attribute: not a Cairn snapshot (expected format = \"" +
@@ -289,6 +281,77 @@ Snapshot read_snapshot(const std::string& path) {
                         " is newer than this cairn reads (" +
                         std::to_string(kSnapshotFormatVersion) + "); upgrade cairn");
   if (*version < 1) throw FileError(path, "/", "invalid format_version " + std::to_string(*version));
+}
+
+// /cloud: the cloud's mass, radius, heliocentric distance, rotation and its direction.
+CloudInfo read_cloud(hid_t cloud, const std::string& path) {
+  CloudInfo ci;
+  auto need = [&](const char* key, bool positive) {
+    const auto v = h5::read_attr_double(cloud, key);
+    if (!v) throw FileError(path, std::string("/cloud"), std::string("missing attribute ") + key);
+    if (!std::isfinite(*v) || (positive ? !(*v > 0.0) : *v < 0.0))
+      throw FileError(path, std::string("/cloud/") + key,
+                      "is out of range: " + std::to_string(*v) + (positive ? " (must be > 0)" : " (must be >= 0)"));
+    return *v;
+  };
+  ci.mass_kg = need("mass_kg", true);
+  ci.radius_m = need("radius_m", true);
+  ci.a_sun_m = need("a_sun_m", false);
+  ci.f_rotation = need("f_rotation", false);
+  if (const auto dir = h5::read_attr_vec3(cloud, "angular_momentum_direction"))
+    ci.angular_momentum_direction = *dir;
+  else
+    throw FileError(path, "/cloud", "missing attribute angular_momentum_direction [3]");
+  if (!ci.angular_momentum_direction.allFinite())
+    throw FileError(path, "/cloud/angular_momentum_direction", "is not finite");
+  return ci;
+}
+
+// /frame: the rotating Hill frame and its orbital frequency.
+FrameInfo read_frame(hid_t frame, const std::string& path) {
+  const auto type = h5::read_attr_string(frame, "type");
+  if (!type || *type != "hill")
+    throw FileError(path, "/frame", "unknown frame type (expected type = \"hill\")");
+  const auto w = h5::read_attr_double(frame, "orbital_frequency_rad_s");
+  if (!w) throw FileError(path, "/frame", "missing attribute orbital_frequency_rad_s");
+  if (!std::isfinite(*w)) throw FileError(path, "/frame/orbital_frequency_rad_s", "is not finite");
+  return FrameInfo{*w};
+}
+
+// /scene: the scene text the run was started from, its seed, code version and command line.
+SceneRecord read_scene_record(hid_t root, const std::string& path) {
+  auto sg = h5::open_group_if_exists(root, "scene");
+  if (!sg) throw FileError(path, "/scene", "is not a readable group");
+  SceneRecord r;
+  const auto toml = h5::read_attr_string(sg->get(), "toml");
+  if (!toml) throw FileError(path, "/scene", "missing or non-string attribute `toml` (corrupt /scene group)");
+  r.toml = *toml;
+  if (const auto seed = h5::read_attr_int(sg->get(), "seed")) {
+    if (*seed < 0) throw FileError(path, "/scene/seed", "is negative");
+    r.seed = static_cast<std::uint64_t>(*seed);
+  } else {
+    throw FileError(path, "/scene", "missing or non-integer attribute `seed` (corrupt /scene group)");
+  }
+  r.code_version = h5::read_attr_string(sg->get(), "code_version").value_or("");
+  r.command_line = h5::read_attr_string(sg->get(), "command_line").value_or("");
+  return r;
+}
+
+}  // namespace
+
+Snapshot read_snapshot(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw FileError(path, "", "no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path, "", "not a regular file");
+  if (const auto problem = h5::truncation_problem(path)) throw FileError(path, "", *problem);
+  {
+    h5::QuietErrors quiet;
+    if (H5Fis_hdf5(path.c_str()) <= 0) throw FileError(path, "", "not an HDF5 file");
+  }
+  h5::Handle f = h5::open_file_readonly(path);
+  const hid_t root = f.get();
+
+  check_format(root, path);
 
   Snapshot s;
   const auto time = h5::read_attr_double(root, "time_s");
@@ -340,55 +403,10 @@ Snapshot read_snapshot(const std::string& path) {
     check_finite3(is.angular_acceleration_rad_s2, path, "/integrator/angular_acceleration");
     s.integrator = std::move(is);
   }
-  if (auto cg = h5::open_group_if_exists(root, "cloud")) {
-    CloudInfo ci;
-    auto need = [&](const char* key, bool positive) {
-      const auto v = h5::read_attr_double(cg->get(), key);
-      if (!v) throw FileError(path, std::string("/cloud"), std::string("missing attribute ") + key);
-      if (!std::isfinite(*v) || (positive ? !(*v > 0.0) : *v < 0.0))
-        throw FileError(path, std::string("/cloud/") + key,
-                        "is out of range: " + std::to_string(*v) + (positive ? " (must be > 0)" : " (must be >= 0)"));
-      return *v;
-    };
-    ci.mass_kg = need("mass_kg", true);
-    ci.radius_m = need("radius_m", true);
-    ci.a_sun_m = need("a_sun_m", false);
-    ci.f_rotation = need("f_rotation", false);
-    if (const auto dir = h5::read_attr_vec3(cg->get(), "angular_momentum_direction"))
-      ci.angular_momentum_direction = *dir;
-    else
-      throw FileError(path, "/cloud", "missing attribute angular_momentum_direction [3]");
-    if (!ci.angular_momentum_direction.allFinite())
-      throw FileError(path, "/cloud/angular_momentum_direction", "is not finite");
-    s.cloud = ci;
-  }
-  if (auto fg = h5::open_group_if_exists(root, "frame")) {
-    const auto type = h5::read_attr_string(fg->get(), "type");
-    if (!type || *type != "hill")
-      throw FileError(path, "/frame", "unknown frame type (expected type = \"hill\")");
-    const auto w = h5::read_attr_double(fg->get(), "orbital_frequency_rad_s");
-    if (!w) throw FileError(path, "/frame", "missing attribute orbital_frequency_rad_s");
-    if (!std::isfinite(*w)) throw FileError(path, "/frame/orbital_frequency_rad_s", "is not finite");
-    s.frame = FrameInfo{*w};
-  }
+  if (auto cg = h5::open_group_if_exists(root, "cloud")) s.cloud = read_cloud(cg->get(), path);
+  if (auto fg = h5::open_group_if_exists(root, "frame")) s.frame = read_frame(fg->get(), path);
   if (auto pg = h5::open_group_if_exists(root, "provenance")) s.provenance = read_provenance(pg->get());
-  if (h5::exists(root, "scene")) {
-    auto sg = h5::open_group_if_exists(root, "scene");
-    if (!sg) throw FileError(path, "/scene", "is not a readable group");
-    SceneRecord r;
-    const auto toml = h5::read_attr_string(sg->get(), "toml");
-    if (!toml) throw FileError(path, "/scene", "missing or non-string attribute `toml` (corrupt /scene group)");
-    r.toml = *toml;
-    if (const auto seed = h5::read_attr_int(sg->get(), "seed")) {
-      if (*seed < 0) throw FileError(path, "/scene/seed", "is negative");
-      r.seed = static_cast<std::uint64_t>(*seed);
-    } else {
-      throw FileError(path, "/scene", "missing or non-integer attribute `seed` (corrupt /scene group)");
-    }
-    r.code_version = h5::read_attr_string(sg->get(), "code_version").value_or("");
-    r.command_line = h5::read_attr_string(sg->get(), "command_line").value_or("");
-    s.scene = std::move(r);
-  }
+  if (h5::exists(root, "scene")) s.scene = read_scene_record(root, path);
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "core/text.hpp"
 
+#include <ctime>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -46,6 +48,15 @@ std::string escape_markup(const std::string& s) {
     else out += c;
   }
   return out;
+}
+
+std::string utc_now_text() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::ostringstream out;
+  out << std::put_time(&utc, "%Y-%m-%dT%H:%M:%SZ");
+  return out.str();
 }
 
 }  // namespace cairn

@@ -1,6 +1,8 @@
 #pragma once
 // Small text helpers shared by the libraries and the command line: one home for each.
+#include <cstddef>
 #include <string>
+#include <utility>
 
 #include "core/particles.hpp"
 
@@ -16,5 +18,26 @@ std::string trim(const std::string& s);
 
 // `s` with & < > " written as entities, for HTML and XML text and attribute values.
 std::string escape_markup(const std::string& s);
+
+// The current time in UTC as ISO 8601, "2026-12-15T13:46:49Z" (provenance records).
+std::string utc_now_text();
+
+// The name of an enum value, looked up in that enum's one table of {value, name} pairs;
+// "unknown" for a value the table lacks (an integer cast to the enum).
+template <class E, std::size_t N>
+const char* enum_name(E value, const std::pair<E, const char*> (&names)[N]) {
+  for (const auto& [e, name] : names)
+    if (e == value) return name;
+  return "unknown";
+}
+
+// The same for a table of several names per value: entries with a member `value` and the
+// name in member `name` ("unknown" for a value the table lacks).
+template <class E, class Entry, std::size_t N>
+const char* enum_name(E value, const Entry (&table)[N], const char* Entry::*name) {
+  for (const Entry& e : table)
+    if (e.value == value) return e.*name;
+  return "unknown";
+}
 
 }  // namespace cairn

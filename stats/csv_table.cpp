@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace cairn::stats {
 
@@ -39,13 +40,6 @@ std::vector<std::string> split_csv_line(const std::string& line, const std::stri
   if (quoted) throw FileError(path, "row " + std::to_string(row), "unterminated quoted cell");
   cells.push_back(cell);
   return cells;
-}
-
-std::string trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  const auto last = s.find_last_not_of(" \t\r");
-  return s.substr(first, last - first + 1);
 }
 
 std::string where(const CsvTable& table, std::size_t row, std::size_t column) {

@@ -126,4 +126,17 @@ struct Detection {
   std::uint64_t where = 0;
 };
 
+// The detection of a file too short to hold its format's header ("file has 9 bytes, fewer
+// than the 16-byte ss header"), or nullopt when it is long enough.
+template <class Layout>
+std::optional<Detection<Layout>> shorter_than_header(std::uint64_t size, std::uint64_t header_bytes,
+                                                     const std::string& format) {
+  if (size >= header_bytes) return std::nullopt;
+  Detection<Layout> d;
+  d.reason = "file has " + std::to_string(size) + " bytes, fewer than the " + std::to_string(header_bytes) +
+             "-byte " + format + " header";
+  d.where = size;
+  return d;
+}
+
 }  // namespace cairn::formats

@@ -48,17 +48,11 @@ std::string size_mismatch(std::uint64_t size, std::uint64_t header, std::uint64_
   return s;
 }
 
-using SsDetection = formats::Detection<SsLayout>;
-
-SsDetection detect(std::span<const std::uint8_t> bytes) {
-  SsDetection d;
-  const ByteReader r(bytes, "");
+Detection<SsLayout> detect(std::span<const std::uint8_t> bytes) {
   const std::uint64_t size = bytes.size();
-  if (size < kSsHeaderBytes) {
-    d.reason = "file has " + std::to_string(size) + " bytes, fewer than the 16-byte ss header";
-    d.where = size;
-    return d;
-  }
+  if (auto too_short = shorter_than_header<SsLayout>(size, kSsHeaderBytes, "ss")) return *too_short;
+  Detection<SsLayout> d;
+  const ByteReader r(bytes, "");
   // Signature: a known magic number at offset 12, XDR (big-endian) first.
   std::vector<std::string> mismatches;
   std::uint64_t best_gap = std::numeric_limits<std::uint64_t>::max();
@@ -124,7 +118,7 @@ SsDetection detect(std::span<const std::uint8_t> bytes) {
 }  // namespace
 
 SsProbe probe_ss(std::span<const std::uint8_t> bytes) {
-  const SsDetection d = detect(bytes);
+  const Detection<SsLayout> d = detect(bytes);
   SsProbe p;
   p.matched = d.layout.has_value();
   p.signature = d.signature;
@@ -133,7 +127,7 @@ SsProbe probe_ss(std::span<const std::uint8_t> bytes) {
 }
 
 SsFile parse_ss(std::span<const std::uint8_t> bytes, const std::string& file) {
-  const SsDetection d = detect(bytes);
+  const Detection<SsLayout> d = detect(bytes);
   if (!d.layout)
     throw FileError(file, "offset " + std::to_string(d.where), "not a valid PKDGRAV ss file: " + d.reason);
   const SsLayout& L = *d.layout;

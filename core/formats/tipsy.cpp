@@ -28,17 +28,11 @@ std::uint64_t expected_size(const Counts& c, bool dp, bool dv) {
          c.n_dark * (kTipsyDarkBytes + extra) + c.n_star * (kTipsyStarBytes + extra);
 }
 
-using TipsyDetection = formats::Detection<TipsyLayout>;
-
-TipsyDetection detect(std::span<const std::uint8_t> bytes) {
-  TipsyDetection d;
-  const ByteReader r(bytes, "");
+Detection<TipsyLayout> detect(std::span<const std::uint8_t> bytes) {
   const std::uint64_t size = bytes.size();
-  if (size < kTipsyHeaderBytes) {
-    d.reason = "file has " + std::to_string(size) + " bytes, fewer than the 32-byte tipsy header";
-    d.where = size;
-    return d;
-  }
+  if (auto too_short = shorter_than_header<TipsyLayout>(size, kTipsyHeaderBytes, "tipsy")) return *too_short;
+  Detection<TipsyLayout> d;
+  const ByteReader r(bytes, "");
   // Byte order from ndim (1..3), big-endian ("standard", XDR) first.
   std::optional<ByteOrder> order;
   for (const ByteOrder o : {ByteOrder::big, ByteOrder::little}) {
@@ -179,12 +173,12 @@ std::size_t implausible_values(const TipsyFile& t) {
 }  // namespace
 
 TipsyProbe probe_tipsy(std::span<const std::uint8_t> bytes) {
-  const TipsyDetection d = detect(bytes);
+  const Detection<TipsyLayout> d = detect(bytes);
   return TipsyProbe{d.layout.has_value(), d.signature, d.reason};
 }
 
 TipsyFile parse_tipsy(std::span<const std::uint8_t> bytes, const std::string& file) {
-  const TipsyDetection d = detect(bytes);
+  const Detection<TipsyLayout> d = detect(bytes);
   if (!d.layout)
     throw FileError(file, "offset " + std::to_string(d.where), "not a valid tipsy file: " + d.reason);
   const TipsyLayout& L = *d.layout;
