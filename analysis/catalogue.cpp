@@ -5,9 +5,11 @@
 #include <exception>
 #include <functional>
 #include <string>
+#include <utility>
 
 #include "analysis/aggregate_shape.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 
 namespace cairn {
@@ -24,21 +26,16 @@ std::string binary_category(double m1, double m2, double cloud_mass,
 }
 
 const char* hill_cut_name(HillCut c) {
-  switch (c) {
-    case HillCut::if_tides: return "if-tides";
-    case HillCut::always: return "always";
-    case HillCut::never: return "never";
-  }
-  return "unknown";
+  static constexpr std::pair<HillCut, const char*> names[] = {
+      {HillCut::if_tides, "if-tides"}, {HillCut::always, "always"}, {HillCut::never, "never"}};
+  return enum_name(c, names);
 }
 
 const char* planetesimal_criterion_name(PlanetesimalCriterion c) {
-  switch (c) {
-    case PlanetesimalCriterion::particles: return "particles";
-    case PlanetesimalCriterion::mass: return "mass";
-    case PlanetesimalCriterion::both: return "both";
-  }
-  return "unknown";
+  static constexpr std::pair<PlanetesimalCriterion, const char*> names[] = {
+      {PlanetesimalCriterion::particles, "particles"}, {PlanetesimalCriterion::mass, "mass"},
+      {PlanetesimalCriterion::both, "both"}};
+  return enum_name(c, names);
 }
 
 bool is_planetesimal(std::size_t n_particles, double mass_kg, const AnalysisParams& params) {
@@ -194,14 +191,15 @@ std::vector<int> list_systems(const Hierarchy& H, const std::vector<Body>& bodie
   // Members: leaves and bouncing groups (the top-most bouncing node of a group).
   auto is_member = [&](int node) { return H.nodes[node].is_leaf() || H.nodes[node].bouncing; };
   auto structure = [&](int node) { return structure_of(H, bodies, node); };
-  auto bouncing_row = [&](int node, int system_id) {
+  // The orbit of node's primary and secondary about each other, in system `system_id`.
+  auto orbit_row = [&](int node, int system_id, int level) {
     const HierarchyNode& N = H.nodes[node];
     const HierarchyNode& A = H.nodes[N.primary];
     const HierarchyNode& B = H.nodes[N.secondary];
     OrbitRecord o;
     o.system_id = system_id;
-    o.node = -1;
-    o.level = -1;
+    o.node = level < 0 ? -1 : node;
+    o.level = level;
     o.primary_id = A.key;
     o.secondary_id = B.key;
     for (std::uint32_t b : A.bodies) o.primary_members.push_back(bodies[b].id);
@@ -211,8 +209,13 @@ std::vector<int> list_systems(const Hierarchy& H, const std::vector<Body>& bodie
     o.orbit = N.orbit;
     o.r_hill_m = N.r_hill_m;
     o.energy_J = N.energy_J;
-    o.bouncing = true;
     o.category = binary_category(o.m1_kg, o.m2_kg, cloud.mass_kg, params.categories);
+    return o;
+  };
+  // A pairing inside a bouncing group (no level: not a mutual orbit of the system).
+  auto bouncing_row = [&](int node, int system_id) {
+    OrbitRecord o = orbit_row(node, system_id, -1);
+    o.bouncing = true;
     return o;
   };
   std::vector<OrbitRecord> bouncing_rows;
@@ -254,25 +257,10 @@ std::vector<int> list_systems(const Hierarchy& H, const std::vector<Body>& bodie
         }
         return;
       }
-      const HierarchyNode& A = H.nodes[N.primary];
-      const HierarchyNode& B = H.nodes[N.secondary];
-      OrbitRecord o;
-      o.system_id = sys.system_id;
-      o.node = node;
-      o.level = level;
-      o.primary_id = A.key;
-      o.secondary_id = B.key;
-      for (std::uint32_t b : A.bodies) o.primary_members.push_back(bodies[b].id);
-      for (std::uint32_t b : B.bodies) o.secondary_members.push_back(bodies[b].id);
-      o.m1_kg = A.mass_kg;
-      o.m2_kg = B.mass_kg;
-      o.orbit = N.orbit;
-      o.r_hill_m = N.r_hill_m;
-      o.energy_J = N.energy_J;
+      OrbitRecord o = orbit_row(node, sys.system_id, level);
       if (N.parent >= 0)
         o.mutual_inclination_deg =
             angle_between_rad(N.orbit.h_m2_s, H.nodes[N.parent].orbit.h_m2_s) * kRadToDeg;
-      o.category = binary_category(o.m1_kg, o.m2_kg, cloud.mass_kg, params.categories);
       cat.orbits.push_back(o);
       walk(N.primary, level + 1);
       walk(N.secondary, level + 1);

@@ -125,43 +125,47 @@ std::string systems_csv(const Catalogue& c) {
 
 namespace {
 std::string period_h(const OrbitalElements& o) { return csv_number(o.period_s / units::hour_s); }
+
+// `header`, then one row per record, written by row(r, record, record.orbit).
+template <class WriteRow>
+std::string orbit_table(const char* header, const std::vector<OrbitRecord>& records, WriteRow row) {
+  std::string out = header;
+  for (const OrbitRecord& b : records) {
+    Row r;
+    row(r, b, b.orbit);
+    out += r.str();
+  }
+  return out;
+}
 }  // namespace
 
 std::string binaries_csv(const Catalogue& c) {
-  std::string out =
+  const char* header =
       "system_id,primary_id,secondary_id,m1_kg,m2_kg,a_km,e,i_deg,a_over_RHill,periapsis_km,"
       "bouncing,category,mass_ratio,mass_fraction,Omega_deg,omega_deg,period_h,apoapsis_km,"
       "energy_J,primary_members,secondary_members,orbit_flags\n";
-  for (const OrbitRecord& b : c.binaries) {
-    const OrbitalElements& o = b.orbit;
-    Row r;
+  return orbit_table(header, c.binaries, [&](Row& r, const OrbitRecord& b, const OrbitalElements& o) {
     r << b.system_id << b.primary_id << b.secondary_id << b.m1_kg << b.m2_kg << o.a_m / units::km_m
       << o.e << o.i_rad * kDeg << o.a_m / b.r_hill_m << o.periapsis_m / units::km_m
       << (b.bouncing ? 1 : 0) << b.category << b.m2_kg / b.m1_kg
       << (b.m1_kg + b.m2_kg) / c.cloud.mass_kg << o.Omega_rad * kDeg << o.omega_rad * kDeg
       << period_h(o) << o.apoapsis_m / units::km_m << b.energy_J << ids(b.primary_members)
       << ids(b.secondary_members) << orbit_flags(o);
-    out += r.str();
-  }
-  return out;
+  });
 }
 
 std::string orbits_csv(const Catalogue& c) {
-  std::string out =
+  const char* header =
       "system_id,level,primary_id,secondary_id,primary_members,secondary_members,m1_kg,m2_kg,"
       "a_km,e,i_deg,Omega_deg,omega_deg,f_deg,a_over_RHill,periapsis_km,apoapsis_km,period_h,"
       "energy_J,mutual_inclination_deg,category,orbit_flags\n";
-  for (const OrbitRecord& b : c.orbits) {
-    const OrbitalElements& o = b.orbit;
-    Row r;
+  return orbit_table(header, c.orbits, [](Row& r, const OrbitRecord& b, const OrbitalElements& o) {
     r << b.system_id << b.level << b.primary_id << b.secondary_id << ids(b.primary_members)
       << ids(b.secondary_members) << b.m1_kg << b.m2_kg << o.a_m / units::km_m << o.e
       << o.i_rad * kDeg << o.Omega_rad * kDeg << o.omega_rad * kDeg << o.f_rad * kDeg
       << o.a_m / b.r_hill_m << o.periapsis_m / units::km_m << o.apoapsis_m / units::km_m
       << period_h(o) << b.energy_J << opt(b.mutual_inclination_deg) << b.category << orbit_flags(o);
-    out += r.str();
-  }
-  return out;
+  });
 }
 
 std::string summary_csv(const Catalogue& c) {

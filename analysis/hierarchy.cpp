@@ -7,8 +7,10 @@
 #include <queue>
 #include <string>
 #include <unordered_set>
+#include <utility>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace cairn {
 
@@ -49,38 +51,34 @@ double pair_energy_J(const HierarchyNode& x, const HierarchyNode& y, double G) {
 }  // namespace
 
 const char* pair_order_name(PairOrder o) {
-  switch (o) {
-    case PairOrder::shortest_period: return "shortest-period";
-    case PairOrder::most_bound: return "most-bound";
-  }
-  return "unknown";
+  static constexpr std::pair<PairOrder, const char*> names[] = {
+      {PairOrder::shortest_period, "shortest-period"}, {PairOrder::most_bound, "most-bound"}};
+  return enum_name(o, names);
 }
 
-const char* pair_criterion_name(PairVerdict v) {
-  switch (v) {
-    case PairVerdict::merged: return "";
-    case PairVerdict::coincident: return "two-body";
-    case PairVerdict::outside_hill: return "hill";
-    case PairVerdict::bouncing: return "contact";
-    case PairVerdict::over_cap: return "max-multiplicity";
-    case PairVerdict::unstable: return "mardling-aarseth-2001";
-    case PairVerdict::transient: return "persistence";
-  }
-  return "unknown";
-}
+namespace {
 
-const char* pair_verdict_name(PairVerdict v) {
-  switch (v) {
-    case PairVerdict::merged: return "merged";
-    case PairVerdict::coincident: return "coincident";
-    case PairVerdict::outside_hill: return "outside-hill";
-    case PairVerdict::bouncing: return "bouncing";
-    case PairVerdict::over_cap: return "over-cap";
-    case PairVerdict::unstable: return "unstable";
-    case PairVerdict::transient: return "transient";
-  }
-  return "unknown";
-}
+// Each verdict's name and the criterion that gave it (empty for a merge).
+struct VerdictNames {
+  PairVerdict value;
+  const char* name;
+  const char* criterion;
+};
+constexpr VerdictNames kVerdictNames[] = {
+    {PairVerdict::merged, "merged", ""},
+    {PairVerdict::coincident, "coincident", "two-body"},
+    {PairVerdict::outside_hill, "outside-hill", "hill"},
+    {PairVerdict::bouncing, "bouncing", "contact"},
+    {PairVerdict::over_cap, "over-cap", "max-multiplicity"},
+    {PairVerdict::unstable, "unstable", "mardling-aarseth-2001"},
+    {PairVerdict::transient, "transient", "persistence"},
+};
+
+}  // namespace
+
+const char* pair_criterion_name(PairVerdict v) { return enum_name(v, kVerdictNames, &VerdictNames::criterion); }
+
+const char* pair_verdict_name(PairVerdict v) { return enum_name(v, kVerdictNames, &VerdictNames::name); }
 
 void validate(const HierarchyParams& p) {
   auto positive = [](double x, const char* name) {
@@ -127,33 +125,98 @@ std::uint32_t largest_body(const HierarchyNode& n, std::span<const Body> bodies)
 // A side that acts as one body: a leaf or a bouncing group.
 bool is_body(const HierarchyNode& n) { return n.is_leaf() || n.bouncing; }
 
+// The leaves, one per body in input order. Throws Error on a duplicate id, a mass that is not
+// finite and > 0, or a non-finite position, velocity or radius.
+std::vector<HierarchyNode> leaf_nodes(std::span<const Body> bodies) {
+  std::vector<HierarchyNode> leaves;
+  std::unordered_set<std::uint32_t> seen;
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const Body& b = bodies[k];
+    if (!seen.insert(b.id).second) throw Error("build_hierarchy: duplicate body id " + std::to_string(b.id));
+    if (!(b.mass_kg > 0.0) || !std::isfinite(b.mass_kg) || !b.position_m.allFinite() ||
+        !b.velocity_m_s.allFinite() || !std::isfinite(b.radius_m))
+      throw Error("build_hierarchy: body " + std::to_string(b.id) +
+                  " has a non-positive mass or a non-finite state");
+    leaves.push_back(HierarchyNode{.key = b.id,
+                                   .radius_m = b.radius_m,
+                                   .mass_kg = b.mass_kg,
+                                   .position_m = b.position_m,
+                                   .velocity_m_s = b.velocity_m_s,
+                                   .bodies = {static_cast<std::uint32_t>(k)}});
+  }
+  return leaves;
+}
+
+struct StabilityMiss {
+  bool stable = true;
+  double ratio, limit;  // a_out (1 - e_out) / a_in and its Mardling-Aarseth limit, where unstable
+};
+
+// The Mardling-Aarseth (2001) test of the new outer orbit `outer` (total mass m) against the
+// inner orbit of each side that is already a system; the last side that fails it.
+StabilityMiss unstable_inner_orbit(const HierarchyNode& P, const HierarchyNode& S, double m,
+                                   const OrbitalElements& outer, const HierarchyParams& params) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  StabilityMiss miss{true, nan, nan};
+  for (const HierarchyNode* inner : {&P, &S}) {
+    const HierarchyNode& I = *inner;
+    if (is_body(I)) continue;
+    const double other_mass = m - I.mass_kg;
+    const double i_mut = angle_between_rad(I.orbit.h_m2_s, outer.h_m2_s);
+    if (!mardling_aarseth_stable(I.orbit.a_m, outer.a_m, outer.e, other_mass / I.mass_kg, i_mut,
+                                 params.ma_coefficient, params.ma_inclination_factor)) {
+      const double e = outer.e;
+      miss.stable = false;
+      miss.ratio = outer.a_m * (1.0 - e) / I.orbit.a_m;
+      miss.limit = e < 1.0 ? params.ma_coefficient *
+                                 std::pow((1.0 + other_mass / I.mass_kg) * (1.0 + e) / std::sqrt(1.0 - e), 0.4) *
+                                 (1.0 - params.ma_inclination_factor * i_mut / units::pi)
+                           : nan;
+    }
+  }
+  return miss;
+}
+
+// The centre-of-mass node of primary P (node p) and secondary S (node s), bound on rec's orbit.
+HierarchyNode merged_node(int p, int s, const HierarchyNode& P, const HierarchyNode& S, const RejectedPair& rec,
+                          int members, bool bouncing, std::span<const Body> bodies) {
+  const Vec3 dr = S.position_m - P.position_m;
+  const Vec3 dv = S.velocity_m_s - P.velocity_m_s;
+  const double m = P.mass_kg + S.mass_kg;
+  HierarchyNode node;
+  node.primary = p;
+  node.secondary = s;
+  node.key = std::min(P.key, S.key);
+  node.multiplicity = members;
+  node.n_bodies = P.n_bodies + S.n_bodies;
+  node.bouncing = bouncing;
+  if (bouncing) {
+    // Extent of the group: each side's radius plus its distance from the centre of
+    // mass at apoapsis, (m_other/M) Q.
+    const double Q = rec.orbit.apoapsis_m;
+    node.radius_m = std::max(P.radius_m + (S.mass_kg / m) * Q, S.radius_m + (P.mass_kg / m) * Q);
+  }
+  node.mass_kg = m;
+  node.position_m = P.position_m + (S.mass_kg / m) * dr;
+  node.velocity_m_s = P.velocity_m_s + (S.mass_kg / m) * dv;
+  node.bodies = P.bodies;
+  node.bodies.insert(node.bodies.end(), S.bodies.begin(), S.bodies.end());
+  std::sort(node.bodies.begin(), node.bodies.end(),
+            [&](std::uint32_t x, std::uint32_t y) { return bodies[x].id < bodies[y].id; });
+  node.orbit = rec.orbit;
+  node.energy_J = rec.energy_J;
+  node.r_hill_m = rec.r_hill_m;
+  return node;
+}
+
 }  // namespace
 
 Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& params) {
   validate(params);
   Hierarchy h;
   const std::size_t n = bodies.size();
+  h.nodes = leaf_nodes(bodies);
   h.nodes.reserve(2 * n);
-  {
-    std::unordered_set<std::uint32_t> seen;
-    for (std::size_t k = 0; k < n; ++k) {
-      const Body& b = bodies[k];
-      if (!seen.insert(b.id).second)
-        throw Error("build_hierarchy: duplicate body id " + std::to_string(b.id));
-      if (!(b.mass_kg > 0.0) || !std::isfinite(b.mass_kg) || !b.position_m.allFinite() ||
-          !b.velocity_m_s.allFinite() || !std::isfinite(b.radius_m))
-        throw Error("build_hierarchy: body " + std::to_string(b.id) +
-                    " has a non-positive mass or a non-finite state");
-      HierarchyNode leaf;
-      leaf.key = b.id;
-      leaf.mass_kg = b.mass_kg;
-      leaf.position_m = b.position_m;
-      leaf.velocity_m_s = b.velocity_m_s;
-      leaf.radius_m = b.radius_m;
-      leaf.bodies = {static_cast<std::uint32_t>(k)};
-      h.nodes.push_back(std::move(leaf));
-    }
-  }
   std::vector<char> alive(n, 1);
   std::priority_queue<Candidate, std::vector<Candidate>, LaterCandidate> queue;
   auto consider = [&](int a, int b) {
@@ -186,12 +249,11 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
     const Vec3 dr = S.position_m - P.position_m;
     const Vec3 dv = S.velocity_m_s - P.velocity_m_s;
     const double m = P.mass_kg + S.mass_kg;
-    RejectedPair rec;
-    rec.primary = p;
-    rec.secondary = s;
-    rec.energy_J = pair_energy_J(P, S, params.G);
-    rec.orbit = orbital_elements(params.G * m, dr, dv, params.reference_axis);
-    rec.r_hill_m = hill_radius_m(m, params.a_sun_m, params.M_sun_kg);
+    RejectedPair rec{.primary = p,
+                     .secondary = s,
+                     .energy_J = pair_energy_J(P, S, params.G),
+                     .r_hill_m = hill_radius_m(m, params.a_sun_m, params.M_sun_kg),
+                     .orbit = orbital_elements(params.G * m, dr, dv, params.reference_axis)};
     auto reject = [&](PairVerdict v, double measured, double limit, std::string detail) {
       rec.verdict = v;
       rec.measured = measured;
@@ -219,28 +281,10 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
       continue;
     }
     if (params.check_stability && !bouncing) {
-      // Each side that is already a system is the inner binary of the new outer orbit.
-      bool stable = true;
-      double worst_ratio = nan, worst_limit = nan;
-      for (int inner : {p, s}) {
-        const HierarchyNode& I = h.nodes[inner];
-        if (is_body(I)) continue;
-        const double other_mass = m - I.mass_kg;
-        const double i_mut = angle_between_rad(I.orbit.h_m2_s, rec.orbit.h_m2_s);
-        if (!mardling_aarseth_stable(I.orbit.a_m, rec.orbit.a_m, rec.orbit.e, other_mass / I.mass_kg,
-                                     i_mut, params.ma_coefficient, params.ma_inclination_factor)) {
-          stable = false;
-          const double e = rec.orbit.e;
-          worst_ratio = rec.orbit.a_m * (1.0 - e) / I.orbit.a_m;
-          worst_limit = e < 1.0 ? params.ma_coefficient *
-                                      std::pow((1.0 + other_mass / I.mass_kg) * (1.0 + e) / std::sqrt(1.0 - e), 0.4) *
-                                      (1.0 - params.ma_inclination_factor * i_mut / units::pi)
-                                : nan;
-        }
-      }
-      if (!stable) {
-        reject(PairVerdict::unstable, worst_ratio, worst_limit,
-               "a_out(1-e_out)/a_in = " + fmt(worst_ratio) + " <= " + fmt(worst_limit) +
+      const StabilityMiss miss = unstable_inner_orbit(P, S, m, rec.orbit, params);
+      if (!miss.stable) {
+        reject(PairVerdict::unstable, miss.ratio, miss.limit,
+               "a_out(1-e_out)/a_in = " + fmt(miss.ratio) + " <= " + fmt(miss.limit) +
                    (rec.orbit.e >= 1.0 ? " (e_out >= 1)" : ""));
         continue;
       }
@@ -251,30 +295,7 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
         continue;
       }
     }
-    // Merge into a centre-of-mass node.
-    HierarchyNode node;
-    node.primary = p;
-    node.secondary = s;
-    node.key = std::min(P.key, S.key);
-    node.multiplicity = members;
-    node.n_bodies = P.n_bodies + S.n_bodies;
-    node.bouncing = bouncing;
-    if (bouncing) {
-      // Extent of the group: each side's radius plus its distance from the centre of
-      // mass at apoapsis, (m_other/M) Q.
-      const double Q = rec.orbit.apoapsis_m;
-      node.radius_m = std::max(P.radius_m + (S.mass_kg / m) * Q, S.radius_m + (P.mass_kg / m) * Q);
-    }
-    node.mass_kg = m;
-    node.position_m = P.position_m + (S.mass_kg / m) * dr;
-    node.velocity_m_s = P.velocity_m_s + (S.mass_kg / m) * dv;
-    node.bodies = P.bodies;
-    node.bodies.insert(node.bodies.end(), S.bodies.begin(), S.bodies.end());
-    std::sort(node.bodies.begin(), node.bodies.end(),
-              [&](std::uint32_t x, std::uint32_t y) { return bodies[x].id < bodies[y].id; });
-    node.orbit = rec.orbit;
-    node.energy_J = rec.energy_J;
-    node.r_hill_m = rec.r_hill_m;
+    HierarchyNode node = merged_node(p, s, P, S, rec, members, bouncing, bodies);
     const int id = static_cast<int>(h.nodes.size());
     h.nodes[p].parent = id;
     h.nodes[s].parent = id;

@@ -7,35 +7,34 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 
 namespace cairn {
 
-const char* spin_state_name(SpinState s) {
-  switch (s) {
-    case SpinState::pa_short: return "PA";
-    case SpinState::sam: return "SAM";
-    case SpinState::separatrix: return "separatrix";
-    case SpinState::lam: return "LAM";
-    case SpinState::pa_long: return "PA-long";
-    case SpinState::isotropic: return "isotropic";
-    case SpinState::non_rotating: return "non-rotating";
-  }
-  return "unknown";
-}
+namespace {
 
-const char* rotation_mode_name(SpinState s) {
-  switch (s) {
-    case SpinState::pa_short:
-    case SpinState::sam: return "SAM";
-    case SpinState::separatrix: return "separatrix";
-    case SpinState::lam:
-    case SpinState::pa_long: return "LAM";
-    case SpinState::isotropic: return "isotropic";
-    case SpinState::non_rotating: return "none";
-  }
-  return "unknown";
-}
+// Each state's name and its rotation mode (the paper's SAM / LAM / ... column).
+struct SpinStateNames {
+  SpinState value;
+  const char* name;
+  const char* mode;
+};
+constexpr SpinStateNames kSpinStateNames[] = {
+    {SpinState::pa_short, "PA", "SAM"},
+    {SpinState::sam, "SAM", "SAM"},
+    {SpinState::separatrix, "separatrix", "separatrix"},
+    {SpinState::lam, "LAM", "LAM"},
+    {SpinState::pa_long, "PA-long", "LAM"},
+    {SpinState::isotropic, "isotropic", "isotropic"},
+    {SpinState::non_rotating, "non-rotating", "none"},
+};
+
+}  // namespace
+
+const char* spin_state_name(SpinState s) { return enum_name(s, kSpinStateNames, &SpinStateNames::name); }
+
+const char* rotation_mode_name(SpinState s) { return enum_name(s, kSpinStateNames, &SpinStateNames::mode); }
 
 SpinState classify_rotation(const Eigen::Vector3d& I, bool l_is_zero, double I_d,
                             const SpinParams& params) {
