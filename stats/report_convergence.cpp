@@ -91,6 +91,16 @@ double binaries_above(const RunData& r, double mass_kg) {
   return static_cast<double>(systems.size());
 }
 
+// Bodies, and systems with a binary, of at least `reference_particles` reference particles.
+template <double reference_particles>
+std::optional<double> bodies_above(const RunData& r) {
+  return count_above(r, reference_particles * reference_particle_mass_kg(r));
+}
+template <double reference_particles>
+std::optional<double> binaries_above(const RunData& r) {
+  return binaries_above(r, reference_particles * reference_particle_mass_kg(r));
+}
+
 struct Outcome {
   const char* name;     // the `outcome` column
   const char* label;    // report.md column
@@ -103,22 +113,10 @@ const Outcome kOutcomes[] = {
        const AggregateRow* a = largest_aggregate(r);
        return a ? a->mass_kg / r.cloud_mass_kg : 0.0;
      }},
-    {"n_above_10_reference_particles", "bodies ≥ 10 m_ref",
-     [](const RunData& r) -> std::optional<double> {
-       return count_above(r, kSmallBodyReferenceParticles * reference_particle_mass_kg(r));
-     }},
-    {"n_above_100_reference_particles", "bodies ≥ 100 m_ref",
-     [](const RunData& r) -> std::optional<double> {
-       return count_above(r, kLargeBodyReferenceParticles * reference_particle_mass_kg(r));
-     }},
-    {"n_above_1000_reference_particles", "bodies ≥ 1000 m_ref",
-     [](const RunData& r) -> std::optional<double> {
-       return count_above(r, kResolvedBodyReferenceParticles * reference_particle_mass_kg(r));
-     }},
-    {"binaries_above_10_reference_particles", "binaries, m2 ≥ 10 m_ref",
-     [](const RunData& r) -> std::optional<double> {
-       return binaries_above(r, kSmallBodyReferenceParticles * reference_particle_mass_kg(r));
-     }},
+    {"n_above_10_reference_particles", "bodies ≥ 10 m_ref", bodies_above<kSmallBodyReferenceParticles>},
+    {"n_above_100_reference_particles", "bodies ≥ 100 m_ref", bodies_above<kLargeBodyReferenceParticles>},
+    {"n_above_1000_reference_particles", "bodies ≥ 1000 m_ref", bodies_above<kResolvedBodyReferenceParticles>},
+    {"binaries_above_10_reference_particles", "binaries, m2 ≥ 10 m_ref", binaries_above<kSmallBodyReferenceParticles>},
     {"largest_period_h", "period of the largest (h)",
      [](const RunData& r) -> std::optional<double> {
        const AggregateRow* a = largest_aggregate(r);
@@ -221,11 +219,127 @@ std::string mean_sd(const PointStat& s) {
   return out;
 }
 
+using RunsByPoint = std::map<LadderPoint, std::vector<const RunData*>>;
+
+struct ConvergenceRows {
+  std::vector<Row> table, figure, extrapolation;
+};
+
+// Per point of a ladder: each outcome's statistics over the point's runs, and the wall time
+// per run and in all (where the runs' diagnostics have it).
+struct PointOutcomes {
+  std::map<LadderPoint, std::vector<PointStat>> stats;
+  std::map<LadderPoint, std::optional<double>> wall_mean, wall_total;
+};
+
+PointOutcomes point_outcomes(const std::vector<LadderPoint>& pts, const RunsByPoint& points) {
+  PointOutcomes out;
+  for (const auto& p : pts) {
+    const auto& runs = points.at(p);
+    for (const Outcome& o : kOutcomes) {
+      std::vector<double> v;
+      for (const auto* r : runs)
+        if (const auto x = o.of(*r)) v.push_back(*x);
+      out.stats[p].push_back(point_stat(v));
+    }
+    std::vector<double> walls;
+    for (const auto* r : runs)
+      if (r->accuracy && r->accuracy->wall_s) walls.push_back(*r->accuracy->wall_s);
+    if (!walls.empty()) {
+      double total = 0.0;
+      for (double x : walls) total += x;
+      out.wall_total[p] = total;
+      out.wall_mean[p] = total / static_cast<double>(walls.size());
+    }
+  }
+  return out;
+}
+
+// The extrapolation of every outcome along an N ladder, with its rows appended.
+std::vector<Extrapolation> extrapolations(const std::string& suite, const std::vector<LadderPoint>& pts,
+                                          PointOutcomes& o, double n_ref, ConvergenceRows& rows) {
+  std::vector<Extrapolation> out(std::size(kOutcomes));
+  for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
+    std::vector<std::pair<double, PointStat>> by_n;
+    for (const auto& p : pts)
+      if (p.n_particles != kAbsent) by_n.push_back({p.n_particles, o.stats[p][k]});
+    std::sort(by_n.begin(), by_n.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out[k] = extrapolate(by_n, n_ref);
+    const Extrapolation& e = out[k];
+    rows.extrapolation.push_back({suite, kOutcomes[k].name, std::to_string(by_n.size()), e.justified ? "1" : "0",
+                                  num(n_ref), num(e.value), num(e.uncertainty), num(e.slope), num(e.chi2_per_dof),
+                                  e.reason});
+  }
+  return out;
+}
+
+// One suite's ladder along the `varying` axes: its rows appended, its report.md text returned.
+std::string ladder_section(const std::string& suite, const std::vector<LadderPoint>& pts,
+                           const std::vector<const Axis*>& varying, const RunsByPoint& points, double n_ref,
+                           ConvergenceRows& rows) {
+  std::string axis_name;
+  for (const auto* a : varying) axis_name += (axis_name.empty() ? "" : "+") + std::string(a->name);
+  const bool n_ladder = varying.size() == 1 && varying.front()->member == &LadderPoint::n_particles;
+  PointOutcomes o = point_outcomes(pts, points);
+  // Extrapolations (the N ladder only).
+  const std::vector<Extrapolation> extrapolated =
+      n_ladder ? extrapolations(suite, pts, o, n_ref, rows) : std::vector<Extrapolation>(std::size(kOutcomes));
+
+  std::set<std::size_t> seeds;
+  std::set<double> resolutions;
+  Row md_header = {std::string(axis_name), "runs"};
+  for (const Outcome& out : kOutcomes) md_header.push_back(out.label);
+  md_header.push_back("wall time per run (s)");
+  std::vector<Row> md_rows;
+  for (const auto& p : pts) {
+    const auto& runs = points.at(p);
+    seeds.insert(runs.size());
+    if (p.n_particles != kAbsent) resolutions.insert(p.n_particles);
+    std::string x_label;
+    for (const auto* a : varying) x_label += (x_label.empty() ? "" : ", ") + short_num(p.*a->member);
+    Row md_row = {x_label, std::to_string(runs.size())};
+    for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
+      const PointStat& s = o.stats[p][k];
+      std::optional<double> distance;
+      if (n_ladder && extrapolated[k].value && s.mean) distance = *s.mean - *extrapolated[k].value;
+      rows.table.push_back({suite, axis_name, coordinate(p.n_particles), coordinate(p.steps_per_collision),
+                            coordinate(p.theta), std::to_string(runs.size()), kOutcomes[k].name,
+                            std::to_string(s.n), num(s.mean), num(s.sd), num(s.se), num(o.wall_mean[p]),
+                            num(o.wall_total[p]), num(distance)});
+      rows.figure.push_back({suite, axis_name, num(p.*varying.front()->member), coordinate(p.n_particles),
+                             coordinate(p.steps_per_collision), coordinate(p.theta), std::to_string(runs.size()),
+                             kOutcomes[k].name, num(s.mean), num(s.sd), num(o.wall_mean[p])});
+      md_row.push_back(mean_sd(s));
+    }
+    md_row.push_back(o.wall_mean[p] ? fixed(o.wall_mean[p], 1) : "–");
+    md_rows.push_back(md_row);
+  }
+  std::string seed_text, res_text;
+  for (std::size_t n : seeds) seed_text += (seed_text.empty() ? "" : "/") + std::to_string(n);
+  for (double n : resolutions) res_text += (res_text.empty() ? "" : ", ") + short_num(n);
+  if (res_text.empty()) res_text = "from snapshots (no [cloud])";
+  std::string md = "### Suite " + suite + ": " + axis_name + " ladder\n\n";
+  md += "Resolution N = " + res_text + "; " + seed_text + " runs (seeds) per point.\n\n";
+  md += markdown_table(md_header, md_rows) + "\n";
+  if (n_ladder) {
+    std::vector<Row> ext_md;
+    for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
+      const Extrapolation& e = extrapolated[k];
+      ext_md.push_back({kOutcomes[k].label,
+                        e.justified ? short_num(*e.value) + " ± " + short_num(*e.uncertainty) : "–", e.reason});
+    }
+    md += "Extrapolation to N = " + short_num(n_ref) + " (from " + std::to_string(pts.size()) + " resolutions, " +
+          seed_text + " seeds each):\n\n";
+    md += markdown_table({"outcome", "at N = " + short_num(n_ref), "basis"}, ext_md) + "\n";
+  }
+  return md;
+}
+
 }  // namespace
 
 void write_convergence(ReportContext& c) {
   const double n_ref = CloudParams{}.reference_n_particles;
-  std::map<LadderPoint, std::vector<const RunData*>> points;
+  RunsByPoint points;
   for (const auto* r : c.runs) points[ladder_point(*r)].push_back(r);
   std::map<std::string, std::vector<LadderPoint>> by_suite;
   for (const auto& [p, _] : points) by_suite[p.suite].push_back(p);
@@ -236,7 +350,7 @@ void write_convergence(ReportContext& c) {
                              "outcome", "mean", "sd", "wall_s_mean"};
   const Row extrapolation_header = {"suite", "outcome", "n_points", "justified", "reference_n_particles",
                                     "value", "uncertainty", "slope_per_inverse_n", "chi2_per_dof", "reason"};
-  std::vector<Row> table_rows, figure_rows, extrapolation_rows;
+  ConvergenceRows rows;
   std::string md = "## Convergence\n\n";
   md += "Each ladder (a suite label whose runs differ in N, steps per collision or θ) with the headline outcomes "
         "per point: mean ± seed standard deviation (ddof = 1) over the point's runs, and the mean wall time per "
@@ -260,101 +374,14 @@ void write_convergence(ReportContext& c) {
     }
     if (varying.empty()) continue;
     any = true;
-    std::string axis_name;
-    for (const auto* a : varying) axis_name += (axis_name.empty() ? "" : "+") + std::string(a->name);
-    const bool n_ladder = varying.size() == 1 && varying.front()->member == &LadderPoint::n_particles;
-
-    // Per point and outcome.
-    std::map<LadderPoint, std::vector<PointStat>> stats;
-    std::map<LadderPoint, std::optional<double>> wall_mean, wall_total;
-    for (const auto& p : pts) {
-      const auto& runs = points.at(p);
-      for (const Outcome& o : kOutcomes) {
-        std::vector<double> v;
-        for (const auto* r : runs)
-          if (const auto x = o.of(*r)) v.push_back(*x);
-        stats[p].push_back(point_stat(v));
-      }
-      std::vector<double> walls;
-      for (const auto* r : runs)
-        if (r->accuracy && r->accuracy->wall_s) walls.push_back(*r->accuracy->wall_s);
-      if (!walls.empty()) {
-        double total = 0.0;
-        for (double x : walls) total += x;
-        wall_total[p] = total;
-        wall_mean[p] = total / static_cast<double>(walls.size());
-      }
-    }
-
-    // Extrapolations (the N ladder only).
-    std::vector<Extrapolation> extrapolations(std::size(kOutcomes));
-    if (n_ladder)
-      for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
-        std::vector<std::pair<double, PointStat>> by_n;
-        for (const auto& p : pts)
-          if (p.n_particles != kAbsent) by_n.push_back({p.n_particles, stats[p][k]});
-        std::sort(by_n.begin(), by_n.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-        extrapolations[k] = extrapolate(by_n, n_ref);
-        const Extrapolation& e = extrapolations[k];
-        extrapolation_rows.push_back({suite, kOutcomes[k].name, std::to_string(by_n.size()), e.justified ? "1" : "0",
-                                      num(n_ref), num(e.value), num(e.uncertainty), num(e.slope),
-                                      num(e.chi2_per_dof), e.reason});
-      }
-
-    std::set<std::size_t> seeds;
-    std::set<double> resolutions;
-    Row md_header = {std::string(axis_name), "runs"};
-    for (const Outcome& o : kOutcomes) md_header.push_back(o.label);
-    md_header.push_back("wall time per run (s)");
-    std::vector<Row> md_rows;
-    for (const auto& p : pts) {
-      const auto& runs = points.at(p);
-      seeds.insert(runs.size());
-      if (p.n_particles != kAbsent) resolutions.insert(p.n_particles);
-      std::string x_label;
-      for (const auto* a : varying) x_label += (x_label.empty() ? "" : ", ") + short_num(p.*a->member);
-      Row md_row = {x_label, std::to_string(runs.size())};
-      for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
-        const PointStat& s = stats[p][k];
-        std::optional<double> distance;
-        if (n_ladder && extrapolations[k].value && s.mean) distance = *s.mean - *extrapolations[k].value;
-        table_rows.push_back({suite, axis_name, coordinate(p.n_particles), coordinate(p.steps_per_collision),
-                              coordinate(p.theta),
-                              std::to_string(runs.size()), kOutcomes[k].name, std::to_string(s.n), num(s.mean),
-                              num(s.sd), num(s.se), num(wall_mean[p]), num(wall_total[p]), num(distance)});
-        figure_rows.push_back({suite, axis_name, num(p.*varying.front()->member), coordinate(p.n_particles),
-                               coordinate(p.steps_per_collision), coordinate(p.theta), std::to_string(runs.size()),
-                               kOutcomes[k].name, num(s.mean), num(s.sd), num(wall_mean[p])});
-        md_row.push_back(mean_sd(s));
-      }
-      md_row.push_back(wall_mean[p] ? fixed(wall_mean[p], 1) : "–");
-      md_rows.push_back(md_row);
-    }
-    std::string seed_text, res_text;
-    for (std::size_t n : seeds) seed_text += (seed_text.empty() ? "" : "/") + std::to_string(n);
-    for (double n : resolutions) res_text += (res_text.empty() ? "" : ", ") + short_num(n);
-    if (res_text.empty()) res_text = "from snapshots (no [cloud])";
-    md += "### Suite " + suite + ": " + axis_name + " ladder\n\n";
-    md += "Resolution N = " + res_text + "; " + seed_text + " runs (seeds) per point.\n\n";
-    md += markdown_table(md_header, md_rows) + "\n";
-    if (n_ladder) {
-      std::vector<Row> ext_md;
-      for (std::size_t k = 0; k < std::size(kOutcomes); ++k) {
-        const Extrapolation& e = extrapolations[k];
-        ext_md.push_back({kOutcomes[k].label,
-                          e.justified ? short_num(*e.value) + " ± " + short_num(*e.uncertainty) : "–", e.reason});
-      }
-      md += "Extrapolation to N = " + short_num(n_ref) + " (from " + std::to_string(pts.size()) +
-            " resolutions, " + seed_text + " seeds each):\n\n";
-      md += markdown_table({"outcome", "at N = " + short_num(n_ref), "basis"}, ext_md) + "\n";
-    }
+    md += ladder_section(suite, pts, varying, points, n_ref, rows);
   }
   if (!any)
     md += "No ladder in this suite: no suite label has runs that differ in N, steps per collision or θ, so "
           "nothing here says how far the numbers are from converged (data/suites/ladder.toml is one).\n\n";
-  c.csv("tables/convergence.csv", table_header, table_rows);
-  c.csv("tables/convergence_extrapolation.csv", extrapolation_header, extrapolation_rows);
-  c.csv("figures/fig_convergence.csv", figure_header, figure_rows);
+  c.csv("tables/convergence.csv", table_header, rows.table);
+  c.csv("tables/convergence_extrapolation.csv", extrapolation_header, rows.extrapolation);
+  c.csv("figures/fig_convergence.csv", figure_header, rows.figure);
   c.figures.push_back({"fig_convergence", "Headline outcomes along each ladder (mean ± seed sd) and the wall time per point",
                        {"fig_convergence.csv"}});
   c.md += md;

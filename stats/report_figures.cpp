@@ -94,34 +94,45 @@ void write_fig_mf_hmf_per_mass_cut(ReportContext& c) {
                        {"fig_mf_hmf_per_mass_cut.csv"}});
 }
 
-void write_fig_accretion_vs_mass_ratio(ReportContext& c) {
+namespace {
+
+// A figure of every run's true binaries: one row per binary (the run's cells, cells(run,
+// binary), then whether it is the run's most massive), its CSV and its entry.
+template <class Cells>
+void write_binary_figure(ReportContext& c, const std::string& stem, Row columns, const std::string& caption,
+                         Cells cells) {
   std::vector<Row> rows;
   for (const auto* r : c.runs) {
     const auto bins = true_binaries(*r, c.o);
     const BinaryRow* mm = most_massive(bins);
-    for (const auto* b : bins)
-      rows.push_back(concat(run_cells(*r), {std::to_string(b->system_id), num(b->m2_kg / b->m1_kg),
-                                            num((b->m1_kg + b->m2_kg) / r->cloud_mass_kg), b == mm ? "1" : "0"}));
+    for (const auto* b : bins) {
+      Row row = concat(run_cells(*r), cells(*r, *b));
+      row.push_back(b == mm ? "1" : "0");
+      rows.push_back(std::move(row));
+    }
   }
-  c.csv("figures/fig_accretion_vs_mass_ratio.csv",
-        concat(run_header, {"system_id", "m2_over_m1", "accretion_efficiency", "most_massive"}), rows);
-  c.figures.push_back({"fig_accretion_vs_mass_ratio", "Binary accretion efficiency (m1+m2)/M_cloud vs m2/m1",
-                       {"fig_accretion_vs_mass_ratio.csv"}});
+  columns.push_back("most_massive");
+  c.csv("figures/" + stem + ".csv", concat(run_header, columns), rows);
+  c.figures.push_back({stem, caption, {stem + ".csv"}});
+}
+
+}  // namespace
+
+void write_fig_accretion_vs_mass_ratio(ReportContext& c) {
+  write_binary_figure(c, "fig_accretion_vs_mass_ratio", {"system_id", "m2_over_m1", "accretion_efficiency"},
+                      "Binary accretion efficiency (m1+m2)/M_cloud vs m2/m1",
+                      [](const RunData& r, const BinaryRow& b) -> Row {
+                        return {std::to_string(b.system_id), num(b.m2_kg / b.m1_kg),
+                                num((b.m1_kg + b.m2_kg) / r.cloud_mass_kg)};
+                      });
 }
 
 void write_fig_orbits_vs_a_over_rhill(ReportContext& c) {
-  std::vector<Row> rows;
-  for (const auto* r : c.runs) {
-    const auto bins = true_binaries(*r, c.o);
-    const BinaryRow* mm = most_massive(bins);
-    for (const auto* b : bins)
-      rows.push_back(concat(run_cells(*r), {std::to_string(b->system_id), num(b->a_over_rhill), num(b->a_km), num(b->e),
-                                            num(b->i_deg), b->category, b == mm ? "1" : "0"}));
-  }
-  c.csv("figures/fig_orbits_vs_a_over_rhill.csv",
-        concat(run_header, {"system_id", "a_over_RHill", "a_km", "e", "i_deg", "category", "most_massive"}), rows);
-  c.figures.push_back({"fig_orbits_vs_a_over_rhill", "Binary eccentricity and inclination vs a/R_Hill",
-                       {"fig_orbits_vs_a_over_rhill.csv"}});
+  write_binary_figure(c, "fig_orbits_vs_a_over_rhill", {"system_id", "a_over_RHill", "a_km", "e", "i_deg", "category"},
+                      "Binary eccentricity and inclination vs a/R_Hill", [](const RunData&, const BinaryRow& b) -> Row {
+                        return {std::to_string(b.system_id), num(b.a_over_rhill), num(b.a_km), num(b.e),
+                                num(b.i_deg), b.category};
+                      });
 }
 
 // CDF of r2/r1 = (m2/m1)^(1/3) (equal densities) per suite and f.

@@ -197,6 +197,49 @@ FlatScene flat_scene_from_toml_text(const std::string& text, const std::string& 
   return flat_scene_from_table(root.as_table(), origin);
 }
 
+namespace {
+
+// One [[group.axis]] table, named `aw` in messages ("group[1].axis[2]").
+SuiteAxis parse_axis(const toml::value& value, const std::string& origin, const std::string& aw) {
+  if (!value.is_table()) throw FileError(origin, aw, "must be a table");
+  const toml::table& at = value.as_table();
+  reject_unknown(at, known_axis_keys, origin, aw + ".");
+  SuiteAxis axis;
+  if (!at.count("keys") || !at.at("keys").is_array() || at.at("keys").as_array().empty())
+    throw FileError(origin, aw + ".keys", "required: an array of \"section.key\" strings");
+  for (const auto& k : at.at("keys").as_array()) {
+    if (!k.is_string()) throw FileError(origin, aw + ".keys", "entries must be strings");
+    const std::string key = k.as_string().str;
+    if (key == "run.seed") throw FileError(origin, aw + ".keys", "run.seed is set per run from seed_base");
+    axis.keys.push_back(key);
+  }
+  if (at.count("label")) {
+    if (!at.at("label").is_string()) throw FileError(origin, aw + ".label", "must be a string");
+    axis.label = sanitize(at.at("label").as_string().str);
+  } else {
+    const std::string& k = axis.keys.front();
+    axis.label = sanitize(k.substr(k.find('.') == std::string::npos ? 0 : k.find('.') + 1));
+  }
+  if (!at.count("values") || !at.at("values").is_array() || at.at("values").as_array().empty())
+    throw FileError(origin, aw + ".values", "required: a non-empty array");
+  for (const auto& v : at.at("values").as_array()) {
+    std::vector<SceneValue> tuple;
+    if (axis.keys.size() == 1) {
+      tuple.push_back(from_toml(v, origin, aw + ".values"));
+    } else {
+      if (!v.is_array() || v.as_array().size() != axis.keys.size())
+        throw FileError(origin, aw + ".values",
+                        "each value must be an array of " + std::to_string(axis.keys.size()) +
+                            " entries, one per key");
+      for (const auto& item : v.as_array()) tuple.push_back(from_toml(item, origin, aw + ".values"));
+    }
+    axis.values.push_back(std::move(tuple));
+  }
+  return axis;
+}
+
+}  // namespace
+
 Suite parse_suite_text(const std::string& text, const std::string& origin, const std::string& base_directory) {
   const toml::value root = parse_toml(text, origin);
   const toml::table& t = root.as_table();
@@ -264,44 +307,8 @@ Suite parse_suite_text(const std::string& text, const std::string& origin, const
     if (gt.count("axis")) {
       if (!gt.at("axis").is_array()) throw FileError(origin, where + ".axis", "must be an array of tables");
       const auto& axes = gt.at("axis").as_array();
-      for (std::size_t a = 0; a < axes.size(); ++a) {
-        const std::string aw = where + ".axis[" + std::to_string(a + 1) + "]";
-        if (!axes[a].is_table()) throw FileError(origin, aw, "must be a table");
-        const toml::table& at = axes[a].as_table();
-        reject_unknown(at, known_axis_keys, origin, aw + ".");
-        SuiteAxis axis;
-        if (!at.count("keys") || !at.at("keys").is_array() || at.at("keys").as_array().empty())
-          throw FileError(origin, aw + ".keys", "required: an array of \"section.key\" strings");
-        for (const auto& k : at.at("keys").as_array()) {
-          if (!k.is_string()) throw FileError(origin, aw + ".keys", "entries must be strings");
-          const std::string key = k.as_string().str;
-          if (key == "run.seed") throw FileError(origin, aw + ".keys", "run.seed is set per run from seed_base");
-          axis.keys.push_back(key);
-        }
-        if (at.count("label")) {
-          if (!at.at("label").is_string()) throw FileError(origin, aw + ".label", "must be a string");
-          axis.label = sanitize(at.at("label").as_string().str);
-        } else {
-          const std::string& k = axis.keys.front();
-          axis.label = sanitize(k.substr(k.find('.') == std::string::npos ? 0 : k.find('.') + 1));
-        }
-        if (!at.count("values") || !at.at("values").is_array() || at.at("values").as_array().empty())
-          throw FileError(origin, aw + ".values", "required: a non-empty array");
-        for (const auto& v : at.at("values").as_array()) {
-          std::vector<SceneValue> tuple;
-          if (axis.keys.size() == 1) {
-            tuple.push_back(from_toml(v, origin, aw + ".values"));
-          } else {
-            if (!v.is_array() || v.as_array().size() != axis.keys.size())
-              throw FileError(origin, aw + ".values",
-                              "each value must be an array of " + std::to_string(axis.keys.size()) +
-                                  " entries, one per key");
-            for (const auto& item : v.as_array()) tuple.push_back(from_toml(item, origin, aw + ".values"));
-          }
-          axis.values.push_back(std::move(tuple));
-        }
-        group.axes.push_back(std::move(axis));
-      }
+      for (std::size_t a = 0; a < axes.size(); ++a)
+        group.axes.push_back(parse_axis(axes[a], origin, where + ".axis[" + std::to_string(a + 1) + "]"));
     }
     suite.groups.push_back(std::move(group));
   }
