@@ -23,6 +23,7 @@
 #include <omp.h>
 #endif
 
+#include "bench/timing.hpp"
 #include "core/particles.hpp"
 #include "core/scene.hpp"
 #include "core/units.hpp"
@@ -34,11 +35,9 @@ namespace {
 
 using cairn::Vec3;
 constexpr double G = cairn::units::G_SI;
-constexpr double pi = 3.141592653589793;
+constexpr double pi = cairn::units::pi;
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using cairn::bench::now_s;
 
 cairn::GravityOptions direct(int k) {
   cairn::GravityOptions g;

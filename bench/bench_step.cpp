@@ -30,6 +30,7 @@
 #include <omp.h>
 #endif
 
+#include "bench/timing.hpp"
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
@@ -45,15 +46,8 @@ namespace {
 
 using cairn::Vec3;
 
-double cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using cairn::bench::cpu_s;
+using cairn::bench::now_s;
 
 // 90 % of the particles into 20 dense balls (simple cubic, spacing 1.98 r), centred on
 // 20 of the sparse cloud's particles spread over the cloud; velocities and spins zero.
@@ -99,71 +93,161 @@ struct Row {
   double contacts_per_particle = 0;
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   std::string scene_path = "data/scenes/paper.toml";
   long long n_override = -1;
   int steps = 5;
   double theta = -1.0, fmm_theta = -1.0;
   std::vector<std::string> states, methods;
   std::vector<int> threads, everys;
+};
+
+// The options of the usage line above, with their defaults; exits 2 on a bad argument.
+Options parse_options(int argc, char** argv) {
+  Options o;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
-    auto next = [&]() -> const char* {
-      if (a + 1 >= argc) {
-        std::fprintf(stderr, "bench_step: %s needs a value\n", arg.c_str());
-        std::exit(2);
-      }
-      return argv[++a];
-    };
-    if (arg == "--scene") scene_path = next();
-    else if (arg == "--n") n_override = static_cast<long long>(std::atof(next()));
-    else if (arg == "--steps") steps = std::atoi(next());
-    else if (arg == "--state") states.push_back(next());
-    else if (arg == "--method") methods.push_back(next());
-    else if (arg == "--theta") theta = std::atof(next());
-    else if (arg == "--fmm-theta") fmm_theta = std::atof(next());
-    else if (arg == "--threads") threads.push_back(std::atoi(next()));
-    else if (arg == "--every") everys.push_back(std::atoi(next()));
+    auto next = [&] { return cairn::bench::option_value(argc, argv, a, "bench_step"); };
+    if (arg == "--scene") o.scene_path = next();
+    else if (arg == "--n") o.n_override = static_cast<long long>(std::atof(next()));
+    else if (arg == "--steps") o.steps = std::atoi(next());
+    else if (arg == "--state") o.states.push_back(next());
+    else if (arg == "--method") o.methods.push_back(next());
+    else if (arg == "--theta") o.theta = std::atof(next());
+    else if (arg == "--fmm-theta") o.fmm_theta = std::atof(next());
+    else if (arg == "--threads") o.threads.push_back(std::atoi(next()));
+    else if (arg == "--every") o.everys.push_back(std::atoi(next()));
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
-      return 2;
+      std::exit(2);
     }
   }
-  if (states.empty()) states = {"sparse", "collapsed"};
-  if (methods.empty()) methods = {"tree", "fmm"};
-  if (threads.empty()) threads = {1, 2};
-  if (everys.empty()) everys = {1};
+  if (o.states.empty()) o.states = {"sparse", "collapsed"};
+  if (o.methods.empty()) o.methods = {"tree", "fmm"};
+  if (o.threads.empty()) o.threads = {1, 2};
+  if (o.everys.empty()) o.everys = {1};
+  return o;
+}
 
+// What one table row measures: the gravity method and its theta, k and the thread count.
+struct Config {
+  std::string state, method;
+  double theta = 0.5;
+  int every = 1, threads = 1;
+};
+
+// One table row: `steps` timed steps from `start` after a warm-up step, the output cost
+// spread over its intervals, and a fresh search at the final positions.
+void bench_one(const Config& config, const cairn::Particles& start, const cairn::Scene& scene,
+               const cairn::ContactModel& model, double dt, int steps, const std::string& tmp_dir) {
+  const std::uint64_t output_every = cairn::output_every_steps_for(scene.run.output_every_s, dt);
+#ifdef _OPENMP
+  omp_set_num_threads(config.threads);
+#endif
+  cairn::StepperOptions so;
+  so.dt_s = dt;
+  cairn::GravityOptions g;
+  g.theta = config.theta;
+  g.fmm = config.method == "fmm";
+  g.every_steps = config.every;
+  so.gravity = g;
+  so.contacts = model;
+  cairn::Stepper stepper(so);
+  cairn::Particles p = start;
+  stepper.compute_initial_accelerations(p, 0, false);
+  stepper.advance(p, 0, false);  // warm-up: buffers sized
+  const cairn::PhaseTimes t0 = stepper.times();
+  const cairn::GravityCounters g0 = stepper.gravity()->counters();
+  const double w0 = now_s(), c0 = cpu_s();
+  std::uint64_t contacts = 0;
+  for (int s = 1; s <= steps; ++s) {
+    stepper.advance(p, static_cast<std::uint64_t>(s), false);
+    contacts += stepper.last_contact_stats().n_contacts;
+  }
+  Row row;
+  row.wall = (now_s() - w0) / steps;
+  row.cpu = (cpu_s() - c0) / steps;
+  const cairn::PhaseTimes& t1 = stepper.times();
+  const cairn::GravityCounters& g1 = stepper.gravity()->counters();
+  row.gravity = (g1.walk_s - g0.walk_s) / steps;
+  row.build = (g1.build_s - g0.build_s) / steps;
+  row.search = (t1.contact_search_s - t0.contact_search_s) / steps;
+  row.forces = (t1.contact_forces_s - t0.contact_forces_s) / steps;
+  row.kick = (t1.kick_drift_s - t0.kick_drift_s) / steps;
+  row.contacts_per_particle = 2.0 * static_cast<double>(contacts) / steps / static_cast<double>(p.size());
+  // Output: one diagnostics row (with the potential, as the run loop asks for it on
+  // those steps) and one snapshot, spread over their intervals.
+  const double d0 = now_s();
+  stepper.advance(p, static_cast<std::uint64_t>(steps + 1), true);
+  const double with_potential = now_s() - d0;
+  const double d1 = now_s();
+  const cairn::Diagnostics diag = cairn::compute_diagnostics(p, stepper.potential_J_kg(), std::nullopt);
+  const double diag_s = now_s() - d1 + std::max(0.0, with_potential - row.wall);
+  (void)diag;
+  cairn::Snapshot snap;
+  snap.particles = p;
+  snap.integrator = stepper.integrator_state();
+  snap.contacts = stepper.contacts()->history();
+  const double s0 = now_s();
+  cairn::write_snapshot(tmp_dir + "/snap.h5", snap);
+  const double snap_s = now_s() - s0;
+  row.output = diag_s / static_cast<double>(std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps)) +
+               snap_s / static_cast<double>(output_every);
+  const double rest = row.wall - row.gravity - row.build - row.search - row.forces - row.kick;
+  // Baseline in the same run: a fresh search (no list) at the final positions, best of 3.
+  double fresh = 1e30;
+  {
+    cairn::NeighbourSearchBuffers nb;
+    std::vector<cairn::IndexPair> pairs;
+    for (int rep = 0; rep < 3; ++rep) {
+      const double f0 = now_s();
+      cairn::find_pairs_within(p.position_m, p.radius_m, cairn::PairReach::overlap, 0.0, nb, pairs);
+      fresh = std::min(fresh, now_s() - f0);
+    }
+  }
+  std::printf("%-9s %-5s %3d %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f %8.4f\n",
+              config.state.c_str(), config.method.c_str(), config.every, config.threads, row.wall + row.output,
+              row.cpu, row.gravity, row.build, row.search, row.forces, row.kick, row.output,
+              row.contacts_per_particle, rest, fresh);
+  std::printf("# %s %s %d threads: snapshot write %.3f s every %llu steps, diagnostics row %.4f s every %llu steps\n",
+              config.state.c_str(), config.method.c_str(), config.threads, snap_s,
+              static_cast<unsigned long long>(output_every), diag_s,
+              static_cast<unsigned long long>(scene.run.diagnostics_every_steps));
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse_options(argc, argv);
   cairn::Scene scene;
   try {
-    scene = cairn::parse_scene_file(scene_path);
+    scene = cairn::parse_scene_file(o.scene_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_step: %s\n", e.what());
     return 1;
   }
   if (!scene.cloud || !scene.contacts || !scene.gravity) {
-    std::fprintf(stderr, "bench_step: %s needs [cloud], [gravity] and [contacts]\n", scene_path.c_str());
+    std::fprintf(stderr, "bench_step: %s needs [cloud], [gravity] and [contacts]\n", o.scene_path.c_str());
     return 1;
   }
   cairn::CloudParams cloud = *scene.cloud;
-  if (n_override > 0) cloud.n_particles = static_cast<std::uint64_t>(n_override);
+  if (o.n_override > 0) cloud.n_particles = static_cast<std::uint64_t>(o.n_override);
   const cairn::CloudSetup setup = cairn::make_cloud(cloud, scene.run.seed, cairn::units::G_SI);
   const double r = setup.particle_radius_m;
-  const double tree_theta = theta >= 0 ? theta : scene.gravity->theta;
-  const double fmm_th = fmm_theta >= 0 ? fmm_theta : tree_theta;
+  const double tree_theta = o.theta >= 0 ? o.theta : scene.gravity->theta;
+  const double fmm_th = o.fmm_theta >= 0 ? o.fmm_theta : tree_theta;
   const std::string tmp_dir = (std::filesystem::temp_directory_path() / "cairn_bench_step").string();
   std::filesystem::create_directories(tmp_dir);
 
   std::printf("# bench_step: scene=%s N=%zu steps=%d (after one warm-up step) tree theta=%.2f fmm theta=%.2f\n",
-              scene_path.c_str(), setup.particles.size(), steps, tree_theta, fmm_th);
+              o.scene_path.c_str(), setup.particles.size(), o.steps, tree_theta, fmm_th);
   std::printf("# seconds per step; output = one snapshot / output interval + one diagnostics row / "
               "diagnostics interval; cpu = process CPU time (all threads)\n");
   std::printf("%-9s %-5s %3s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s %8s\n", "state", "grav", "k", "thr", "wall_s",
               "cpu_s", "gravity", "tree", "search", "c_force", "kick", "output", "contacts", "rest", "fresh");
 
-  for (const std::string& state : states) {
+  for (const std::string& state : o.states) {
     cairn::Particles start = setup.particles;
     if (state == "collapsed") collapse(start, r);
     else if (state != "sparse") {
@@ -172,84 +256,11 @@ int main(int argc, char** argv) {
     }
     const cairn::ContactModel model = cairn::make_contact_model(*scene.contacts, start);
     const double dt = cairn::choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
-    const std::uint64_t output_every = cairn::output_every_steps_for(scene.run.output_every_s, dt);
-    for (const std::string& method : methods) {
-      for (int every : everys) {
-      for (int t : threads) {
-#ifdef _OPENMP
-        omp_set_num_threads(t);
-#endif
-        cairn::StepperOptions so;
-        so.dt_s = dt;
-        cairn::GravityOptions g;
-        g.theta = method == "fmm" ? fmm_th : tree_theta;
-        g.fmm = method == "fmm";
-        g.every_steps = every;
-        so.gravity = g;
-        so.contacts = model;
-        cairn::Stepper stepper(so);
-        cairn::Particles p = start;
-        stepper.compute_initial_accelerations(p, 0, false);
-        stepper.advance(p, 0, false);  // warm-up: buffers sized
-        const cairn::PhaseTimes t0 = stepper.times();
-        const cairn::GravityCounters g0 = stepper.gravity()->counters();
-        const double w0 = now_s(), c0 = cpu_s();
-        std::uint64_t contacts = 0;
-        for (int s = 1; s <= steps; ++s) {
-          stepper.advance(p, static_cast<std::uint64_t>(s), false);
-          contacts += stepper.last_contact_stats().n_contacts;
-        }
-        Row row;
-        row.wall = (now_s() - w0) / steps;
-        row.cpu = (cpu_s() - c0) / steps;
-        const cairn::PhaseTimes& t1 = stepper.times();
-        const cairn::GravityCounters& g1 = stepper.gravity()->counters();
-        row.gravity = (g1.walk_s - g0.walk_s) / steps;
-        row.build = (g1.build_s - g0.build_s) / steps;
-        row.search = (t1.contact_search_s - t0.contact_search_s) / steps;
-        row.forces = (t1.contact_forces_s - t0.contact_forces_s) / steps;
-        row.kick = (t1.kick_drift_s - t0.kick_drift_s) / steps;
-        row.contacts_per_particle = 2.0 * static_cast<double>(contacts) / steps / static_cast<double>(p.size());
-        // Output: one diagnostics row (with the potential, as the run loop asks for it on
-        // those steps) and one snapshot, spread over their intervals.
-        const double d0 = now_s();
-        stepper.advance(p, static_cast<std::uint64_t>(steps + 1), true);
-        const double with_potential = now_s() - d0;
-        const double d1 = now_s();
-        const cairn::Diagnostics diag = cairn::compute_diagnostics(p, stepper.potential_J_kg(), std::nullopt);
-        const double diag_s = now_s() - d1 + std::max(0.0, with_potential - row.wall);
-        (void)diag;
-        cairn::Snapshot snap;
-        snap.particles = p;
-        snap.integrator = stepper.integrator_state();
-        snap.contacts = stepper.contacts()->history();
-        const double s0 = now_s();
-        cairn::write_snapshot(tmp_dir + "/snap.h5", snap);
-        const double snap_s = now_s() - s0;
-        row.output = diag_s / static_cast<double>(std::max<std::uint64_t>(1, scene.run.diagnostics_every_steps)) +
-                     snap_s / static_cast<double>(output_every);
-        const double rest = row.wall - row.gravity - row.build - row.search - row.forces - row.kick;
-        // Baseline in the same run: a fresh search (no list) at the final positions, best of 3.
-        double fresh = 1e30;
-        {
-          cairn::NeighbourSearchBuffers nb;
-          std::vector<cairn::IndexPair> pairs;
-          for (int rep = 0; rep < 3; ++rep) {
-            const double f0 = now_s();
-            cairn::find_pairs_within(p.position_m, p.radius_m, cairn::PairReach::overlap, 0.0, nb, pairs);
-            fresh = std::min(fresh, now_s() - f0);
-          }
-        }
-        std::printf("%-9s %-5s %3d %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f %8.4f\n",
-                    state.c_str(), method.c_str(), every, t, row.wall + row.output, row.cpu, row.gravity, row.build,
-                    row.search, row.forces, row.kick, row.output, row.contacts_per_particle, rest, fresh);
-        std::printf("# %s %s %d threads: snapshot write %.3f s every %llu steps, diagnostics row %.4f s every %llu steps\n",
-                    state.c_str(), method.c_str(), t, snap_s, static_cast<unsigned long long>(output_every), diag_s,
-                    static_cast<unsigned long long>(scene.run.diagnostics_every_steps));
-        std::fflush(stdout);
-      }
-      }
-    }
+    for (const std::string& method : o.methods)
+      for (int every : o.everys)
+        for (int t : o.threads)
+          bench_one({state, method, method == "fmm" ? fmm_th : tree_theta, every, t}, start, scene, model, dt,
+                    o.steps, tmp_dir);
   }
   std::filesystem::remove_all(tmp_dir);
   return 0;
