@@ -9,32 +9,23 @@ macro(cairn_require found_var what debian_pkg)
   endif()
 endmacro()
 
-find_package(Eigen3 3.4 QUIET NO_MODULE)
-cairn_require(Eigen3_FOUND "Eigen 3.4" libeigen3-dev)
+# find_package(<package> <args...>) and, when <package>_FOUND is false, the message above.
+macro(cairn_find package what debian_pkg)
+  find_package(${package} ${ARGN})
+  cairn_require(${package}_FOUND "${what}" "${debian_pkg}")
+endmacro()
 
-find_package(HDF5 QUIET COMPONENTS C)
-cairn_require(HDF5_FOUND "HDF5 (C library)" libhdf5-dev)
-
-find_package(GSL QUIET)
-cairn_require(GSL_FOUND "GSL" libgsl-dev)
-
-find_package(CGAL QUIET)
-cairn_require(CGAL_FOUND "CGAL" libcgal-dev)
-
-find_package(Boost 1.74 QUIET)
-cairn_require(Boost_FOUND "Boost (graph)" libboost-graph-dev)
+cairn_find(Eigen3 "Eigen 3.4" libeigen3-dev 3.4 QUIET NO_MODULE)
+cairn_find(HDF5 "HDF5 (C library)" libhdf5-dev QUIET COMPONENTS C)
+cairn_find(GSL "GSL" libgsl-dev QUIET)
+cairn_find(CGAL "CGAL" libcgal-dev QUIET)
+cairn_find(Boost "Boost (graph)" libboost-graph-dev 1.74 QUIET)
 if(NOT EXISTS "${Boost_INCLUDE_DIRS}/boost/graph/adjacency_list.hpp")
   cairn_require(FALSE "Boost.Graph headers" libboost-graph-dev)
 endif()
-
-find_package(toml11 QUIET)
-cairn_require(toml11_FOUND "toml11" libtoml11-dev)
-
-find_package(CLI11 QUIET)
-cairn_require(CLI11_FOUND "CLI11" libcli11-dev)
-
-find_package(nlohmann_json 3 QUIET)
-cairn_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+cairn_find(toml11 "toml11" libtoml11-dev QUIET)
+cairn_find(CLI11 "CLI11" libcli11-dev QUIET)
+cairn_find(nlohmann_json "nlohmann-json" nlohmann-json3-dev 3 QUIET)
 
 if(CAIRN_OPENMP)
   find_package(OpenMP QUIET COMPONENTS CXX)

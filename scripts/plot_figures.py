@@ -63,6 +63,43 @@ def no_data(ax, what="no data"):
     ax.text(0.5, 0.5, what, ha="center", va="center", transform=ax.transAxes, color="gray")
 
 
+def legend_or_note(ax, has_data, fontsize, note="no data"):
+    if has_data:
+        ax.legend(fontsize=fontsize)
+    else:
+        no_data(ax, note)
+
+
+def axis_labels(ax, xlabel, ylabel):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+
+
+def points_by(rows, label, x, y):
+    """The rows' (x, y) points per label(row), each list sorted."""
+    groups = defaultdict(list)
+    for r in rows:
+        groups[label(r)].append((num(r[x]), num(r[y])))
+    for pts in groups.values():
+        pts.sort()
+    return groups
+
+
+def step_curves(ax, groups, where, first=None):
+    """One step curve per group, in label order; `first`: an (x, y) point drawn before each."""
+    for label, pts in sorted(groups.items()):
+        pts = ([first] if first else []) + pts
+        ax.step([p[0] for p in pts], [p[1] for p in pts], where=where, label=label)
+
+
+def step_figure(d, name, label, x, y, where, first=None):
+    """A figure with one step curve per label(row) of the CSV `name`: (fig, ax, groups)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    groups = points_by(read(d, name), label, x, y)
+    step_curves(ax, groups, where, first)
+    return fig, ax, groups
+
+
 def group_label(r, keys):
     # Scene keys the report added because they differ between runs ("section.key") are
     # part of the group: a curve never mixes two values of a key.
@@ -89,44 +126,28 @@ CONTACT_KEYS = ["suite", "f", "eps_n", "mu_s"]
 def fig_growth(d):
     rows = read(d, "fig_growth_largest.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
-    runs = defaultdict(list)
-    for r in rows:
-        runs[(r["run"], r["f"])].append((num(r["time_s"]), num(r["largest_mass_fraction"])))
+    runs = points_by(rows, lambda r: (r["run"], r["f"]), "time_s", "largest_mass_fraction")
     fs = sorted({float(f) for _, f in runs}) or [0.0]
     cmap = plt.get_cmap("viridis")
     for (run, f), pts in sorted(runs.items()):
-        pts.sort()
         c = cmap((float(f) - fs[0]) / ((fs[-1] - fs[0]) or 1.0))
         ax.plot([p[0] / 86400.0 for p in pts], [p[1] for p in pts], color=c, lw=1)
     for f in fs if runs else []:
         ax.plot([], [], color=cmap((f - fs[0]) / ((fs[-1] - fs[0]) or 1.0)), label="f = %g" % f)
-    if runs:
-        ax.legend(fontsize=7)
-    else:
-        no_data(ax, "no growth.csv in the catalogues")
-    ax.set_xlabel("time (days)")
-    ax.set_ylabel("largest body mass / M_cloud")
+    legend_or_note(ax, runs, 7, "no growth.csv in the catalogues")
+    axis_labels(ax, "time (days)", "largest body mass / M_cloud")
     return fig
 
 
 def fig_size(d):
-    rows = read(d, "fig_size_distribution.csv")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    groups = defaultdict(list)
-    for r in rows:
-        groups[group_label(r, CONTACT_KEYS)].append((num(r["diameter_km"]), num(r["n_at_least"])))
-    for label, pts in sorted(groups.items()):
-        pts.sort()
-        # N(>= D_k) holds on (D_{k-1}, D_k]: the value belongs to the left of its point.
-        ax.step([p[0] for p in pts], [p[1] for p in pts], where="pre", label=label)
+    # N(>= D_k) holds on (D_{k-1}, D_k]: the value belongs to the left of its point.
+    fig, ax, groups = step_figure(d, "fig_size_distribution.csv", lambda r: group_label(r, CONTACT_KEYS),
+                                  "diameter_km", "n_at_least", "pre")
     if groups:
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.legend(fontsize=6)
-    else:
-        no_data(ax)
-    ax.set_xlabel("diameter D (km)")
-    ax.set_ylabel("N(> D), summed over runs")
+    legend_or_note(ax, groups, 6)
+    axis_labels(ax, "diameter D (km)", "N(> D), summed over runs")
     return fig
 
 
@@ -159,8 +180,7 @@ def fig_mf_per_f(d):
         ax.legend(fontsize=5)
     else:
         no_data(ax)
-    ax.set_xlabel("m_primary / M_cloud (systems at or above)")
-    ax.set_ylabel("cumulative fraction")
+    axis_labels(ax, "m_primary / M_cloud (systems at or above)", "cumulative fraction")
     ax.set_ylim(-0.02, 1.02)
     return fig
 
@@ -193,10 +213,7 @@ def scatter_by(ax, rows, x, y, key, mm_key="most_massive"):
         ax.scatter([num(r[x]) for r in sel], [num(r[y]) for r in sel], s=14, color=c, label="%s = %s" % (key, v))
         mm = [r for r in sel if r.get(mm_key) == "1"]
         ax.scatter([num(r[x]) for r in mm], [num(r[y]) for r in mm], s=60, facecolors="none", edgecolors="red")
-    if rows:
-        ax.legend(fontsize=6)
-    else:
-        no_data(ax)
+    legend_or_note(ax, rows, 6)
 
 
 def fig_accretion(d):
@@ -206,8 +223,7 @@ def fig_accretion(d):
     if rows:
         ax.set_xscale("log")
         ax.set_yscale("log")
-    ax.set_xlabel("m2 / m1")
-    ax.set_ylabel("(m1 + m2) / M_cloud  (red: most massive per run)")
+    axis_labels(ax, "m2 / m1", "(m1 + m2) / M_cloud  (red: most massive per run)")
     return fig
 
 
@@ -226,42 +242,22 @@ def fig_orbits(d):
 
 
 def fig_radius_ratio(d):
-    rows = read(d, "fig_radius_ratio_cdf.csv")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    groups = defaultdict(list)
-    for r in rows:
-        groups["suite %s, f = %s" % (r["suite"], r["f"])].append((num(r["r2_over_r1"]), num(r["cdf"])))
-    for label, pts in sorted(groups.items()):
-        pts.sort()
-        ax.step([0.0] + [p[0] for p in pts], [0.0] + [p[1] for p in pts], where="post", label=label)
-    if groups:
-        ax.legend(fontsize=7)
-    else:
-        no_data(ax, "no binaries")
-    ax.set_xlabel("r2 / r1")
-    ax.set_ylabel("cumulative fraction")
+    fig, ax, groups = step_figure(d, "fig_radius_ratio_cdf.csv", lambda r: "suite %s, f = %s" % (r["suite"], r["f"]),
+                                  "r2_over_r1", "cdf", "post", first=(0.0, 0.0))
+    legend_or_note(ax, groups, 7, "no binaries")
+    axis_labels(ax, "r2 / r1", "cumulative fraction")
     return fig
 
 
 def fig_inclination(d):
-    rows = read(d, "fig_inclination_cdf.csv")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    groups = defaultdict(list)
-    for r in rows:
-        groups[r["sample"]].append((num(r["i_deg"]), num(r["fraction_above"])))
-    for label, pts in sorted(groups.items()):
-        pts.sort()
-        ax.step([0.0] + [p[0] for p in pts], [1.0] + [p[1] for p in pts], where="post", label=label)
+    fig, ax, groups = step_figure(d, "fig_inclination_cdf.csv", lambda r: r["sample"], "i_deg", "fraction_above",
+                                  "post", first=(0.0, 1.0))
     retro = published("retrograde_fraction_all_binaries")
     if retro is not None and not math.isnan(retro):  # the paper: ~25 % of all binaries retrograde (Sec. 3.5)
         ax.plot([90.0], [retro], "k*", ms=9, label="paper: retrograde fraction of all binaries")
-    if groups:
-        ax.legend(fontsize=7)
-    else:
-        no_data(ax, "no binaries")
+    legend_or_note(ax, groups, 7, "no binaries")
     ax.set_xlim(0, 180)
-    ax.set_xlabel("inclination i (deg)")
-    ax.set_ylabel("fraction with inclination > i")
+    axis_labels(ax, "inclination i (deg)", "fraction with inclination > i")
     return fig
 
 
@@ -269,8 +265,7 @@ def fig_period_largest(d):
     rows = read(d, "fig_period_vs_accretion_largest.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
     scatter_by(ax, [r for r in rows if r["period_h"]], "m1_over_Mcloud", "period_h", "f")
-    ax.set_xlabel("m1 / M_cloud of the largest body")
-    ax.set_ylabel("rotation period (h)")
+    axis_labels(ax, "m1 / M_cloud of the largest body", "rotation period (h)")
     return fig
 
 
@@ -289,8 +284,7 @@ def fig_spin(d):
         ax.legend(fontsize=7)
     else:
         no_data(ax)
-    ax.set_xlabel("diameter (km)")
-    ax.set_ylabel("spin rate (rev / day)")
+    axis_labels(ax, "diameter (km)", "spin rate (rev / day)")
     return fig
 
 
@@ -303,12 +297,8 @@ def fig_period_distribution(d):
             ax.step([num(r["period_min_h"]) for r in sel] + [num(sel[-1]["period_max_h"])],
                     [num(r["fraction"]) for r in sel] + [num(sel[-1]["fraction"])], where="post", color=color,
                     label="%s (n = %s)" % (pop, sel[0]["n_below_max"]))
-    if rows:
-        ax.legend(fontsize=7)
-    else:
-        no_data(ax)
-    ax.set_xlabel("rotation period (h)")
-    ax.set_ylabel("fraction")
+    legend_or_note(ax, rows, 7)
+    axis_labels(ax, "rotation period (h)", "fraction")
     return fig
 
 
@@ -387,8 +377,7 @@ def fig_phi(d):
         ax.scatter([num(r["Omega"]) for r in sel], [num(r[yname]) for r in sel], s=12, color="red")
         ax.set_title("%s = %.1f (bodies with |%s - %.1f| < 0.1: %d)" % (fixed_name, fixed, fixed_name, fixed, len(sel)),
                      fontsize=8)
-        ax.set_xlabel("Omega = omega / omega_d")
-        ax.set_ylabel(yname)
+        axis_labels(ax, "Omega = omega / omega_d", yname)
     return fig
 
 
