@@ -137,12 +137,14 @@ std::vector<HierarchyNode> leaf_nodes(std::span<const Body> bodies) {
         !b.velocity_m_s.allFinite() || !std::isfinite(b.radius_m))
       throw Error("build_hierarchy: body " + std::to_string(b.id) +
                   " has a non-positive mass or a non-finite state");
-    leaves.push_back(HierarchyNode{.key = b.id,
-                                   .radius_m = b.radius_m,
-                                   .mass_kg = b.mass_kg,
-                                   .position_m = b.position_m,
-                                   .velocity_m_s = b.velocity_m_s,
-                                   .bodies = {static_cast<std::uint32_t>(k)}});
+    HierarchyNode leaf;
+    leaf.key = b.id;
+    leaf.mass_kg = b.mass_kg;
+    leaf.position_m = b.position_m;
+    leaf.velocity_m_s = b.velocity_m_s;
+    leaf.radius_m = b.radius_m;
+    leaf.bodies = {static_cast<std::uint32_t>(k)};
+    leaves.push_back(std::move(leaf));
   }
   return leaves;
 }
@@ -249,11 +251,12 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
     const Vec3 dr = S.position_m - P.position_m;
     const Vec3 dv = S.velocity_m_s - P.velocity_m_s;
     const double m = P.mass_kg + S.mass_kg;
-    RejectedPair rec{.primary = p,
-                     .secondary = s,
-                     .energy_J = pair_energy_J(P, S, params.G),
-                     .r_hill_m = hill_radius_m(m, params.a_sun_m, params.M_sun_kg),
-                     .orbit = orbital_elements(params.G * m, dr, dv, params.reference_axis)};
+    RejectedPair rec;
+    rec.primary = p;
+    rec.secondary = s;
+    rec.energy_J = pair_energy_J(P, S, params.G);
+    rec.orbit = orbital_elements(params.G * m, dr, dv, params.reference_axis);
+    rec.r_hill_m = hill_radius_m(m, params.a_sun_m, params.M_sun_kg);
     auto reject = [&](PairVerdict v, double measured, double limit, std::string detail) {
       rec.verdict = v;
       rec.measured = measured;

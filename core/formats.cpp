@@ -55,7 +55,12 @@ std::optional<std::uint64_t> step_from_name(const std::string& path) {
 // A foreign file's result so far: its format, variant and which optional arrays it holds.
 LoadedSnapshot loaded_as(const std::string& format, const std::string& variant, bool has_velocity,
                          bool has_spin) {
-  return LoadedSnapshot{.format = format, .variant = variant, .has_velocity = has_velocity, .has_spin = has_spin};
+  LoadedSnapshot out;
+  out.format = format;
+  out.variant = variant;
+  out.has_velocity = has_velocity;
+  out.has_spin = has_spin;
+  return out;
 }
 
 void finish_foreign(LoadedSnapshot& out, const std::string& path) {

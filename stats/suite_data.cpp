@@ -227,22 +227,7 @@ RunParameters read_run_parameters(const std::string& scene_path) {
   const Scene scene = parse_scene_file(scene_path);
   const CloudParams cloud = scene.cloud.value_or(CloudParams{});
   const ContactParams contacts = scene.contacts.value_or(ContactParams{});
-  RunParameters p{.f_rotation = cloud.f_rotation,
-                  .eps_n = contacts.eps_n,
-                  .eps_t = contacts.eps_t,
-                  .mu_s = contacts.mu_s,
-                  .mu_r = contacts.mu_r,
-                  .mu_t = contacts.mu_t,
-                  .particle_density_kg_m3 = cloud.particle_density_kg_m3,
-                  .dt_s = scene.run.dt_s,
-                  .k_n = contacts.k_n,
-                  .max_overlap = contacts.max_overlap,
-                  .t_end_s = scene.run.t_end_s,
-                  .seed = static_cast<long long>(scene.run.seed)};
-  if (scene.cloud) {  // no [cloud]: the particles come from a snapshot (initial = ...)
-    p.n_particles = static_cast<long long>(cloud.n_particles);
-    p.cloud_mass_kg = cloud.mass_kg;
-  }
+  RunParameters p;
   // Every leaf value of the scene text, for grouping runs by the keys that differ.
   std::function<void(const toml::value&, const std::string&)> flatten = [&](const toml::value& v,
                                                                           const std::string& prefix) {
@@ -260,6 +245,22 @@ RunParameters read_run_parameters(const std::string& scene_path) {
     std::istringstream in(scene.source_text);
     flatten(toml::parse(in, scene_path), "");
   }
+  p.f_rotation = cloud.f_rotation;
+  p.particle_density_kg_m3 = cloud.particle_density_kg_m3;
+  if (scene.cloud) {  // no [cloud]: the particles come from a snapshot (initial = ...)
+    p.n_particles = static_cast<long long>(cloud.n_particles);
+    p.cloud_mass_kg = cloud.mass_kg;
+  }
+  p.eps_n = contacts.eps_n;
+  p.eps_t = contacts.eps_t;
+  p.mu_s = contacts.mu_s;
+  p.mu_r = contacts.mu_r;
+  p.mu_t = contacts.mu_t;
+  p.k_n = contacts.k_n;
+  p.max_overlap = contacts.max_overlap;
+  p.dt_s = scene.run.dt_s;
+  p.t_end_s = scene.run.t_end_s;
+  p.seed = static_cast<long long>(scene.run.seed);
   return p;
 }
 
