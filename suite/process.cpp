@@ -10,7 +10,7 @@
 
 #include <fcntl.h>
 #include <pthread.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -66,6 +66,54 @@ sigset_t stop_signal_set() {
   return s;
 }
 
+// Why the child could not start, sent to the parent through a close-on-exec pipe (nothing
+// arrives when the exec succeeds).
+struct StartFailure {
+  int step = 0;  // kStepExec, kStepLog, kStepDeathSignal
+  int error = 0;  // errno
+};
+constexpr int kStepExec = 1, kStepLog = 2, kStepDeathSignal = 3;
+
+// The child between fork and exec: the parent has other threads, so only async-signal-safe
+// calls (no allocation; everything was made before the fork). Never returns.
+[[noreturn]] void exec_child(const char* program, char* const* args, char* const* envp, const char* log_path,
+                             pid_t parent, int report_fd) {
+  auto fail = [report_fd](int step) {
+    const StartFailure f{step, errno};
+    [[maybe_unused]] const ssize_t n = ::write(report_fd, &f, sizeof f);
+    ::_exit(127);
+  };
+  // The stop signals at their default action first (the parent's handlers, if any, mean
+  // nothing here); a death signal that comes before the exec then kills at once, or, when
+  // the parent's thread had it blocked (ForwardStopSignals), at the unblocking below.
+  struct sigaction default_action {};
+  default_action.sa_handler = SIG_DFL;
+  sigemptyset(&default_action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &default_action, nullptr);
+  // Die with the parent however it dies (kill -9 included): SIGTERM, on which `cairn run`
+  // writes a final snapshot and exits, freeing its folder's lock. Linux sends it when the
+  // forking thread ends; run_process's thread waits for this child, so that is the process.
+  if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) fail(kStepDeathSignal);
+  if (::getppid() != parent) ::_exit(128 + SIGTERM);  // the parent died before the prctl
+  sigset_t none;
+  sigemptyset(&none);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  const int in = ::open("/dev/null", O_RDONLY);
+  if (in >= 0 && in != STDIN_FILENO) {
+    ::dup2(in, STDIN_FILENO);
+    ::close(in);
+  }
+  if (log_path) {
+    const int fd = ::open(log_path, O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd < 0) fail(kStepLog);
+    if (::dup2(fd, STDOUT_FILENO) < 0 || ::dup2(fd, STDERR_FILENO) < 0) fail(kStepLog);
+    if (fd != STDOUT_FILENO && fd != STDERR_FILENO) ::close(fd);
+  }
+  ::execve(program, args, envp);
+  fail(kStepExec);
+  ::_exit(127);  // not reached (fail exits)
+}
+
 }  // namespace
 
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& log_path,
@@ -90,31 +138,35 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   for (auto& s : argv_copy) args.push_back(s.data());
   args.push_back(nullptr);
 
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (!log_path.empty()) {
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  }
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  // The parent may block the stop signals (ForwardStopSignals); the child must not.
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  sigset_t none, stop = stop_signal_set();
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attributes, &none);
-  posix_spawnattr_setsigdefault(&attributes, &stop);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0].c_str(), &actions, &attributes, args.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attributes);
-  if (rc != 0) {
-    result.error = "cannot start " + argv[0] + ": " + std::strerror(rc);
+  // fork + exec rather than posix_spawn: only a forked child can ask, before its exec, to be
+  // sent SIGTERM when the parent dies (prctl PR_SET_PDEATHSIG), so a kill -9 of
+  // `cairn suite` leaves no `cairn run` behind.
+  int report[2];
+  if (::pipe2(report, O_CLOEXEC) != 0) {
+    result.error = "cannot start " + argv[0] + ": pipe: " + std::strerror(errno);
     return result;
   }
-  add_child(pid);  // a signal forwarded since the spawn is sent to it here
-  result.started = true;
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(report[0]);
+    ::close(report[1]);
+    result.error = "cannot start " + argv[0] + ": fork: " + std::strerror(err);
+    return result;
+  }
+  if (pid == 0) {
+    ::close(report[0]);
+    exec_child(argv_copy[0].c_str(), args.data(), envp.data(), log_path.empty() ? nullptr : log_path.c_str(), parent,
+               report[1]);
+  }
+  ::close(report[1]);
+  add_child(pid);  // a signal forwarded since the fork is sent to it here
+  StartFailure failure;
+  ssize_t n = 0;
+  do n = ::read(report[0], &failure, sizeof failure);
+  while (n < 0 && errno == EINTR);
+  ::close(report[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
@@ -124,6 +176,15 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     }
   }
   remove_child(pid);
+  if (n == static_cast<ssize_t>(sizeof failure)) {
+    result.error = "cannot start " + argv[0] + ": " +
+                   (failure.step == kStepLog           ? "cannot open the log " + log_path + ": "
+                    : failure.step == kStepDeathSignal ? std::string("prctl(PR_SET_PDEATHSIG): ")
+                                                       : std::string()) +
+                   std::strerror(failure.error);
+    return result;
+  }
+  result.started = true;
   if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
   else if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
   return result;
