@@ -6,6 +6,7 @@
 #include "analysis/catalogue_io.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/folder_lock.hpp"
 
 namespace cairn {
 
@@ -92,6 +93,8 @@ void analyze_run_folder(const std::string& run_directory, const std::string& out
   }
   if (last_readable == files.size())
     throw FileError(run_directory, "", "no snapshot of the run can be read; the last one: " + errors.back());
+  fs::create_directories(out_directory);  // the lock lives in it: one writer per catalogue folder
+  const FolderLock lock(out_directory, "cairn analyze " + run_directory);
   bool first_analysed = true;
   for (std::size_t k = first; k <= last_readable; ++k) {
     std::optional<Catalogue> read;

@@ -55,8 +55,9 @@ using RunFolderProgress =
 // message and left out of growth.csv and of the persistence history; the final catalogue
 // is the last readable snapshot's. Every folder written gets its
 // provenance.json (o.command_line; the per-snapshot ones name their snapshot, OUT's the run
-// folder and lists growth.csv). Throws FileError when the folder holds no snapshot or none
-// of them can be read.
+// folder and lists growth.csv). out_directory's lock (core/folder_lock.hpp) is held from the
+// first write to the last: a second writer into it is refused with an Error naming the
+// holder. Throws FileError when the folder holds no snapshot or none of them can be read.
 void analyze_run_folder(const std::string& run_directory, const std::string& out_directory,
                         const SnapshotAnalysisOptions& o, bool final_only, const AnalysisMessage& message,
                         const RunFolderProgress& progress);

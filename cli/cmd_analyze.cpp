@@ -17,6 +17,7 @@
 #include "cli/provenance.hpp"
 #include "render/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/folder_lock.hpp"
 #include "core/units.hpp"
 #include "core/text.hpp"
 
@@ -99,6 +100,8 @@ void run_analyze(const AnalyzeOptions& o) {
     const std::string out =
         o.out.empty() ? (input.parent_path() / (snapshot_stem(o.input) + "_catalogue")).string() : o.out;
     const Catalogue c = analyze_snapshot_file(o.input, options, true, print_line);
+    fs::create_directories(out);  // the lock lives in it: one writer per catalogue folder
+    const FolderLock lock(out, "cairn analyze " + o.input);
     write_catalogue(out, c, {options.command_line, o.input});
     report("", o.input, c);
     std::cerr << "catalogue written to " << out << "\n";

@@ -15,6 +15,7 @@
 #include "cli/commands.hpp"
 #include "cli/provenance.hpp"
 #include "core/error.hpp"
+#include "core/folder_lock.hpp"
 #include "core/version.hpp"
 #include "render/gallery.hpp"
 #include "render/html.hpp"
@@ -198,6 +199,11 @@ void add_report_command(CLI::App& app) {
     if (!stats::is_single_run_folder(o->suite_directory) && !fs::is_directory(fs::path(o->suite_directory) / "runs"))
       throw FileError(o->suite_directory, "",
                       "neither a suite folder (no runs/) nor a run folder (no scene.toml or catalogue/)");
+    // One writer per report folder (SUITE/report, where stats::write_report writes), held
+    // until report.html and provenance.json are written too.
+    const fs::path locked = fs::path(o->suite_directory) / "report";
+    fs::create_directories(locked);
+    const FolderLock lock(locked.string(), "cairn report " + o->suite_directory);
     stats::ReportOptions options;
     options.command_line = command_line();
     options.standard_error_ddof = o->ddof;

@@ -35,11 +35,11 @@ nlohmann::json read_json(const fs::path& p) {
   return nlohmann::json::parse(read_text(p));
 }
 
-// Every regular file under dir except provenance.json, relative to dir.
+// Every regular file under dir except provenance.json and the writer's .cairn.lock, relative to dir.
 std::set<std::string> files_in(const fs::path& dir, bool recursive) {
   std::set<std::string> out;
   auto take = [&](const fs::directory_entry& e) {
-    if (e.is_regular_file() && e.path().filename() != "provenance.json") out.insert(fs::relative(e.path(), dir).string());
+    if (e.is_regular_file() && e.path().filename() != "provenance.json" && e.path().filename() != ".cairn.lock") out.insert(fs::relative(e.path(), dir).string());
   };
   if (recursive)
     for (const auto& e : fs::recursive_directory_iterator(dir)) take(e);
