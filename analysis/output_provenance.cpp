@@ -24,7 +24,8 @@ std::string output_provenance_json(const OutputProvenance& p, const std::vector<
   j["git_commit"] = git_commit();
   j["input"] = recorded_input_path(p.input);
   j["files"] = files;
-  return j.dump(2) + "\n";
+  // Paths and command lines are bytes: one that is not UTF-8 is written as U+FFFD, not thrown.
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 void write_output_provenance(const std::string& directory, const OutputProvenance& p,

@@ -91,7 +91,8 @@ ParticleSummary summarise(const std::string& path, const Snapshot& s) {
 
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-// JSON through nlohmann-json in key order; a non-finite number is written as null.
+// JSON through nlohmann-json in key order; a non-finite number is written as null, a byte
+// that is not UTF-8 (a file name's) as U+FFFD.
 std::string inspect_json(const std::string& path, const LoadedSnapshot& loaded, const ParticleSummary& m,
                          const std::vector<std::string>& groups) {
   const Snapshot& s = loaded.snapshot;
@@ -134,7 +135,7 @@ std::string inspect_json(const std::string& path, const LoadedSnapshot& loaded, 
   std::vector<std::string> notes = loaded.notes;
   if (!m.catalogue_note.empty()) notes.push_back(m.catalogue_note);
   j["notes"] = notes;
-  return j.dump() + "\n";
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 void inspect(const std::string& path, bool as_json) {
