@@ -343,6 +343,12 @@ ContactParams read_contacts(const toml::table& t, const std::string& origin, boo
                  : ContactScheme::trapezoid;
   CAIRN_READ_NUMBER(r, c, overlap_warn_fraction, "", "warn when an overlap exceeds this fraction of the smaller radius");
   CAIRN_READ_NUMBER(r, c, overlap_stop_fraction, "", "stop the run when an overlap exceeds this fraction");
+  c.accept_initial_overlaps =
+      r.choice("initial_overlaps", c.accept_initial_overlaps ? "accept" : "refuse", {"refuse", "accept"},
+               {"", "overlapping spheres in the initial snapshot: \"refuse\" (an error naming the pair) or "
+                    "\"accept\" (a settled state: the contact springs start from the snapshot's /contacts "
+                    "when it has them, else from zero; an overlap past overlap_stop_fraction is still "
+                    "refused); integrator/SSDEM.md sec. 10"}) == "accept";
   r.finish();
   if (r.describing()) return c;  // the rules below are stated in the section's description
   if (c.k_n && c.max_overlap)

@@ -105,6 +105,9 @@ struct ContactParams {
   ContactScheme scheme = ContactScheme::trapezoid;
   double overlap_warn_fraction = 0.15;
   double overlap_stop_fraction = 0.5;
+  // initial = "file" with overlapping spheres: refused (false) or accepted as a settled
+  // state, springs from the file's /contacts when present (integrator/SSDEM.md sec. 10).
+  bool accept_initial_overlaps = false;
 };
 
 struct TidesParams {

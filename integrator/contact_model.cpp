@@ -230,21 +230,59 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
   return dt;
 }
 
+namespace {
+
+// "particles id a and id b (indices i, j) overlap by x m (f of the smaller radius)".
+std::string describe_overlap(const Particles& p, std::uint32_t i, std::uint32_t j, double& fraction) {
+  const double d = (p.position_m[j] - p.position_m[i]).norm();
+  const double x = p.radius_m[i] + p.radius_m[j] - d;
+  fraction = x / std::min(p.radius_m[i], p.radius_m[j]);
+  return "particles id " + std::to_string(std::min(p.id[i], p.id[j])) + " and id " +
+         std::to_string(std::max(p.id[i], p.id[j])) + " (indices " + std::to_string(i) + ", " +
+         std::to_string(j) + ") overlap by " + format_value(x) + " m (" + format_value(fraction) +
+         " of the smaller radius)";
+}
+
+}  // namespace
+
 void check_no_overlaps(const Particles& p, const std::string& origin) {
   ContactSearchBuffers buffers;
   std::vector<IndexPair> pairs;
   find_overlapping_pairs(p.position_m, p.radius_m, buffers, pairs);
   if (pairs.empty()) return;
-  const auto [i, j] = pairs.front();
-  const double d = (p.position_m[j] - p.position_m[i]).norm();
-  const double x = p.radius_m[i] + p.radius_m[j] - d;
-  const double frac = x / std::min(p.radius_m[i], p.radius_m[j]);
-  throw Error(origin + ": particles id " + std::to_string(std::min(p.id[i], p.id[j])) + " and id " +
-              std::to_string(std::max(p.id[i], p.id[j])) + " (indices " + std::to_string(i) +
-              ", " + std::to_string(j) + ") overlap by " + format_value(x) + " m (" +
-              format_value(frac) + " of the smaller radius) at the start; " +
-              std::to_string(pairs.size()) + " overlapping pair(s) in all; initial overlaps are "
-              "rejected");
+  double frac = 0.0;
+  throw Error(origin + ": " + describe_overlap(p, pairs.front().first, pairs.front().second, frac) +
+              " at the start; " + std::to_string(pairs.size()) +
+              " overlapping pair(s) in all; initial overlaps are rejected (a settled state from an "
+              "earlier run: set [contacts] initial_overlaps = \"accept\")");
+}
+
+InitialOverlaps check_initial_overlaps(const Particles& p, const ContactParams& params,
+                                       const std::string& origin) {
+  if (!params.accept_initial_overlaps) {
+    check_no_overlaps(p, origin);
+    return {};
+  }
+  ContactSearchBuffers buffers;
+  std::vector<IndexPair> pairs;
+  find_overlapping_pairs(p.position_m, p.radius_m, buffers, pairs);
+  InitialOverlaps out;
+  out.n_pairs = pairs.size();
+  for (const auto& [i, j] : pairs) {
+    double frac = 0.0;
+    const std::string what = describe_overlap(p, i, j, frac);
+    // The overlap stop applies from the start (the first force evaluation would stop there).
+    if (!(frac <= params.overlap_stop_fraction))
+      throw Error(origin + ": " + what + " at the start, past [contacts] overlap_stop_fraction = " +
+                  format_value(params.overlap_stop_fraction) +
+                  " (initial_overlaps = \"accept\" takes settled overlaps, not this)");
+    if (frac > out.max_overlap_fraction) {
+      out.max_overlap_fraction = frac;
+      out.max_overlap_id_a = std::min(p.id[i], p.id[j]);
+      out.max_overlap_id_b = std::max(p.id[i], p.id[j]);
+    }
+  }
+  return out;
 }
 
 }  // namespace cairn

@@ -77,6 +77,18 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
 // index order) and `origin`; the stepper rejects initial overlaps with it.
 void check_no_overlaps(const Particles& p, const std::string& origin);
 
+// The overlaps of a start state (SSDEM.md sec. 10). params.accept_initial_overlaps false:
+// check_no_overlaps. True: throws cairn::Error only for an overlap past
+// params.overlap_stop_fraction (naming the pair, its overlap and `origin`). Returns the
+// number of overlapping pairs and the largest overlap.
+struct InitialOverlaps {
+  std::size_t n_pairs = 0;
+  double max_overlap_fraction = 0.0;  // overlap / smaller radius
+  std::uint64_t max_overlap_id_a = 0, max_overlap_id_b = 0;
+};
+InitialOverlaps check_initial_overlaps(const Particles& p, const ContactParams& params,
+                                       const std::string& origin);
+
 // Per-step diagnostics of the contact network (overwritten by add_forces).
 struct ContactStepStats {
   std::uint64_t n_contacts = 0;

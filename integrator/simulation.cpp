@@ -391,8 +391,14 @@ class OverlapWarner {
 void start_stepper(RunState& state, Stepper& stepper) {
   if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
   if (stepper.contacts() && state.first_row) stepper.set_dissipated(dissipated_from_csv(state.csv_text));
-  if (state.integrator) stepper.set_accelerations(*state.integrator, state.particles.size());
-  else stepper.compute_initial_accelerations(state.particles, state.step, !state.have_row_at_start);
+  if (state.integrator) {
+    stepper.set_accelerations(*state.integrator, state.particles.size());
+  } else {
+    stepper.compute_initial_accelerations(state.particles, state.step, !state.have_row_at_start);
+    // The springs as stored: the evaluation at the start added one step's increment
+    // (the stored history is already the one the forces at this time used).
+    if (state.contacts && stepper.contacts()) stepper.contacts()->set_history(*state.contacts);
+  }
 }
 
 // Steps from state.step to plan.end_step (or until options.should_stop), recording as it
@@ -736,11 +742,13 @@ RunResult run_simulation(const Scene& scene, const std::string& out_dir, const R
 
   RunState state;
   state.scene = scene;
+  std::optional<ContactHistory> initial_history;  // the initial snapshot's /contacts
   if (scene.initial) {
     const std::string path = resolve_initial_path(scene);
     LoadedSnapshot loaded = load_snapshot_any(path);
     for (const std::string& note : loaded.notes) log << "note: " << path << ": " << note << "\n";
     state.particles = std::move(loaded.snapshot.particles);
+    initial_history = std::move(loaded.snapshot.contacts);
     check_particles(state.particles, path);
     if (loaded.snapshot.frame && !(scene.tides && scene.tides->enabled))
       log << "warning: " << path << " holds velocities in a rotating (Hill) frame but [tides] is off\n";
@@ -764,8 +772,23 @@ RunResult run_simulation(const Scene& scene, const std::string& out_dir, const R
   } else {
     throw SceneError(scene.origin + ": the scene needs a [cloud] section or initial = \"file\"");
   }
-  // Contact springs cannot start pre-loaded: refuse initial overlaps (contacts.hpp).
-  if (scene.contacts) check_no_overlaps(state.particles, scene.initial ? resolve_initial_path(scene) : scene.origin);
+  // Initial overlaps: refused, or (initial_overlaps = "accept") a settled state whose
+  // springs come from the snapshot's /contacts (SSDEM.md sec. 10).
+  if (scene.contacts) {
+    const std::string where = scene.initial ? resolve_initial_path(scene) : scene.origin;
+    const InitialOverlaps overlaps = check_initial_overlaps(state.particles, *scene.contacts, where);
+    if (overlaps.n_pairs > 0) {
+      log << "note: " << where << ": " << overlaps.n_pairs << " overlapping pair(s) accepted as a settled "
+          << "state (largest " << overlaps.max_overlap_fraction << " of the smaller radius, ids "
+          << overlaps.max_overlap_id_a << " and " << overlaps.max_overlap_id_b << "); ";
+      if (initial_history && initial_history->size() > 0) {
+        log << "contact springs from its /contacts (" << initial_history->size() << " contacts)\n";
+        state.contacts = std::move(initial_history);
+      } else {
+        log << "it has no /contacts history: the contact springs start from zero\n";
+      }
+    }
+  }
   if (options.should_stop && options.should_stop(0)) {
     RunResult stopped;
     stopped.interrupted = true;
