@@ -486,6 +486,105 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   return r;
 }
 
+// A contact ended by the last step with every impulse until its exit
+// (NormalImpulse::accounted_ahead) and still on its way out: no force; the springs let go
+// (what they held is dissipated).
+inline void release_ended_ahead(const ContactModel& m, const PairInput& half, const PairState* old,
+                                PairState& state, PairResult& out, PairEnergy& energy) {
+  out.force.setZero();
+  if (old) {
+    const double l2 = std::pow(m.beta * half.sp * half.sn / (half.sp + half.sn), 2);
+    energy.d_t = 0.5 * m.k_t * old->shear.squaredNorm();
+    energy.d_r = 0.5 * m.k_n * l2 * old->roll.squaredNorm();
+    energy.d_q = m.k_t * l2 * old->twist * old->twist;
+  }
+  state.shear.setZero();
+  state.roll.setZero();
+  state.twist = 0.0;
+}
+
+// The time since the contact began on the last drift, 0 when the pair already overlapped
+// one step back. The drift is a straight chord of the separation, rho(t_{n+1} - s) = rho -
+// s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n at the entry (exact for
+// oblique approaches too, where the overlap is not linear in s; SSDEM.md sec. 5.4).
+inline double time_since_entry(const PairInput& half, double h) {
+  const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
+  const double reach = half.sp + half.sn;
+  if ((rho - h * v_rel).squaredNorm() < reach * reach) return 0.0;
+  const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
+  const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
+  const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
+  // The positive root (cq < 0), written without cancellation.
+  return std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a), 1e-300, h);
+}
+
+// What the trapezoid friction terms share (SSDEM.md sec. 5.2): the pass-1 geometry at the
+// predicted rates (gp), the step, the network factor, the entry/exit weight phi of the
+// kick interval and the normal load N = |F_N| (damping included, PKDGRAV) of the caps.
+struct FrictionContext {
+  const PairGeometry& gp;
+  double h = 0, kappa = 1, phi = 1, normal_load = 0;
+};
+
+// Tangential spring-dashpot-slider, F_T = phi (k_t S + C_t u_t) (S12 eq. 17) with the
+// trapezoidal dashpot (inverse mass w_t = 1/mu + l_p^2/I_p + l_n^2/I_n). A binding cap:
+// slip_rule pkdgrav resets the spring (the dashpot force capped at mu_s N), coulomb holds
+// |F_T| = mu_s N and the spring exactly it. Returns F_T on p; `shear` updated in place.
+inline Vec3 tangential_force_trapezoid(const ContactModel& m, const FrictionContext& f, double w_t,
+                                       Vec3& shear, bool& sliding) {
+  const double c_t = m.damping_t_per_sqrt_kg * f.gp.sqrt_mu;
+  Vec3 f_t = f.phi * (m.k_t * shear + dashpot_gain(c_t, w_t, f.h, f.kappa) * f.gp.u_t);
+  const double cap = m.mu_s * f.normal_load;
+  const double f_t_norm = f_t.norm();
+  if (f_t_norm > cap) {
+    sliding = true;
+    if (m.slip_rule == SlipRule::pkdgrav) {
+      shear.setZero();
+      const double speed = f.gp.u_t.norm();
+      f_t = speed > 0.0 ? Vec3((std::min(cap, f.phi * c_t * speed) / speed) * f.gp.u_t)
+                        : Vec3(Vec3::Zero());
+    } else {
+      f_t *= cap / f_t_norm;
+      shear = f_t / m.k_t;
+    }
+  }
+  return f_t;
+}
+
+// Rolling: M_r = phi (k_r Theta_r + C_r Omega_roll), k_r = k_n L^2, C_r = C_n L^2, cap
+// mu_r L N (SSDEM.md sec. 4); a binding cap holds M_r at the cap and the spring exactly it.
+// Returns the moment on p (n gets the opposite); `roll` updated in place.
+inline Vec3 rolling_moment_trapezoid(const ContactModel& m, const FrictionContext& f, const Vec3& w_rel,
+                                     double w_twist, double lever, double inv_i, Vec3& roll) {
+  const double l2 = lever * lever, k_r = m.k_n * l2;
+  const double c_n = m.damping_n_per_sqrt_kg * f.gp.sqrt_mu;
+  Vec3 moment = f.phi * (k_r * roll + dashpot_gain(c_n * l2, inv_i, f.h, f.kappa) *
+                                          rolling_rate(f.gp, w_rel, w_twist));
+  const double cap = m.mu_r * lever * f.normal_load;
+  const double norm = moment.norm();
+  if (norm > cap) {
+    moment *= cap / norm;
+    roll = moment / k_r;
+  }
+  return moment;
+}
+
+// Twisting: M_t = phi (k_q phi_t + C_q w_t), k_q = 2 k_t L^2, C_q = 2 C_t L^2, cap
+// mu_t L mu_s N (SSDEM.md sec. 4), held like the rolling cap. Returns the moment on p
+// along nhat (n gets the opposite); `twist` updated in place.
+inline double twisting_moment_trapezoid(const ContactModel& m, const FrictionContext& f, double w_twist,
+                                        double lever, double inv_i, double& twist) {
+  const double l2 = lever * lever, k_q = 2.0 * m.k_t * l2;
+  const double c_t = m.damping_t_per_sqrt_kg * f.gp.sqrt_mu;
+  double moment = f.phi * (k_q * twist + dashpot_gain(2.0 * c_t * l2, inv_i, f.h, f.kappa) * w_twist);
+  const double cap = m.mu_t * lever * m.mu_s * f.normal_load;
+  if (std::abs(moment) > cap) {
+    moment = std::copysign(cap, moment);
+    twist = moment / k_q;
+  }
+  return moment;
+}
+
 // Pass 2: the dashpots from the rates at the force time predicted with every
 // non-dashpot force (`pred`: v_half + h/2 a_springs, w_half + h/2 alpha_springs), the
 // sliders (a binding cap sets the stored spring to the cap along the force: it never
@@ -501,19 +600,8 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   out.torque_n.setZero();
   energy = PairEnergy{};
   energy.elastic = 0.5 * m.k_n * g.x * g.x;
-  // Ended by the last step with its impulse until the exit (NormalImpulse::accounted_ahead),
-  // and still on its way out on the chord: nothing left to add.
   if (accounted && g.u_n > 0.0 && g.x <= h * g.u_n) {
-    out.force.setZero();
-    if (old) {  // the springs let go: what they held is dissipated
-      const double l2 = std::pow(m.beta * half.sp * half.sn / (half.sp + half.sn), 2);
-      energy.d_t = 0.5 * m.k_t * old->shear.squaredNorm();
-      energy.d_r = 0.5 * m.k_n * l2 * old->roll.squaredNorm();
-      energy.d_q = m.k_t * l2 * old->twist * old->twist;
-    }
-    state.shear.setZero();
-    state.roll.setZero();
-    state.twist = 0.0;
+    release_ended_ahead(m, half, old, state, out, energy);
     return;
   }
   // The pass-1 geometry with the relative velocity at the predicted rates (eq. 1.3).
@@ -521,68 +609,29 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   gp.u = (pred.vn - pred.vp) + g.ln * g.nhat.cross(pred.wn) + g.lp * g.nhat.cross(pred.wp);
   gp.u_n = gp.u.dot(g.nhat);
   gp.u_t = gp.u - gp.u_n * g.nhat;
-  const double kappa = half.kappa;
+  // Normal: the impulse over the kick interval (sec. 5.4) from the rate after the kick
+  // predicted with every non-dashpot force, u^- + h (du/dt)_springs.
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
-  // The rate after the kick from every non-dashpot force: u^- + h (du/dt)_springs.
-  // The time since the contact began: the drift is a straight chord of the separation,
-  // rho(t_{n+1} - s) = rho - s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n
-  // at the entry (exact for oblique approaches too, where the overlap is not linear in s).
-  double since_entry = 0.0;
-  {
-    const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
-    const double reach = half.sp + half.sn;
-    if ((rho - h * v_rel).squaredNorm() >= reach * reach) {
-      const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
-      const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
-      const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
-      // The positive root (cq < 0), written without cancellation.
-      since_entry = std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a),
-                               1e-300, h);
-    }
-  }
   const NormalImpulse ni =
-      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, kappa, since_entry);
-  const double phi = ni.phi;
+      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, half.kappa, time_since_entry(half, h));
   // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
   const double f_n = ni.f_spring + ni.f_damp;
   ahead = ni.accounted_ahead;
   energy.d_n = ni.dissipated_J;
   out.force = f_n * g.nhat;
   if (m.frictionless()) return;
-  // N = |F_N| including damping (PKDGRAV), as applied. The friction terms are weighted by
-  // phi while they stick (their springs do not vanish at x = 0); a binding cap is
-  // mu N itself, already continuous.
-  const double normal_load = std::abs(f_n);
+  // The friction terms are weighted by phi while they stick (their springs do not vanish
+  // at x = 0); a binding cap is mu N itself, already continuous.
+  const FrictionContext f{gp, h, half.kappa, ni.phi, std::abs(f_n)};
   const double inv_i = inverse_inertia_sum(half);
   OwnKick own;
   own.springs = state;
   own.w_r = inv_i;
   own.w_t = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(half.mp, half.sp) +
             g.ln * g.ln / sphere_inertia_kg_m2(half.mn, half.sn);
-  const double r_star = half.sp * half.sn / (half.sp + half.sn);
-  const double lever = m.beta * r_star, l2 = lever * lever;
+  const double lever = m.beta * (half.sp * half.sn / (half.sp + half.sn));
   if (m.mu_s > 0.0) {
-    // F_T = k_t S + C_t u_t (S12 eq. 17); contact-point inverse mass 1/mu + l_p^2/I_p + l_n^2/I_n.
-    const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
-    const double w = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(half.mp, half.sp) +
-                     g.ln * g.ln / sphere_inertia_kg_m2(half.mn, half.sn);
-    Vec3 f_t = phi * (m.k_t * state.shear + dashpot_gain(c_t, w, h, kappa) * gp.u_t);
-    const double cap = m.mu_s * normal_load;
-    const double f_t_norm = f_t.norm();
-    if (f_t_norm > cap) {
-      sliding = true;
-      if (m.slip_rule == SlipRule::pkdgrav) {
-        // PKDGRAV's rule: spring reset, the dashpot force capped at mu_s N.
-        state.shear.setZero();
-        const double speed = gp.u_t.norm();
-        f_t = speed > 0.0 ? Vec3((std::min(cap, phi * c_t * speed) / speed) * gp.u_t)
-                          : Vec3(Vec3::Zero());
-      } else {
-        // Coulomb: |F_T| = mu_s N along the trial force, the spring holding exactly it.
-        f_t *= cap / f_t_norm;
-        state.shear = f_t / m.k_t;
-      }
-    }
+    const Vec3 f_t = tangential_force_trapezoid(m, f, own.w_t, state.shear, sliding);
     out.force += f_t;
     out.torque_p = g.lp * g.nhat.cross(f_t);
     out.torque_n = g.ln * g.nhat.cross(f_t);
@@ -590,30 +639,12 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   const Vec3 w_rel = pred.wn - pred.wp;
   const double w_twist = w_rel.dot(g.nhat);
   if (m.mu_r > 0.0) {
-    // Rolling: k_r = k_n L^2, C_r = C_n L^2, cap mu_r L N (SSDEM.md sec. 4).
-    const double k_r = m.k_n * l2;
-    Vec3 moment = phi * (k_r * state.roll + dashpot_gain(c_n * l2, inv_i, h, kappa) *
-                                                rolling_rate(gp, w_rel, w_twist));
-    const double cap = m.mu_r * lever * normal_load;
-    const double norm = moment.norm();
-    if (norm > cap) {
-      moment *= cap / norm;
-      state.roll = moment / k_r;  // the stored spring holds exactly the cap
-    }
+    const Vec3 moment = rolling_moment_trapezoid(m, f, w_rel, w_twist, lever, inv_i, state.roll);
     out.torque_p += moment;
     out.torque_n -= moment;
   }
   if (m.mu_t > 0.0 && m.mu_s > 0.0) {
-    // Twisting: k_q = 2 k_t L^2, C_q = 2 C_t L^2, cap mu_t L mu_s N (SSDEM.md sec. 4).
-    const double c_t = m.damping_t_per_sqrt_kg * g.sqrt_mu;
-    const double k_q = 2.0 * m.k_t * l2;
-    double moment =
-        phi * (k_q * state.twist + dashpot_gain(2.0 * c_t * l2, inv_i, h, kappa) * w_twist);
-    const double cap = m.mu_t * lever * m.mu_s * normal_load;
-    if (std::abs(moment) > cap) {
-      moment = std::copysign(cap, moment);
-      state.twist = moment / k_q;
-    }
+    const double moment = twisting_moment_trapezoid(m, f, w_twist, lever, inv_i, state.twist);
     out.torque_p += moment * g.nhat;
     out.torque_n -= moment * g.nhat;
   }
@@ -629,6 +660,42 @@ std::string fmt(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
+}
+
+// ---- One add_forces call, in parts (Impl methods below).
+
+// What one add_forces call reads: the positions in `p` (the force time) and the rates the
+// scheme takes (SSDEM.md sec. 5: the half-step ones for the trapezoid scheme).
+struct StepArrays {
+  const Particles& p;
+  std::span<const Vec3> v_pred, w_pred, w_half;
+  double dt = 0;
+};
+
+// Energy the springs of contacts that ended since the last step held (dissipated).
+struct EndedSprings {
+  double tangential_J = 0, rolling_J = 0, twisting_J = 0;
+};
+
+// Tunnelling guard (SSDEM.md sec. 9): the largest h |v - v_cm| / r over the particles and
+// its id (serial, index order).
+void tunnelling_fraction(const StepArrays& a, ContactStepStats& stats) {
+  const Particles& p = a.p;
+  const std::size_t n = p.size();
+  Vec3 mv = Vec3::Zero();
+  double mass = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mv += p.mass_kg[i] * a.v_pred[i];
+    mass += p.mass_kg[i];
+  }
+  const Vec3 v_cm = mass > 0.0 ? Vec3(mv / mass) : Vec3(Vec3::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double q = a.dt * (a.v_pred[i] - v_cm).norm() / p.radius_m[i];
+    if (q > stats.max_step_fraction) {
+      stats.max_step_fraction = q;
+      stats.max_step_id = p.id[i];
+    }
+  }
 }
 
 }  // namespace
@@ -662,6 +729,18 @@ struct ContactSolver::Impl {
   void build_index(std::size_t n);
   void accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
                   std::span<Vec3> ang_acc) const;
+
+  // Parts of add_forces.
+  EndedSprings match_history(const Particles& p);
+  void resize_per_pair(bool friction);
+  PairInput pair_input(const StepArrays& a, std::size_t k, bool& flip) const;
+  const PairState* old_state(std::size_t k) const;
+  void store(std::size_t k, const PairResult& r, std::uint8_t pair_flags);
+  void pkdgrav_pass(const StepArrays& a);
+  void network_factors(const Particles& p);
+  void trapezoid_spring_pass(const StepArrays& a, double& max_kappa);
+  void trapezoid_dashpot_pass(const StepArrays& a);
+  void tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) const;
 };
 
 // Per particle: its pairs as first index (contiguous in the sorted list), by j, then as
@@ -826,249 +905,264 @@ void ContactSolver::set_history(const ContactHistory& h) {
   if (impl_->model.frictionless()) impl_->pending.reset();
 }
 
+// Finds each pair's history: a linear merge of the sorted (i, j) lists when the particle
+// order is unchanged, else bind the id-keyed history first. Returns the springs of the
+// contacts that ended since the last step (they let go: dissipated).
+EndedSprings ContactSolver::Impl::match_history(const Particles& p) {
+  EndedSprings ended;
+  if (pending) {
+    const ContactHistory h = *pending;
+    pending.reset();
+    bind_history(h, p);
+  } else if (have_prev && prev_ids != p.id) {
+    const ContactHistory h = id_history();
+    bind_history(h, p);
+  }
+  const std::size_t n_pairs = pairs.size();
+  match.resize(n_pairs);
+  const std::size_t n_prev = have_prev ? prev_pairs.size() : 0;
+  std::size_t q = 0;
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    const std::uint64_t key = pair_key(pairs[k]);
+    while (q < n_prev && pair_key(prev_pairs[q]) < key) ++q;
+    match[k] = (q < n_prev && pair_key(prev_pairs[q]) == key) ? static_cast<std::int64_t>(q) : -1;
+  }
+  prev_matched.assign(n_prev, 0);
+  for (std::size_t k = 0; k < n_pairs; ++k)
+    if (match[k] >= 0) prev_matched[static_cast<std::size_t>(match[k])] = 1;
+  for (std::size_t q2 = 0; q2 < n_prev; ++q2) {
+    if (prev_matched[q2]) continue;
+    const auto [i, j] = prev_pairs[q2];
+    const double ri = p.radius_m[i], rj = p.radius_m[j];
+    const double l2 = std::pow(model.beta * ri * rj / (ri + rj), 2);
+    const PairState& st = prev_state[q2];
+    ended.tangential_J += 0.5 * model.k_t * st.shear.squaredNorm();
+    ended.rolling_J += 0.5 * model.k_n * l2 * st.roll.squaredNorm();
+    ended.twisting_J += model.k_t * l2 * st.twist * st.twist;
+  }
+  state.resize(n_pairs);
+  return ended;
+}
+
+void ContactSolver::Impl::resize_per_pair(bool friction) {
+  const std::size_t n_pairs = pairs.size();
+  force.resize(n_pairs);
+  if (friction) {
+    torque_p.resize(n_pairs);
+    torque_n.resize(n_pairs);
+  }
+  overlap_fraction.resize(n_pairs);
+  energy.resize(n_pairs);
+  flags.resize(n_pairs);
+}
+
+// Pair k oriented p = lower id (flip: p is the pair's second index).
+PairInput ContactSolver::Impl::pair_input(const StepArrays& a, std::size_t k, bool& flip) const {
+  const auto [i, j] = pairs[k];
+  flip = a.p.id[i] > a.p.id[j];
+  const std::uint32_t u = flip ? j : i, v = flip ? i : j;
+  return PairInput{a.p.position_m[u], a.p.position_m[v], a.v_pred[u], a.v_pred[v], a.w_pred[u],
+                   a.w_pred[v],       a.w_half[u],       a.w_half[v], a.p.radius_m[u], a.p.radius_m[v],
+                   a.p.mass_kg[u],    a.p.mass_kg[v]};
+}
+
+// The history of pair k (null for a new contact or without friction).
+const PairState* ContactSolver::Impl::old_state(std::size_t k) const {
+  if (!model.frictionless() && match[k] >= 0) return &prev_state[static_cast<std::size_t>(match[k])];
+  return nullptr;
+}
+
+void ContactSolver::Impl::store(std::size_t k, const PairResult& r, std::uint8_t pair_flags) {
+  force[k] = r.force;
+  if (!model.frictionless()) {
+    torque_p[k] = r.torque_p;
+    torque_n[k] = r.torque_n;
+  }
+  flags[k] = pair_flags;
+}
+
+// PKDGRAV scheme (SSDEM.md sec. 5.1): one pass of the per-contact law.
+void ContactSolver::Impl::pkdgrav_pass(const StepArrays& a) {
+  const bool friction = !model.frictionless();
+  const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
+#endif
+  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    bool flip = false;
+    const PairInput in = pair_input(a, k, flip);
+    PairState dummy;
+    PairResult result;
+    bool sliding = false;
+    overlap_fraction[k] = pair_law_pkdgrav(model, in, a.dt, old_state(k), friction ? state[k] : dummy,
+                                           result, sliding, energy[k]);
+    store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0)));
+  }
+}
+
+// Trapezoid scheme (SSDEM.md sec. 5.3): per particle the sum of sqrt(mu) over its contacts,
+// for each contact's network factor kappa = sqrt(mu) (q_i/m_i + q_j/m_j), the row-sum
+// (Gershgorin) bound of the contact-space stiffness, 1 for an isolated pair.
+void ContactSolver::Impl::network_factors(const Particles& p) {
+  sqrt_mu_sum.assign(p.size(), 0.0);
+  for (const auto& [i, j] : pairs) {
+    const double r = std::sqrt(p.mass_kg[i] * p.mass_kg[j] / (p.mass_kg[i] + p.mass_kg[j]));
+    sqrt_mu_sum[i] += r;
+    sqrt_mu_sum[j] += r;
+  }
+  kappa.resize(pairs.size());
+  geometry.resize(pairs.size());
+}
+
+// Trapezoid pass 1: the springs (increments from the half-step velocities) and kappa.
+void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max_kappa) {
+  const bool friction = !model.frictionless();
+  const Particles& p = a.p;
+  const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
+  double max_k = 0.0;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems) reduction(max : max_k)
+#endif
+  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    bool flip = false;
+    const PairInput in = pair_input(a, k, flip);
+    const double r = std::sqrt(in.mp * in.mn / (in.mp + in.mn));
+    const auto [i, j] = pairs[k];
+    kappa[k] = std::max(1.0, r * (sqrt_mu_sum[i] / p.mass_kg[i] + sqrt_mu_sum[j] / p.mass_kg[j]));
+    max_k = std::max(max_k, kappa[k]);
+    PairState dummy;
+    PairResult result;
+    overlap_fraction[k] =
+        trapezoid_springs(model, in, a.dt, old_state(k), friction ? state[k] : dummy, result, geometry[k]);
+    store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
+  }
+  max_kappa = max_k;
+}
+
+// Trapezoid pass 2: dashpots at the rates predicted with the pass-1 accelerations
+// (acc_springs), sliders, entry/exit weights; then the pairs ended ahead of their exit.
+void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a) {
+  const bool friction = !model.frictionless();
+  const Particles& p = a.p;
+  const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
+  const double half_h = 0.5 * a.dt;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
+#endif
+  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    bool flip = false;
+    PairInput half = pair_input(a, k, flip);
+    half.kappa = kappa[k];
+    const auto [i, j] = pairs[k];
+    const std::uint32_t u = flip ? j : i, v = flip ? i : j;
+    PairInput pred = half;
+    pred.vp += half_h * acc_springs[u];
+    pred.vn += half_h * acc_springs[v];
+    pred.wp += half_h * ang_acc_springs[u];
+    pred.wn += half_h * ang_acc_springs[v];
+    PairState dummy;
+    PairResult result;
+    bool sliding = false, ahead = false;
+    const bool accounted =
+        !ended_ahead.empty() &&
+        std::binary_search(ended_ahead.begin(), ended_ahead.end(),
+                           std::pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])));
+    trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k),
+                       friction ? state[k] : dummy, result, sliding, ahead, energy[k]);
+    store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));
+  }
+  ended_ahead.clear();
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (flags[k] & 4) {
+      const auto [i, j] = pairs[k];
+      ended_ahead.emplace_back(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
+    }
+  std::sort(ended_ahead.begin(), ended_ahead.end());
+}
+
+// Per-step diagnostics in pair order (deterministic): energies, the overlap histogram and
+// the largest overlap; throws when an overlap passes overlap_stop_fraction.
+void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) const {
+  const ContactModel& m = model;
+  const std::size_t n_pairs = pairs.size();
+  stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
+  std::int64_t worst = -1, stop = -1;
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    const PairEnergy& e = energy[k];
+    stats.dissipated_normal_J += e.d_n;
+    stats.dissipated_tangential_J += e.d_t;
+    stats.dissipated_rolling_J += e.d_r;
+    stats.dissipated_twisting_J += e.d_q;
+    stats.elastic_J += e.elastic;
+    const double f = overlap_fraction[k];
+    const std::size_t bin = std::min<std::size_t>(static_cast<std::size_t>(f / 0.01), kOverlapHistogramBins);
+    ++stats.overlap_histogram[bin];
+    if (f > m.overlap_warn_fraction) ++stats.n_past_warn;
+    if (flags[k] & 1) ++stats.n_sliding;
+    if (worst < 0 || f > overlap_fraction[static_cast<std::size_t>(worst)]) worst = static_cast<std::int64_t>(k);
+    if (stop < 0 && !(f <= m.overlap_stop_fraction)) stop = static_cast<std::int64_t>(k);
+  }
+  if (worst >= 0) {
+    const auto [i, j] = pairs[static_cast<std::size_t>(worst)];
+    stats.max_overlap_fraction = overlap_fraction[static_cast<std::size_t>(worst)];
+    stats.max_overlap_id_a = std::min(p.id[i], p.id[j]);
+    stats.max_overlap_id_b = std::max(p.id[i], p.id[j]);
+  }
+  if (stop >= 0) {
+    const auto [i, j] = pairs[static_cast<std::size_t>(stop)];
+    throw Error("contact overlap " + fmt(overlap_fraction[static_cast<std::size_t>(stop)]) +
+                " of the smaller radius between particles id " + std::to_string(std::min(p.id[i], p.id[j])) +
+                " and id " + std::to_string(std::max(p.id[i], p.id[j])) + " at step " + std::to_string(step) +
+                " exceeds [contacts] overlap_stop_fraction = " + fmt(m.overlap_stop_fraction) +
+                "; the springs are too soft for these speeds (raise k_n or lower max_overlap, "
+                "and dt with it)");
+  }
+}
+
 void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
                                std::span<const Vec3> w_pred, std::span<const Vec3> w_half,
                                double dt, std::uint64_t step, std::span<Vec3> acc,
                                std::span<Vec3> ang_acc, ContactStepStats& stats) {
   Impl& s = *impl_;
-  const ContactModel& m = s.model;
   const std::size_t n = p.size();
   if (v_pred.size() != n || w_pred.size() != n || w_half.size() != n || acc.size() != n ||
       ang_acc.size() != n || p.position_m.size() != n || p.radius_m.size() != n ||
       p.mass_kg.size() != n)
     throw Error("ContactSolver::add_forces: array sizes differ from the particle count " +
                 std::to_string(n));
-  const bool friction = !m.frictionless();
+  const bool friction = !s.model.frictionless();
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
   const auto t1 = clock::now();
-  const std::size_t n_pairs = s.pairs.size();
-
-  double ended_t = 0.0, ended_r = 0.0, ended_q = 0.0;  // springs of contacts that ended
-  // Find each pair's history: a linear merge of the sorted (i, j) lists when the
-  // particle order is unchanged, else bind the id-keyed history first.
-  if (friction) {
-    if (s.pending) {
-      const ContactHistory h = *s.pending;
-      s.pending.reset();
-      s.bind_history(h, p);
-    } else if (s.have_prev && s.prev_ids != p.id) {
-      const ContactHistory h = s.id_history();
-      s.bind_history(h, p);
-    }
-    s.match.resize(n_pairs);
-    const std::size_t n_prev = s.have_prev ? s.prev_pairs.size() : 0;
-    std::size_t q = 0;
-    for (std::size_t k = 0; k < n_pairs; ++k) {
-      const std::uint64_t key = pair_key(s.pairs[k]);
-      while (q < n_prev && pair_key(s.prev_pairs[q]) < key) ++q;
-      s.match[k] = (q < n_prev && pair_key(s.prev_pairs[q]) == key) ? static_cast<std::int64_t>(q) : -1;
-    }
-    // Contacts that ended since the last step: their springs let go (dissipated).
-    s.prev_matched.assign(n_prev, 0);
-    for (std::size_t k = 0; k < n_pairs; ++k)
-      if (s.match[k] >= 0) s.prev_matched[static_cast<std::size_t>(s.match[k])] = 1;
-    for (std::size_t q2 = 0; q2 < n_prev; ++q2) {
-      if (s.prev_matched[q2]) continue;
-      const auto [i, j] = s.prev_pairs[q2];
-      const double ri = p.radius_m[i], rj = p.radius_m[j];
-      const double l2 = std::pow(m.beta * ri * rj / (ri + rj), 2);
-      const PairState& st = s.prev_state[q2];
-      ended_t += 0.5 * m.k_t * st.shear.squaredNorm();
-      ended_r += 0.5 * m.k_n * l2 * st.roll.squaredNorm();
-      ended_q += m.k_t * l2 * st.twist * st.twist;
-    }
-    s.state.resize(n_pairs);
-  }
-  s.force.resize(n_pairs);
-  if (friction) {
-    s.torque_p.resize(n_pairs);
-    s.torque_n.resize(n_pairs);
-  }
-  s.overlap_fraction.resize(n_pairs);
-  s.energy.resize(n_pairs);
-  s.flags.resize(n_pairs);
-
+  const EndedSprings ended = friction ? s.match_history(p) : EndedSprings{};
+  s.resize_per_pair(friction);
   s.build_index(n);
-  const auto pair_input = [&](std::size_t k, bool& flip) {
-    const auto [i, j] = s.pairs[k];
-    flip = p.id[i] > p.id[j];
-    const std::uint32_t a = flip ? j : i, b = flip ? i : j;
-    return PairInput{p.position_m[a], p.position_m[b], v_pred[a], v_pred[b], w_pred[a],
-                     w_pred[b],       w_half[a],       w_half[b], p.radius_m[a], p.radius_m[b],
-                     p.mass_kg[a],    p.mass_kg[b]};
-  };
-  const auto old_state = [&](std::size_t k) -> const PairState* {
-    if (friction && s.match[k] >= 0) return &s.prev_state[static_cast<std::size_t>(s.match[k])];
-    return nullptr;
-  };
-  const std::int64_t n_pairs_i = static_cast<std::int64_t>(n_pairs);
+  const StepArrays arrays{p, v_pred, w_pred, w_half, dt};
   double max_kappa = 0.0;
-  if (m.scheme == ContactScheme::pkdgrav) {
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
-#endif
-    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-      const std::size_t k = static_cast<std::size_t>(kk);
-      bool flip = false;
-      const PairInput in = pair_input(k, flip);
-      PairState dummy;
-      PairResult result;
-      bool sliding = false;
-      s.overlap_fraction[k] = pair_law_pkdgrav(m, in, dt, old_state(k), friction ? s.state[k] : dummy,
-                                               result, sliding, s.energy[k]);
-      s.force[k] = result.force;
-      if (friction) {
-        s.torque_p[k] = result.torque_p;
-        s.torque_n[k] = result.torque_n;
-      }
-      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0));
-    }
+  if (s.model.scheme == ContactScheme::pkdgrav) {
+    s.pkdgrav_pass(arrays);
   } else {
-    // Trapezoid scheme (SSDEM.md sec. 5.2-5.3). Each contact's network factor
-    // kappa = sqrt(mu) (q_i/m_i + q_j/m_j), q_i = sum of sqrt(mu) over i's contacts: the
-    // row-sum (Gershgorin) bound of the contact-space stiffness, 1 for an isolated pair.
-    s.sqrt_mu_sum.assign(n, 0.0);
-    for (const auto& [i, j] : s.pairs) {
-      const double r = std::sqrt(p.mass_kg[i] * p.mass_kg[j] / (p.mass_kg[i] + p.mass_kg[j]));
-      s.sqrt_mu_sum[i] += r;
-      s.sqrt_mu_sum[j] += r;
-    }
-    s.kappa.resize(n_pairs);
-    s.geometry.resize(n_pairs);
-    // Pass 1: the springs (increments from the half-step velocities).
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems) reduction(max : max_kappa)
-#endif
-    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-      const std::size_t k = static_cast<std::size_t>(kk);
-      bool flip = false;
-      const PairInput in = pair_input(k, flip);
-      const double r = std::sqrt(in.mp * in.mn / (in.mp + in.mn));
-      const auto [i, j] = s.pairs[k];
-      s.kappa[k] = std::max(1.0, r * (s.sqrt_mu_sum[i] / p.mass_kg[i] + s.sqrt_mu_sum[j] / p.mass_kg[j]));
-      max_kappa = std::max(max_kappa, s.kappa[k]);
-      PairState dummy;
-      PairResult result;
-      s.overlap_fraction[k] =
-          trapezoid_springs(m, in, dt, old_state(k), friction ? s.state[k] : dummy, result,
-                            s.geometry[k]);
-      s.force[k] = result.force;
-      if (friction) {
-        s.torque_p[k] = result.torque_p;
-        s.torque_n[k] = result.torque_n;
-      }
-      s.flags[k] = static_cast<std::uint8_t>(flip ? 2 : 0);
-    }
+    s.network_factors(p);
+    s.trapezoid_spring_pass(arrays, max_kappa);
     // Accelerations from every non-dashpot force (the incoming acc holds gravity and tides).
     s.acc_springs.assign(acc.begin(), acc.end());
     s.ang_acc_springs.assign(ang_acc.begin(), ang_acc.end());
     s.accumulate(p, friction, s.acc_springs, s.ang_acc_springs);
-    // Pass 2: dashpots at the predicted rates, sliders, entry/exit weights.
-    const double half_h = 0.5 * dt;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
-#endif
-    for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-      const std::size_t k = static_cast<std::size_t>(kk);
-      bool flip = false;
-      PairInput half = pair_input(k, flip);
-      half.kappa = s.kappa[k];
-      const auto [i, j] = s.pairs[k];
-      const std::uint32_t a = flip ? j : i, b = flip ? i : j;
-      PairInput pred = half;
-      pred.vp += half_h * s.acc_springs[a];
-      pred.vn += half_h * s.acc_springs[b];
-      pred.wp += half_h * s.ang_acc_springs[a];
-      pred.wn += half_h * s.ang_acc_springs[b];
-      PairState dummy;
-      PairResult result;
-      bool sliding = false, ahead = false;
-      const bool accounted =
-          !s.ended_ahead.empty() &&
-          std::binary_search(s.ended_ahead.begin(), s.ended_ahead.end(),
-                             std::pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])));
-      trapezoid_dashpots(m, half, pred, s.geometry[k], dt, accounted, old_state(k),
-                         friction ? s.state[k] : dummy, result, sliding, ahead, s.energy[k]);
-      s.force[k] = result.force;
-      if (friction) {
-        s.torque_p[k] = result.torque_p;
-        s.torque_n[k] = result.torque_n;
-      }
-      s.flags[k] = static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0));
-    }
-    s.ended_ahead.clear();
-    for (std::size_t k = 0; k < n_pairs; ++k)
-      if (s.flags[k] & 4) {
-        const auto [i, j] = s.pairs[k];
-        s.ended_ahead.emplace_back(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]));
-      }
-    std::sort(s.ended_ahead.begin(), s.ended_ahead.end());
+    s.trapezoid_dashpot_pass(arrays);
   }
-
-  // Diagnostics, in pair order (deterministic).
   stats = ContactStepStats{};
-  stats.n_contacts = n_pairs;
+  stats.n_contacts = s.pairs.size();
   stats.max_network_factor = max_kappa;
-  {
-    // Tunnelling guard: h |v - v_cm| / r per particle (serial, index order).
-    Vec3 mv = Vec3::Zero();
-    double mass = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      mv += p.mass_kg[i] * v_pred[i];
-      mass += p.mass_kg[i];
-    }
-    const Vec3 v_cm = mass > 0.0 ? Vec3(mv / mass) : Vec3(Vec3::Zero());
-    for (std::size_t i = 0; i < n; ++i) {
-      const double q = dt * (v_pred[i] - v_cm).norm() / p.radius_m[i];
-      if (q > stats.max_step_fraction) {
-        stats.max_step_fraction = q;
-        stats.max_step_id = p.id[i];
-      }
-    }
-  }
-  stats.dissipated_tangential_J = ended_t;
-  stats.dissipated_rolling_J = ended_r;
-  stats.dissipated_twisting_J = ended_q;
-  stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
-  std::int64_t worst = -1, stop = -1;
-  for (std::size_t k = 0; k < n_pairs; ++k) {
-    const PairEnergy& e = s.energy[k];
-    stats.dissipated_normal_J += e.d_n;
-    stats.dissipated_tangential_J += e.d_t;
-    stats.dissipated_rolling_J += e.d_r;
-    stats.dissipated_twisting_J += e.d_q;
-    stats.elastic_J += e.elastic;
-    const double f = s.overlap_fraction[k];
-    const std::size_t bin =
-        std::min<std::size_t>(static_cast<std::size_t>(f / 0.01), kOverlapHistogramBins);
-    ++stats.overlap_histogram[bin];
-    if (f > m.overlap_warn_fraction) ++stats.n_past_warn;
-    if (s.flags[k] & 1) ++stats.n_sliding;
-    if (worst < 0 || f > s.overlap_fraction[static_cast<std::size_t>(worst)])
-      worst = static_cast<std::int64_t>(k);
-    if (stop < 0 && !(f <= m.overlap_stop_fraction)) stop = static_cast<std::int64_t>(k);
-  }
-  if (worst >= 0) {
-    const auto [i, j] = s.pairs[static_cast<std::size_t>(worst)];
-    stats.max_overlap_fraction = s.overlap_fraction[static_cast<std::size_t>(worst)];
-    stats.max_overlap_id_a = std::min(p.id[i], p.id[j]);
-    stats.max_overlap_id_b = std::max(p.id[i], p.id[j]);
-  }
-  if (stop >= 0) {
-    const auto [i, j] = s.pairs[static_cast<std::size_t>(stop)];
-    throw Error("contact overlap " + fmt(s.overlap_fraction[static_cast<std::size_t>(stop)]) +
-                " of the smaller radius between particles id " +
-                std::to_string(std::min(p.id[i], p.id[j])) + " and id " +
-                std::to_string(std::max(p.id[i], p.id[j])) + " at step " + std::to_string(step) +
-                " exceeds [contacts] overlap_stop_fraction = " + fmt(m.overlap_stop_fraction) +
-                "; the springs are too soft for these speeds (raise k_n or lower max_overlap, "
-                "and dt with it)");
-  }
-
+  tunnelling_fraction(arrays, stats);
+  stats.dissipated_tangential_J = ended.tangential_J;
+  stats.dissipated_rolling_J = ended.rolling_J;
+  stats.dissipated_twisting_J = ended.twisting_J;
+  s.tally(p, step, stats);
   s.accumulate(p, friction, acc, ang_acc);
-
   if (friction) {
     std::swap(s.prev_pairs, s.pairs);
     std::swap(s.prev_state, s.state);
