@@ -437,6 +437,15 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   }
   const double u0 = u0_raw + entry_kick;
   // Contact continues to the next force time: end at t + h/2, x_end = x - (h/2) u^+.
+  // Amplitude corrector (SSDEM.md sec. 5.4, 4.): inside the contact the leapfrog's samples
+  // lie on A sin(theta n) with v_{n+1/2}^2 + omega^2 x_n x_{n+1} = (A omega cos(theta/2))^2
+  // conserved, sin(theta/2) = omega h / 2: entered at the true speed v0 the overlap
+  // oscillates with A = v0 / (omega cos(theta/2)), 1 / cos(theta/2) too large. So the
+  // relative normal rate is scaled by c_amp = cos(theta/2) = sqrt(1 - (omega h)^2 / 4) when the
+  // contact begins and by 1 / c_amp when it ends (the discrete rate is c_amp times the true
+  // one); the kinetic energy this moves is tallied with the dashpot's.
+  const double w2h2 = k * h * h / g.mu;
+  const double c_amp = w2h2 < 1.0 ? std::sqrt(1.0 - 0.25 * w2h2) : 1.0;
   const double f_cont = (c / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c * b);
   if (x - h * (u0 - b * f_cont) > 0.0) {
     r.f_damp = f_cont;
@@ -445,6 +454,11 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
     // the factor kappa in b bounds for stability but does not measure).
     r.dissipated_J = f_cont * h * 0.5 * (u_half + u0 - (h / g.mu) * f_cont);
     r.f_spring = -k * (area_first + 0.5 * h * x) / h - g.mu * entry_kick / h;
+    if (new_contact) {  // the corrector's entry: u^+ -> c_amp u^+
+      const double u_plus = u0 - b * f_cont;
+      r.f_spring += (g.mu / h) * (1.0 - c_amp) * u_plus;
+      r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
+    }
     r.phi = (t_first + 0.5 * h) / h;
     return r;
   }
@@ -482,6 +496,10 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   const double t_second = x / u_plus;
   r.dissipated_J = r.f_damp * h * 0.5 * (u_half + u_plus + (b - h / g.mu) * r.f_damp);
   r.f_spring = -k * (area_first + area2(u_plus)) / h - g.mu * entry_kick / h;
+  if (!new_contact) {  // the corrector's exit: u^+ -> u^+ / c_amp (none for a one-step graze)
+    r.f_spring -= (g.mu / h) * (1.0 / c_amp - 1.0) * u_plus;
+    r.dissipated_J -= 0.5 * g.mu * (1.0 / (c_amp * c_amp) - 1.0) * u_plus * u_plus;
+  }
   r.phi = (t_first + t_second) / h;
   return r;
 }
