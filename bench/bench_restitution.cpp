@@ -6,11 +6,18 @@
 // collision (5, 10, 20, 50, and the paper's dt = 4.7 s with k_n = 1e11 kg/s^2,
 // m = 4.19e13 kg, r = 2.15 km); then the cost per step of each scheme on a 1000-sphere
 // frictional clump. Targets: damped-oscillator closed forms (integrator/SSDEM.md).
-// Usage: bench_restitution
+// Usage: bench_restitution [--cost-only] [--repeats N]
+//   The cost: the two schemes interleaved (ABAB, N repeats, default 9), each repeat a fresh
+//   clump stepped 150 times after 20 warm-up steps; process CPU time and wall time per step,
+//   medians and the spread of the per-repeat ratios. Run with OMP_NUM_THREADS=1.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <string>
+#include <vector>
 
 #include "integrator/contacts.hpp"
 #include "tests/integrator/contact_testing.hpp"
@@ -111,22 +118,86 @@ double pile_ke(ContactScheme scheme, double m, double r, double k, double eps, d
   return ke / peak;
 }
 
-// Wall time per add_forces call on a 1000-sphere frictional clump (touching lattice).
-double cost_per_step_us(ContactScheme scheme) {
+// CPU and wall time per step (search + forces + KDK) on a 1000-sphere frictional clump
+// (touching lattice), from a fresh clump after 20 warm-up steps.
+struct Cost {
+  double cpu_us = 0, wall_us = 0;
+  std::uint64_t contacts = 0;
+};
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+Cost cost_per_step(ContactScheme scheme, int n_steps) {
   Particles p = lattice_clump(10, 1.0, 0.02, 0.01, 0.01, 3);
   ContactModel model = simple_model(1.0e5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.5, scheme);
   KdkLoop loop(p, model, 1e-3);
   loop.initial_forces();
   for (int s = 0; s < 20; ++s) loop.advance();  // warm up
-  const int n = 400;
+  Cost c;
+  c.contacts = loop.stats.n_contacts;
+  const double cpu0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int s = 0; s < n; ++s) loop.advance();
-  return 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
+  for (int s = 0; s < n_steps; ++s) loop.advance();
+  c.wall_us = 1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n_steps;
+  c.cpu_us = 1e6 * (cpu_seconds() - cpu0) / n_steps;
+  return c;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The two schemes interleaved, trapezoid then pkdgrav in every repeat.
+void print_cost(int repeats) {
+  std::vector<double> cpu_t, cpu_p, wall_t, wall_p, ratio_cpu, ratio_wall;
+  std::uint64_t contacts = 0;
+  for (int r = 0; r < repeats; ++r) {
+    const Cost a = cost_per_step(ContactScheme::trapezoid, 150);
+    const Cost b = cost_per_step(ContactScheme::pkdgrav, 150);
+    contacts = a.contacts;
+    cpu_t.push_back(a.cpu_us);
+    cpu_p.push_back(b.cpu_us);
+    wall_t.push_back(a.wall_us);
+    wall_p.push_back(b.wall_us);
+    ratio_cpu.push_back(a.cpu_us / b.cpu_us);
+    ratio_wall.push_back(a.wall_us / b.wall_us);
+    std::printf("  repeat %d: trapezoid %.1f us cpu (%.1f wall), pkdgrav %.1f us cpu (%.1f wall), cpu ratio %.3f\n",
+                r, a.cpu_us, a.wall_us, b.cpu_us, b.wall_us, a.cpu_us / b.cpu_us);
+  }
+  std::printf("cost per step, 1000-sphere frictional clump (%llu contacts; search + forces + KDK), %d "
+              "interleaved repeats: median cpu trapezoid %.1f us, pkdgrav %.1f us; cpu ratio median %.3f "
+              "(min %.3f, max %.3f); wall ratio median %.3f (min %.3f, max %.3f)\n",
+              static_cast<unsigned long long>(contacts), repeats, median(cpu_t), median(cpu_p),
+              median(ratio_cpu), *std::min_element(ratio_cpu.begin(), ratio_cpu.end()),
+              *std::max_element(ratio_cpu.begin(), ratio_cpu.end()), median(ratio_wall),
+              *std::min_element(ratio_wall.begin(), ratio_wall.end()),
+              *std::max_element(ratio_wall.begin(), ratio_wall.end()));
 }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  bool cost_only = false;
+  int repeats = 9;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--cost-only") {
+      cost_only = true;
+    } else if (arg == "--repeats" && a + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++a]));
+    } else {
+      std::fprintf(stderr, "usage: bench_restitution [--cost-only] [--repeats N]\n");
+      return 2;
+    }
+  }
+  if (cost_only) {
+    print_cost(repeats);
+    return 0;
+  }
   const double m = 4.19e13, r = 2150.0, k = 1.0e11, paper_dt = 4.7, v_n = 1.0;
   const double mu = 0.5 * m;
   std::printf("paper particle: m = %.3g kg, r = %.4g m, k_n = %.3g kg/s^2, mu = m/2\n", m, r, k);
@@ -164,9 +235,6 @@ int main() {
               "phase 0.5; worst|err|: largest |eps_n error| over 16 entry phases. pile_KE: kinetic "
               "energy / peak of a self-gravitating 27-sphere pile (mu_s = 0.5, eps_t = eps_n) after "
               "70 collision times. cpu_us: one collision.\n");
-  const double c_trap = cost_per_step_us(ContactScheme::trapezoid);
-  const double c_pkd = cost_per_step_us(ContactScheme::pkdgrav);
-  std::printf("cost per step, 1000-sphere frictional clump (search + forces + KDK): trapezoid %.1f us, "
-              "pkdgrav %.1f us, ratio %.3f\n", c_trap, c_pkd, c_trap / c_pkd);
+  print_cost(repeats);
   return 0;
 }
