@@ -9,65 +9,18 @@
 #include <random>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include <Eigen/Geometry>
 
 #include "core/error.hpp"
 #include "integrator/gravity.hpp"
+#include "gravity_testing.hpp"
 
 namespace {
 
 using cairn::Gravity;
 using cairn::GravityOptions;
 using cairn::Vec3;
-
-struct Cloud {
-  std::vector<Vec3> position_m;
-  std::vector<double> mass_kg, radius_m;
-  std::size_t size() const { return position_m.size(); }
-};
-
-// Uniform ball of radius 1e6 m, masses and radii spread so that some spheres overlap
-// (mean spacing ~7e4 m at N = 1e4, radii up to 3e4 m), which exercises the spline.
-Cloud uniform_ball(std::size_t n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), mass(0.5e12, 2.0e12), rad(0.5e4, 3.0e4);
-  Cloud c;
-  while (c.size() < n) {
-    const Vec3 p(u(rng), u(rng), u(rng));
-    if (p.squaredNorm() > 1.0) continue;
-    c.position_m.push_back(1.0e6 * p);
-    c.mass_kg.push_back(mass(rng));
-    c.radius_m.push_back(rad(rng));
-  }
-  return c;
-}
-
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
-
-std::vector<double> relative_errors(const std::vector<Vec3>& a, const std::vector<Vec3>& ref) {
-  std::vector<double> e(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) e[i] = (a[i] - ref[i]).norm() / ref[i].norm();
-  return e;
-}
-
-bool bitwise_equal(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-}
-
-void set_threads(int n) {
-#ifdef _OPENMP
-  omp_set_num_threads(n);
-#else
-  (void)n;
-#endif
-}
+using namespace cairn::test;  // clouds and error measures (gravity_testing.hpp)
 
 // One shared 1e4-particle cloud and its direct sum (the costly part, ~1e8 pairs).
 class TreeVsDirect : public ::testing::Test {

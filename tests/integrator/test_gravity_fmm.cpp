@@ -16,15 +16,12 @@
 
 #include <unistd.h>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include <Eigen/Dense>
 
 #include "core/scene.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/gravity.hpp"
+#include "gravity_testing.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
 
@@ -33,27 +30,7 @@ namespace {
 using cairn::Gravity;
 using cairn::GravityOptions;
 using cairn::Vec3;
-
-struct Cloud {
-  std::vector<Vec3> position_m;
-  std::vector<double> mass_kg, radius_m;
-  std::size_t size() const { return position_m.size(); }
-};
-
-// Uniform ball of radius 1e6 m with spread masses and radii, some overlapping.
-Cloud uniform_ball(std::size_t n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), mass(0.5e12, 2.0e12), rad(0.5e4, 3.0e4);
-  Cloud c;
-  while (c.size() < n) {
-    const Vec3 p(u(rng), u(rng), u(rng));
-    if (p.squaredNorm() > 1.0) continue;
-    c.position_m.push_back(1.0e6 * p);
-    c.mass_kg.push_back(mass(rng));
-    c.radius_m.push_back(rad(rng));
-  }
-  return c;
-}
+using namespace cairn::test;  // clouds and error measures (gravity_testing.hpp)
 
 // Ten aggregates of touching spheres (radius 1e4 m, centres on a jittered cubic lattice of
 // spacing 1.98 r, so neighbours overlap by 1 %) at random places in a 1e6 m ball, plus 20 %
@@ -90,17 +67,6 @@ Cloud clumpy(std::size_t n, std::uint64_t seed) {
   return c;
 }
 
-double quantile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
-
-std::vector<double> relative_errors(const std::vector<Vec3>& a, const std::vector<Vec3>& ref) {
-  std::vector<double> e(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) e[i] = (a[i] - ref[i]).norm() / ref[i].norm();
-  return e;
-}
-
 // |sum m a| / sum m |a|: zero for exactly pairwise-antisymmetric forces.
 double momentum_error(const Cloud& c, const std::vector<Vec3>& acc) {
   Vec3 p = Vec3::Zero();
@@ -110,14 +76,6 @@ double momentum_error(const Cloud& c, const std::vector<Vec3>& acc) {
     scale += c.mass_kg[i] * acc[i].norm();
   }
   return p.norm() / scale;
-}
-
-void set_threads(int n) {
-#ifdef _OPENMP
-  omp_set_num_threads(n);
-#else
-  (void)n;
-#endif
 }
 
 GravityOptions fmm_options(double theta) {
@@ -237,10 +195,6 @@ TEST_F(FmmVsDirect, PotentialMatchesDirectSum) {
     EXPECT_LT(quantile(e, 0.99), 1e-3);
     EXPECT_NEAR(w / w_ref, 1.0, 1e-4);  // total potential energy
   }
-}
-
-bool bitwise_equal(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
 
 // Above the 2e4-particle threshold, so the build and the near field run threaded.
