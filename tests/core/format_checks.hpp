@@ -14,6 +14,7 @@
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
 #include "format_fixtures.hpp"
+#include "testing/errors.hpp"
 #include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -21,12 +22,7 @@ namespace cairn::fixtures {
 
 // The FileError's message, or a text saying none was thrown.
 inline std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileError& e) {
-    return e.what();
-  }
-  return "(no FileError thrown)";
+  return ::cairn::testing::error_of<FileError>(f, "(no FileError thrown)");
 }
 
 using ::cairn::testing::expect_same_particles;
@@ -43,6 +39,17 @@ class FixtureFolder : public ::testing::Test {
   ::cairn::testing::TempDir tmp_{"formats"};
   const std::filesystem::path dir_ = tmp_.path();
 };
+
+// Particle i of `p` is exactly the given one (its id is i), each value compared with ==.
+inline void expect_particle_is(const Particles& p, std::size_t i, double mass_kg, double radius_m,
+                               const Vec3& position_m, const Vec3& velocity_m_s, const Vec3& spin_rad_s) {
+  EXPECT_EQ(p.id[i], i);
+  EXPECT_EQ(p.mass_kg[i], mass_kg) << "particle " << i;
+  EXPECT_EQ(p.radius_m[i], radius_m) << "particle " << i;
+  EXPECT_EQ(p.position_m[i], position_m) << "particle " << i;
+  EXPECT_EQ(p.velocity_m_s[i], velocity_m_s) << "particle " << i;
+  EXPECT_EQ(p.spin_rad_s[i], spin_rad_s) << "particle " << i;
+}
 
 // Units of 1 with G = 1 in the file: SI values equal the file's values.
 inline LoadOptions identity_units() {

@@ -25,23 +25,16 @@
 #include "core/formats.hpp"
 #include "core/snapshot.hpp"
 #include "format_fixtures.hpp"
+#include "testing/errors.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace cairn;
 using ::testing::HasSubstr;
 using ::testing::Not;
+using cairn::testing::error_of;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 bool has_temporaries(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir))

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/scene.hpp"
+#include "testing/scene_errors.hpp"
 
 using namespace cairn;
 using ::testing::HasSubstr;
@@ -15,14 +16,7 @@ using ::testing::Not;
 
 namespace {
 
-std::string error_of(const std::string& text) {
-  try {
-    parse_scene_text(text, "huge.toml");
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::string& text) { return cairn::testing::scene_error_of(text, "huge.toml"); }
 
 TEST(SceneReliability, IntegerBeyond64BitsIsOutOfRange) {
   for (const char* value : {"99999999999999999999", "-99999999999999999999", "9223372036854775807"}) {

@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/hdf5_util.hpp"
 #include "core/snapshot.hpp"
+#include "testing/errors.hpp"
 #include "testing/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -46,15 +47,6 @@ Snapshot small_snapshot(std::size_t n = 6) {
   s.cloud = CloudInfo{6e12, 1e4, 1.5e11, 0.5, Vec3::UnitZ()};
   s.scene = SceneRecord{"[run]\nt_end_s = 1.0\n", 7, "cairn test", ""};
   return s;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 // Opens `path` read-write and hands the root to `edit` (the HDF5 C API, as another tool would).
@@ -104,7 +96,7 @@ class SnapshotReadReliability : public ::testing::Test {
   cairn::testing::TempDir tmp{"reliability_read"};
   std::string path = tmp.file("snap.h5");
   void SetUp() override { write_snapshot(path, small_snapshot()); }
-  std::string read_error() { return error_of([&] { read_snapshot(path); }); }
+  std::string read_error() { return cairn::testing::error_of([&] { read_snapshot(path); }); }
 };
 
 TEST_F(SnapshotReadReliability, TruncationIsReportedAsTruncationNamingTheFile) {

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/snapshot.hpp"
+#include "testing/errors.hpp"
 #include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
 
@@ -50,14 +51,7 @@ Snapshot random_snapshot(std::size_t n, unsigned seed) {
   return s;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FileError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return ::cairn::testing::error_of<FileError>(f); }
 
 // A minimal writer with the raw HDF5 C API, mimicking what h5py does for a user
 // following docs/snapshot.md: fixed-length string attributes, int32 version, int64 ids.
@@ -148,12 +142,11 @@ TEST(Snapshot, RoundTripIsBitIdentical) {
   ASSERT_TRUE(b.contacts && b.integrator && b.cloud && b.frame && b.scene);
   ::cairn::testing::expect_same_contacts(*a.contacts, *b.contacts);
   ::cairn::testing::expect_same_integrator(*a.integrator, *b.integrator);
-  EXPECT_EQ(a.cloud->mass_kg, b.cloud->mass_kg);
-  EXPECT_EQ(a.cloud->a_sun_m, b.cloud->a_sun_m);
-  EXPECT_EQ(a.cloud->angular_momentum_direction, b.cloud->angular_momentum_direction);
+  ::cairn::testing::expect_same_members(*a.cloud, *b.cloud, "mass_kg a_sun_m angular_momentum_direction",
+                                       &CloudInfo::mass_kg, &CloudInfo::a_sun_m,
+                                       &CloudInfo::angular_momentum_direction);
   EXPECT_EQ(a.frame->orbital_frequency_rad_s, b.frame->orbital_frequency_rad_s);
-  EXPECT_EQ(a.scene->toml, b.scene->toml);
-  EXPECT_EQ(a.scene->seed, b.scene->seed);
+  ::cairn::testing::expect_same_members(*a.scene, *b.scene, "toml seed", &SceneRecord::toml, &SceneRecord::seed);
   // Writing what was read gives the same bytes' worth of data again.
   write_snapshot((d / "b.h5").string(), b);
   const Snapshot c = read_snapshot((d / "b.h5").string());

@@ -3,18 +3,14 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "testing/errors.hpp"
 
 using namespace cairn;
 
 namespace {
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_vec3(text, "--axis");
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return cairn::testing::error_of<Error>([&] { parse_vec3(text, "--axis"); });
 }
 
 }  // namespace
