@@ -21,6 +21,9 @@
 #include "core/units.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
+#include "run_testing.hpp"
+#include "testing/snapshot_checks.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace cairn {
 namespace {
@@ -147,24 +150,8 @@ TEST(MultiRate, MomentumStaysExactWithFmmGravity) {
 
 // ---- Restarts through the run loop (cairn run / --resume) ----
 
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path = fs::temp_directory_path() / ("cairn_test_multirate_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string sub(const std::string& s) const { return (path / s).string(); }
-};
-
-RunOptions quiet() {
-  static std::ostringstream sink;
-  RunOptions o;
-  o.progress = ProgressMode::quiet;
-  o.log = &sink;
-  return o;
-}
+using test::quiet;
+using testing::TempDir;
 
 // 100 spheres falling inward onto each other (frictional contacts within tens of steps).
 std::string write_clump(const std::string& path) {
@@ -197,16 +184,12 @@ Snapshot snap_at(const std::string& dir, std::uint64_t step) {
 
 void expect_same_state(const Snapshot& a, const Snapshot& b, bool contacts) {
   EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.particles.position_m, b.particles.position_m);
-  EXPECT_EQ(a.particles.velocity_m_s, b.particles.velocity_m_s);
-  EXPECT_EQ(a.particles.spin_rad_s, b.particles.spin_rad_s);
+  testing::expect_same_motion(a.particles, b.particles);
   ASSERT_TRUE(a.integrator && b.integrator);
-  EXPECT_EQ(a.integrator->acceleration_m_s2, b.integrator->acceleration_m_s2);
-  EXPECT_EQ(a.integrator->angular_acceleration_rad_s2, b.integrator->angular_acceleration_rad_s2);
+  testing::expect_same_integrator(*a.integrator, *b.integrator);
   if (!contacts) return;
   ASSERT_TRUE(a.contacts && b.contacts);
-  EXPECT_EQ(a.contacts->id_a, b.contacts->id_a);
-  EXPECT_EQ(a.contacts->shear_m, b.contacts->shear_m);
+  testing::expect_same_members(*a.contacts, *b.contacts, "id_a shear_m", &ContactHistory::id_a, &ContactHistory::shear_m);
 }
 
 // 2n steps against n + resume + n, at k = 5: stops at step 37 (inside an outer step)
@@ -214,8 +197,8 @@ void expect_same_state(const Snapshot& a, const Snapshot& b, bool contacts) {
 // frictional clump; and on a rotating cloud in the Hill frame (the Coriolis half-kick),
 // stopped at 23 and 25.
 TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
-  TempDir tmp("restart");
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
+  TempDir tmp("multirate_restart");
+  const std::string ics = write_clump(tmp.file("clump.h5"));
   const std::string hill =
       "[run]\nt_end_s = 2.0e4\ndt_s = 500.0\noutput_every_s = 1.0e4\nseed = 5\ndiagnostics_every_steps = 10\n"
       "[cloud]\nn_particles = 300\nf_rotation = 0.8\n[gravity]\ntheta = 0.5\nevery_steps = 5\n[tides]\nenabled = true\n";
@@ -229,9 +212,9 @@ TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
   for (const Case& c : cases) {
     const Scene scene = parse_scene_text(c.text, c.name + ".toml");
     ASSERT_TRUE(scene.gravity && scene.gravity->every_steps == 5u);
-    run_simulation(scene, tmp.sub(c.name + "_full"), quiet());
+    run_simulation(scene, tmp.file(c.name + "_full"), quiet());
     for (std::uint64_t stop_at : c.stops) {
-      const std::string dir = tmp.sub(c.name + "_split" + std::to_string(stop_at));
+      const std::string dir = tmp.file(c.name + "_split" + std::to_string(stop_at));
       RunOptions stop = quiet();
       stop.should_stop = [stop_at](std::uint64_t step) { return step == stop_at; };
       const RunResult first = run_simulation(scene, dir, stop);
@@ -244,7 +227,7 @@ TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
       resume_simulation(dir, quiet());
       for (std::uint64_t at : c.compare) {
         SCOPED_TRACE(c.name + " stopped at " + std::to_string(stop_at) + ", compared at " + std::to_string(at));
-        expect_same_state(snap_at(tmp.sub(c.name + "_full"), at), snap_at(dir, at), c.contacts);
+        expect_same_state(snap_at(tmp.file(c.name + "_full"), at), snap_at(dir, at), c.contacts);
       }
     }
   }
@@ -253,11 +236,11 @@ TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
 // Multi-rate changes the trajectory (it is not k = 1), but not by much on this clump:
 // a run at k = 5 ends within a small fraction of the particle radius of k = 1's.
 TEST(MultiRate, ChangesTheRunAndStaysClose) {
-  TempDir tmp("close");
-  const std::string ics = write_clump(tmp.sub("clump.h5"));
-  run_simulation(parse_scene_text(clump_scene(ics, 1), "k1.toml"), tmp.sub("k1"), quiet());
-  run_simulation(parse_scene_text(clump_scene(ics, 5), "k5.toml"), tmp.sub("k5"), quiet());
-  const Snapshot a = snap_at(tmp.sub("k1"), 50), b = snap_at(tmp.sub("k5"), 50);
+  TempDir tmp("multirate_close");
+  const std::string ics = write_clump(tmp.file("clump.h5"));
+  run_simulation(parse_scene_text(clump_scene(ics, 1), "k1.toml"), tmp.file("k1"), quiet());
+  run_simulation(parse_scene_text(clump_scene(ics, 5), "k5.toml"), tmp.file("k5"), quiet());
+  const Snapshot a = snap_at(tmp.file("k1"), 50), b = snap_at(tmp.file("k5"), 50);
   double worst = 0.0;
   for (std::size_t i = 0; i < a.particles.size(); ++i)
     worst = std::max(worst, (a.particles.position_m[i] - b.particles.position_m[i]).norm());

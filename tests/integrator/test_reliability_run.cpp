@@ -20,43 +20,34 @@
 #include "core/snapshot.hpp"
 #include "core/version.hpp"
 #include "integrator/simulation.hpp"
+#include "run_testing.hpp"
+#include "testing/errors.hpp"
+#include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace cairn {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-RunOptions quiet() {
-  static std::ostringstream sink;
-  RunOptions o;
-  o.progress = ProgressMode::quiet;
-  o.log = &sink;
-  return o;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
+using testing::read_text;
+using test::quiet;
 
 // Gravity only, Hill frame; t_end = 10 250 s is 20.5 steps of 500 s: the last step is 250 s.
 std::string scene_text(const std::string& dt = "500.0", const std::string& t_end = "10250.0") {
   return "[run]\nt_end_s = " + t_end + "\ndt_s = " + dt +
          "\noutput_every_s = 2500.0\nseed = 5\ndiagnostics_every_steps = 3\n"
          "[cloud]\nn_particles = 120\nf_rotation = 0.8\n[gravity]\ntheta = 0.5\n[tides]\nenabled = true\n";
+}
+
+// Runs scene_text() (read as `file`) into `dir` and stops it after step `stop_step`, as a
+// signal would.
+void run_until_stopped(std::uint64_t stop_step, const std::string& file, const std::string& dir,
+                       RunOptions options = quiet()) {
+  options.should_stop = [stop_step](std::uint64_t step) { return step == stop_step; };
+  run_simulation(parse_scene_text(scene_text(), file), dir, options);
 }
 
 std::vector<std::uint64_t> steps_of(const std::string& dir) {
@@ -68,9 +59,7 @@ std::vector<std::uint64_t> steps_of(const std::string& dir) {
 void expect_identical(const Snapshot& a, const Snapshot& b) {
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.time_s, b.time_s);
-  EXPECT_EQ(a.particles.position_m, b.particles.position_m);
-  EXPECT_EQ(a.particles.velocity_m_s, b.particles.velocity_m_s);
-  EXPECT_EQ(a.particles.spin_rad_s, b.particles.spin_rad_s);
+  testing::expect_same_motion(a.particles, b.particles);
   ASSERT_TRUE(a.integrator && b.integrator);
   EXPECT_EQ(a.integrator->acceleration_m_s2, b.integrator->acceleration_m_s2);
 }
@@ -111,9 +100,7 @@ TEST(RunReliability, RestartBeforeTheShortenedLastStepIsBitExact) {
 
 TEST(RunReliability, ResumeRefusesAChangedStep) {
   cairn::testing::TempDir tmp("rel_dt");
-  RunOptions stop = quiet();
-  stop.should_stop = [](std::uint64_t step) { return step == 12; };
-  run_simulation(parse_scene_text(scene_text(), "dt.toml"), tmp.file("run"), stop);
+  run_until_stopped(12, "dt.toml", tmp.file("run"));
   // Edit dt_s in the run's scene.toml, as a user might.
   std::ofstream(tmp.file("run/scene.toml")) << scene_text("250.0");
   const std::string e = error_of([&] { resume_simulation(tmp.file("run"), quiet()); });
@@ -124,9 +111,7 @@ TEST(RunReliability, ResumeRefusesAChangedStep) {
 
 TEST(RunReliability, ResumeRefusesABadDiagnosticsLineInsteadOfDroppingRows) {
   cairn::testing::TempDir tmp("rel_csv");
-  RunOptions stop = quiet();
-  stop.should_stop = [](std::uint64_t step) { return step == 12; };
-  run_simulation(parse_scene_text(scene_text(), "csv.toml"), tmp.file("run"), stop);
+  run_until_stopped(12, "csv.toml", tmp.file("run"));
   const std::string csv_path = tmp.file("run/diagnostics.csv");
   std::string csv = read_text(csv_path);
   // Break the third data row (line 4 of the file).
@@ -163,9 +148,7 @@ TEST(RunReliability, RunRefusesAFolderWithAnEarlierRunsFilesWithoutForce) {
 
 TEST(RunReliability, ResumeRemovesStaleTemporaries) {
   cairn::testing::TempDir tmp("rel_tmp");
-  RunOptions stop = quiet();
-  stop.should_stop = [](std::uint64_t step) { return step == 4; };
-  run_simulation(parse_scene_text(scene_text(), "t.toml"), tmp.file("run"), stop);
+  run_until_stopped(4, "t.toml", tmp.file("run"));
   const std::string stale = tmp.file("run/.snap_000005.h5.tmp.4242.0");
   std::ofstream(stale) << "half a snapshot";
   const std::string stale_csv = tmp.file("run/.diagnostics.csv.tmp.4242.1");
@@ -199,10 +182,9 @@ TEST(RunReliability, CloudTooLargeForTheMemoryIsRefusedBeforeAllocating) {
 
 TEST(RunReliability, EveryInvocationIsRecorded) {
   cairn::testing::TempDir tmp("rel_prov");
-  RunOptions stop = quiet();
-  stop.command_line = "cairn run p.toml --out run";
-  stop.should_stop = [](std::uint64_t step) { return step == 4; };
-  run_simulation(parse_scene_text(scene_text(), "p.toml"), tmp.file("run"), stop);
+  RunOptions first_run = quiet();
+  first_run.command_line = "cairn run p.toml --out run";
+  run_until_stopped(4, "p.toml", tmp.file("run"), first_run);
   RunOptions again = quiet();
   again.command_line = "cairn run --resume run";
   resume_simulation(tmp.file("run"), again);

@@ -13,8 +13,6 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,8 +25,7 @@
 #include "integrator/simulation.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
-
-extern char** environ;
+#include "testing/text_file.hpp"
 
 namespace cairn {
 namespace {
@@ -36,13 +33,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::read_text;
+using testing::wait_for_file;
+using testing::wait_until;
 
 // 200 particles, gravity only: a snapshot is ~35 kB; 2e6 steps, always stopped here.
 const char* kLongScene =
@@ -62,29 +55,9 @@ bool has_temporaries(const std::string& dir) {
   return false;
 }
 
+// `cairn args...` started in the background, standard output discarded, standard error to `err_file`.
 pid_t spawn_cairn(const std::vector<std::string>& args, const std::string& err_file) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> all = {CAIRN_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, CAIRN_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-bool wait_for_file(const std::string& path, double timeout_s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(path)) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
+  return testing::spawn_cairn(args, "/dev/null", err_file);
 }
 
 // Waits up to timeout_s for pid; kills it (and reports -2) past that. Exit code, or
@@ -184,10 +157,7 @@ TEST(RunReliabilityE2E, SecondRunIntoTheSameFolderIsRefused) {
   ASSERT_GT(next, 0);
   // Once the lock file names it, the resume holds the lock.
   const std::string lock_file = dir + "/" + kFolderLockFile;
-  const auto t0 = std::chrono::steady_clock::now();
-  while (read_text(lock_file).rfind("pid " + std::to_string(next) + ":", 0) != 0 &&
-         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  wait_until([&] { return read_text(lock_file).rfind("pid " + std::to_string(next) + ":", 0) == 0; }, 120.0);
   kill(next, SIGKILL);
   EXPECT_EQ(wait_exit(next, 60.0), 1000 + SIGKILL);
   EXPECT_TRUE(fs::exists(dir + "/" + kFolderLockFile));

@@ -19,14 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using ::cairn::testing::read_text;
-using ::cairn::testing::run_cairn;
-using ::cairn::testing::spawn_cairn;
-using ::cairn::testing::TempDir;
-using ::cairn::testing::wait_exit_code;
-using ::cairn::testing::wait_for_file;
-using ::cairn::testing::wait_until;
-using ::cairn::testing::write_text;
+using namespace ::cairn::testing;  // run_cairn, spawn_cairn, TempDir, read_text, ...
 
 // A long gravity-only run (2e6 steps): it is always stopped by a signal here.
 const char* kLongScene =

@@ -17,6 +17,7 @@
 #include "core/units.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/simulation.hpp"
+#include "run_testing.hpp"
 #include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
@@ -29,14 +30,7 @@ namespace fs = std::filesystem;
 using ::cairn::testing::read_text;
 using ::cairn::testing::TempDir;
 
-RunOptions quiet(int threads = 0) {
-  static std::ostringstream sink;  // keeps test output readable
-  RunOptions o;
-  o.progress = ProgressMode::quiet;
-  o.log = &sink;
-  o.threads = threads;
-  return o;
-}
+using ::cairn::test::quiet;
 
 // 100 spheres (1 km, 1000 kg/m^3) on a jittered lattice, falling inward with random
 // velocities: contacts start within a few tens of steps.

@@ -29,6 +29,12 @@ inline void expect_same_particles(const Particles& a, const Particles& b) {
                       &Particles::spin_rad_s);
 }
 
+// Positions, velocities and spins (the state a restart must reproduce).
+inline void expect_same_motion(const Particles& a, const Particles& b) {
+  expect_same_members(a, b, "position_m velocity_m_s spin_rad_s", &Particles::position_m, &Particles::velocity_m_s,
+                      &Particles::spin_rad_s);
+}
+
 inline void expect_same_contacts(const ContactHistory& a, const ContactHistory& b) {
   expect_same_members(a, b, "id_a id_b shear_m normal_prev roll_rad twist_rad", &ContactHistory::id_a,
                       &ContactHistory::id_b, &ContactHistory::shear_m, &ContactHistory::normal_prev,
