@@ -12,6 +12,7 @@
 
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
+#include "testing/tiny_scene.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::read_text;
@@ -19,13 +20,13 @@ using cairn::testing::TempDir;
 
 namespace {
 
-std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+using cairn::testing::shell_quoted;
 
 // Runs `cmd` (written to LOG.sh) in a shell with CAIRN_HOME unset; output to `log`.
 int sh(const std::string& cmd, const fs::path& log) {
   const fs::path script = log.string() + ".sh";
   std::ofstream(script) << cmd << "\n";
-  const std::string full = "env -u CAIRN_HOME sh " + quote(script) + " >" + quote(log) + " 2>&1";
+  const std::string full = "env -u CAIRN_HOME sh " + shell_quoted(script) + " >" + shell_quoted(log) + " 2>&1";
   const int status = std::system(full.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -39,26 +40,11 @@ fs::path build_dir() { return fs::path(CAIRN_BINARY).parent_path().parent_path()
 fs::path install_into(const fs::path& dir) {
   const fs::path prefix = dir / "prefix";
   // The "cairn" component: what the cairn target needs (not the Python module, built separately).
-  const int rc = sh("cmake --install " + quote(build_dir()) + " --prefix " + quote(prefix) + " --component cairn",
+  const int rc = sh("cmake --install " + shell_quoted(build_dir()) + " --prefix " + shell_quoted(prefix) + " --component cairn",
                     dir / "install.log");
   EXPECT_EQ(rc, 0) << read_text(dir / "install.log");
   return prefix;
 }
-
-constexpr const char* tiny_scene = R"([run]
-t_end_s = 2.0e4
-dt_s = "auto"
-output_every_s = 1.0e4
-
-[cloud]
-n_particles = 60
-radius_over_rhill = 0.3
-f_rotation = 0.4
-
-[contacts]
-k_n = 1.0e12
-steps_per_collision = 10
-)";
 
 }  // namespace
 
@@ -85,9 +71,9 @@ TEST(InstallE2E, InstalledCairnRunsAndReportsFromAnotherFolderWithoutCairnHome) 
 
   const fs::path work = tmp.path() / "elsewhere";
   fs::create_directories(work);
-  std::ofstream(work / "tiny.toml") << tiny_scene;
-  const std::string c = quote(cairn);
-  const int rc = sh("cd " + quote(work) + " && " + c + " run tiny.toml --out suite/runs/tiny --progress quiet && " + c +
+  std::ofstream(work / "tiny.toml") << cairn::testing::kTinyScene;
+  const std::string c = shell_quoted(cairn);
+  const int rc = sh("cd " + shell_quoted(work) + " && " + c + " run tiny.toml --out suite/runs/tiny --progress quiet && " + c +
                         " analyze suite/runs/tiny && " + c + " report suite --no-plots",
                     tmp.path() / "run.log");
   ASSERT_EQ(rc, 0) << read_text(tmp.path() / "run.log");
@@ -113,9 +99,9 @@ TEST(InstallE2E, FindPackageCairnBuildsAProgramAgainstTheInstalledLibraries) {
                                      "      \"[run]\\nt_end_s = 42.5\\ndt_s = 1.0\\n[cloud]\\n\", \"inline\");\n"
                                      "  std::printf(\"t_end_s=%g %s\\n\", s.run.t_end_s, cairn::version_line().c_str());\n}\n";
   const fs::path build = tmp.path() / "consumer-build";
-  const int rc = sh("cmake -S " + quote(src) + " -B " + quote(build) + " -DCMAKE_PREFIX_PATH=" + quote(prefix) +
-                        " -DCMAKE_BUILD_TYPE=Release && cmake --build " + quote(build) + " -j1 && " +
-                        quote(build / "consumer"),
+  const int rc = sh("cmake -S " + shell_quoted(src) + " -B " + shell_quoted(build) + " -DCMAKE_PREFIX_PATH=" + shell_quoted(prefix) +
+                        " -DCMAKE_BUILD_TYPE=Release && cmake --build " + shell_quoted(build) + " -j1 && " +
+                        shell_quoted(build / "consumer"),
                     tmp.path() / "consumer.log");
   const std::string log = read_text(tmp.path() / "consumer.log");
   ASSERT_EQ(rc, 0) << log;

@@ -14,6 +14,7 @@
 #include "testing/csv_file.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/tiny_scene.hpp"
 
 namespace fs = std::filesystem;
 using cairn::testing::read_csv_file;
@@ -22,30 +23,7 @@ using cairn::testing::run_cairn;
 
 namespace {
 
-// 120 particles over two free-fall times: a few planetesimals and a binary (seed fixed).
-constexpr const char* kScene = R"([run]
-t_end_s = 1.0e6
-dt_s = "auto"
-output_every_s = 2.5e5
-seed = 7
-
-[cloud]
-n_particles = 120
-mass_kg = 4.19e18
-particle_density_kg_m3 = 1000.0
-a_sun_au = 1.0
-radius_over_rhill = 0.3
-f_rotation = 0.4
-
-[gravity]
-theta = 0.5
-
-[contacts]
-k_n = 1.0e12
-eps_n = 0.5
-eps_t = 1.0
-steps_per_collision = 10
-)";
+using cairn::testing::kTwoFreeFallScene;
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -69,7 +47,7 @@ TEST(ReportRunE2E, OneRunFolderGivesTheSuiteTablesWithOneRunAndItsFigures) {
   const cairn::testing::TempDir tmp("report_run");
   const fs::path suite = tmp.path() / "suite";
   const fs::path run = suite / "runs" / "s1-r01";
-  std::ofstream(tmp.path() / "scene.toml") << kScene;
+  std::ofstream(tmp.path() / "scene.toml") << kTwoFreeFallScene;
   auto r = run_cairn("run " + q(tmp.path() / "scene.toml") + " --out " + q(run) + " --progress quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
 

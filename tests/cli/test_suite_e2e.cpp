@@ -21,22 +21,17 @@
 #include <gtest/gtest.h>
 
 #include "testing/csv_file.hpp"
+#include "testing/endless_suite.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
+#include "testing/tiny_scene.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-using cairn::testing::count_of;
-using cairn::testing::CsvFile;
-using cairn::testing::expect_contains;
-using cairn::testing::read_text;
-using cairn::testing::spawn_cairn;
-using cairn::testing::TempDir;
-using cairn::testing::wait_exit_code;
-using cairn::testing::wait_until;
+using namespace cairn::testing;
 using Table = CsvFile;
 
 Table read(const fs::path& p) { return cairn::testing::read_csv_file(p); }
@@ -52,32 +47,12 @@ void expect_per_cloud_means(const Table& t, const std::string& column, std::map<
   }
 }
 
-const char* tiny_suite = R"(
+// The two-free-fall cloud in three runs: two of it, one with faster rotation and friction.
+const std::string tiny_suite = R"(
 name = "tiny-e2e"
 seed_base = 7
 
-[base.run]
-t_end_s = 1.0e6
-dt_s = "auto"
-output_every_s = 2.5e5
-
-[base.cloud]
-n_particles = 120
-mass_kg = 4.19e18
-particle_density_kg_m3 = 1000.0
-a_sun_au = 1.0
-radius_over_rhill = 0.3
-f_rotation = 0.4
-
-[base.gravity]
-theta = 0.5
-
-[base.contacts]
-k_n = 1.0e12
-eps_n = 0.5
-eps_t = 1.0
-steps_per_collision = 10
-
+)" + suite_base(kTwoFreeFallScene) + R"(
 [[group]]
 suite = "1"
 runs_per_point = 2
@@ -190,63 +165,13 @@ TEST(SuiteEndToEnd, TinySuiteGivesEveryTableAndFigure) {
   EXPECT_EQ(count_of(again, "already analysed, skipped"), 3u) << again;
 }
 
-namespace {
-
-// Two runs that never finish on their own (gravity only, 2e6 steps each).
-const char* endless_suite = R"(
-name = "endless"
-seed_base = 3
-[base.run]
-t_end_s = 1.0e9
-dt_s = 500.0
-output_every_s = 1.0e8
-[base.cloud]
-n_particles = 200
-[base.gravity]
-theta = 0.5
-[[group]]
-runs_per_point = 2
-)";
-
-// Processes (other than this one) whose command line names `needle`.
-std::vector<std::string> processes_naming(const std::string& needle) {
-  std::vector<std::string> found;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string pid = e.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos || pid == std::to_string(::getpid())) continue;
-    std::string cmdline = read_text(e.path() / "cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    if (cmdline.find(needle) != std::string::npos) found.push_back(pid + ": " + cmdline);
-  }
-  return found;
-}
-
-std::size_t count_snapshots(const fs::path& dir) {
-  std::size_t n = 0;
-  if (fs::is_directory(dir))
-    for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().rfind("snap_", 0) == 0;
-  return n;
-}
-
-}  // namespace
-
 TEST(SuiteEndToEnd, SigtermAndSigintReachBothRunsAndLeaveNoOrphan) {
   const TempDir tmp("signal");
-  cairn::testing::write_text(tmp.path() / "endless.toml", endless_suite);
-  const fs::path out = tmp.path() / "suite";
-  const pid_t pid = spawn_cairn({"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
-                                tmp.path() / "suite.log");
-  ASSERT_GT(pid, 0);
-  // Both runs have started (their first snapshot is written after the handlers are set).
-  const fs::path a = out / "runs" / "s1-r01", b = out / "runs" / "s1-r02";
-  wait_until([&] { return count_snapshots(a) >= 1 && count_snapshots(b) >= 1; }, 60.0);
-  ASSERT_EQ(count_snapshots(a), 1u) << read_text(tmp.path() / "suite.log");
-  ASSERT_EQ(count_snapshots(b), 1u) << read_text(tmp.path() / "suite.log");
-  EXPECT_EQ(processes_naming(out.string() + "/runs/").size(), 2u);  // the two `cairn run`
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));      // past step 0
-  ::kill(pid, SIGTERM);
+  const EndlessSuitePaths suite(tmp.path());
   int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  signal_endless_suite(suite, SIGTERM, status);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  const fs::path &out = suite.out, &a = suite.a, &b = suite.b;
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_text(tmp.path() / "suite.log");
   // Once `cairn suite` has exited, no child of it is left, and each child got the signal:
@@ -266,8 +191,7 @@ TEST(SuiteEndToEnd, SigtermAndSigintReachBothRunsAndLeaveNoOrphan) {
   EXPECT_NE(st.err.find("2 of 2 runs"), std::string::npos) << st.err;
 
   // The same command resumes both; SIGINT (Ctrl-C) this time.
-  const pid_t again = spawn_cairn({"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
-                                  tmp.path() / "again.log");
+  const pid_t again = spawn_cairn(suite.args(), tmp.path() / "again.log");
   ASSERT_GT(again, 0);
   // `cairn run` prints "resuming" once its handlers are installed.
   wait_until([&] { return count_of(read_text(a / "run.log"), "resuming") > 0 && count_of(read_text(b / "run.log"), "resuming") > 0; },

@@ -12,8 +12,6 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,88 +20,26 @@
 #include "core/error.hpp"
 #include "stats/suite.hpp"
 #include "testing/csv_file.hpp"
+#include "testing/endless_suite.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
+using cairn::testing::count_snapshots;
+using cairn::testing::processes_naming;
 using cairn::testing::read_text;
-
-// Two runs that never finish on their own (gravity only, 2e6 steps each).
-const char* endless_suite = R"(
-name = "endless"
-seed_base = 3
-[base.run]
-t_end_s = 1.0e9
-dt_s = 500.0
-output_every_s = 1.0e8
-[base.cloud]
-n_particles = 200
-[base.gravity]
-theta = 0.5
-[[group]]
-runs_per_point = 2
-)";
-
-pid_t spawn_cairn(const std::vector<std::string>& args, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<std::string> all = {CAIRN_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, CAIRN_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-// Process ids (other than this one) whose command line names `needle`.
-std::vector<pid_t> processes_naming(const std::string& needle) {
-  std::vector<pid_t> found;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string pid = e.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos || pid == std::to_string(::getpid())) continue;
-    std::string cmdline = read_text(e.path() / "cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    if (cmdline.find(needle) != std::string::npos) found.push_back(static_cast<pid_t>(std::stol(pid)));
-  }
-  return found;
-}
-
-std::size_t count_snapshots(const fs::path& dir) {
-  std::size_t n = 0;
-  if (fs::is_directory(dir))
-    for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().rfind("snap_", 0) == 0;
-  return n;
-}
 
 TEST(ReliabilitySuite, SighupReachesBothRunsWhichStopCleanlyAndLeaveNoOrphan) {
   cairn::testing::TempDir tmp("rel_suite_hup");
-  std::ofstream(tmp.path() / "endless.toml") << endless_suite;
-  const fs::path out = tmp.path() / "suite";
-  const pid_t pid = spawn_cairn({"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(), "--jobs", "2"},
-                                tmp.path() / "suite.log");
-  ASSERT_GT(pid, 0);
-  const fs::path a = out / "runs" / "s1-r01", b = out / "runs" / "s1-r02";
-  const auto t0 = std::chrono::steady_clock::now();
-  while ((count_snapshots(a) < 1 || count_snapshots(b) < 1) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(count_snapshots(a), 1u) << read_text(tmp.path() / "suite.log");
-  ASSERT_EQ(count_snapshots(b), 1u) << read_text(tmp.path() / "suite.log");
-  EXPECT_EQ(processes_naming(out.string() + "/runs/").size(), 2u);  // the two `cairn run`
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));      // past step 0
-  ::kill(pid, SIGHUP);
+  const cairn::testing::EndlessSuitePaths suite(tmp.path());
   int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  const auto left = processes_naming(out.string());
-  for (pid_t orphan : left) ::kill(orphan, SIGKILL);  // so a failing run of this test leaves nothing behind
+  cairn::testing::signal_endless_suite(suite, SIGHUP, status);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  const fs::path &a = suite.a, &b = suite.b;
+  const auto left = processes_naming(suite.out.string());
+  for (const auto& orphan : left) ::kill(orphan.pid, SIGKILL);  // so a failing run of this test leaves nothing behind
   ASSERT_TRUE(WIFEXITED(status)) << "cairn suite was killed by SIGHUP instead of stopping its runs";
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGHUP) << read_text(tmp.path() / "suite.log");
   EXPECT_TRUE(left.empty()) << left.size() << " orphaned cairn processes";
@@ -111,10 +47,7 @@ TEST(ReliabilitySuite, SighupReachesBothRunsWhichStopCleanlyAndLeaveNoOrphan) {
   EXPECT_EQ(count_snapshots(a), 2u) << read_text(a / "run.log");
   EXPECT_EQ(count_snapshots(b), 2u) << read_text(b / "run.log");
   const std::string log = read_text(tmp.path() / "suite.log");
-  std::size_t stopped = 0;
-  for (auto p = log.find("stopped by signal 1 "); p != std::string::npos; p = log.find("stopped by signal 1 ", p + 1))
-    ++stopped;
-  EXPECT_EQ(stopped, 2u) << log;
+  EXPECT_EQ(cairn::testing::count_of(log, "stopped by signal 1 "), 2u) << log;
   EXPECT_FALSE(fs::exists(a / "failed.txt"));
   EXPECT_FALSE(fs::exists(b / "failed.txt"));
 }
