@@ -94,13 +94,7 @@ TEST_F(ReliabilityConvert, ExistingOutputIsReplacedOnlyWithForce) {
 
   // --all: one existing snapshot in the folder refuses the whole conversion before any write.
   using namespace fixtures;
-  const std::vector<RebParticle> ps = {{0, 0, 0, 0, 0, 0, 1.0, 0.0}, {1, 0, 0, 0, 1, 0, 1e-3, 0.0}};
-  const std::vector<std::vector<RebField>> snaps = {
-      {{"", 0, le_f64(0.0)}, {"", 1, le_f64(1.0)}, {"", 4, le_u32(2)}, {"", 85, reb_particles_v3(ps)},
-       {"", 125, le_u32(3)}},
-      {{"", 0, le_f64(1.0)}},
-      {{"", 0, le_f64(2.0)}}};
-  save(file("sa.bin"), rebound_archive("4.0.0", false, snaps));
+  save(file("sa.bin"), point_mass_archive());
   const std::string all = "convert '" + file("sa.bin") + "' '" + file("all") + "' --all --point-mass-radius-m 1000";
   ASSERT_EQ(run_cairn(all).exit_code, 0);
   fs::remove(fs::path(file("all")) / snapshot_file_name(0));

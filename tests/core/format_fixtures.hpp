@@ -264,4 +264,16 @@ inline std::vector<std::uint8_t> rebound_archive(const std::string& version, boo
   return b.data;
 }
 
+// A 4.x archive of three snapshots (t = 0, 1, 2; G = 1) of two point masses (radius 0):
+// a unit mass at rest and a 1e-3 mass at x = 1 moving at 1 along y.
+inline std::vector<std::uint8_t> point_mass_archive() {
+  const std::vector<RebParticle> ps = {{0, 0, 0, 0, 0, 0, 1.0, 0.0}, {1, 0, 0, 0, 1, 0, 1e-3, 0.0}};
+  const std::vector<std::vector<RebField>> snaps = {
+      {{"", 0, le_f64(0.0)}, {"", 1, le_f64(1.0)}, {"", 4, le_u32(2)}, {"", 85, reb_particles_v3(ps)},
+       {"", 125, le_u32(3)}},
+      {{"", 0, le_f64(1.0)}},
+      {{"", 0, le_f64(2.0)}}};
+  return rebound_archive("4.0.0", false, snaps);
+}
+
 }  // namespace cairn::fixtures

@@ -48,15 +48,10 @@ std::vector<SsRecord> three_records() {
 void expect_exact(const LoadedSnapshot& s, const std::vector<SsRecord>& recs, bool with_vel) {
   const Particles& p = s.snapshot.particles;
   ASSERT_EQ(p.size(), recs.size());
+  const auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
   for (std::size_t i = 0; i < recs.size(); ++i) {
-    EXPECT_EQ(p.id[i], i);
-    EXPECT_EQ(p.mass_kg[i], recs[i].mass);
-    EXPECT_EQ(p.radius_m[i], recs[i].radius);
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(p.position_m[i][k], recs[i].pos[k]);
-      EXPECT_EQ(p.velocity_m_s[i][k], with_vel ? recs[i].vel[k] : 0.0);
-      EXPECT_EQ(p.spin_rad_s[i][k], with_vel ? recs[i].spin[k] : 0.0);
-    }
+    expect_particle_is(p, i, recs[i].mass, recs[i].radius, vec(recs[i].pos),
+                       with_vel ? vec(recs[i].vel) : Vec3::Zero(), with_vel ? vec(recs[i].spin) : Vec3::Zero());
     EXPECT_EQ(s.color[i], recs[i].color);
     EXPECT_EQ(s.original_index[i], recs[i].org_idx);
   }

@@ -61,13 +61,7 @@ TEST_F(Convert, SsToCairnAndBack) {
 }
 
 TEST_F(Convert, PointMassesNeedARadiusForCairnFiles) {
-  const std::vector<RebParticle> ps = {{0, 0, 0, 0, 0, 0, 1.0, 0.0}, {1, 0, 0, 0, 1, 0, 1e-3, 0.0}};
-  const std::vector<std::vector<RebField>> snaps = {
-      {{"", 0, le_f64(0.0)}, {"", 1, le_f64(1.0)}, {"", 4, le_u32(2)}, {"", 85, reb_particles_v3(ps)},
-       {"", 125, le_u32(3)}},
-      {{"", 0, le_f64(1.0)}},
-      {{"", 0, le_f64(2.0)}}};
-  save(path("sa.bin"), rebound_archive("4.0.0", false, snaps));
+  save(path("sa.bin"), point_mass_archive());
   EXPECT_NE(cairn("convert " + path("sa.bin") + " " + path("pm.h5")), 0);
   EXPECT_NE(err_.find("--point-mass-radius-m"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(path("pm.h5")));

@@ -61,14 +61,9 @@ std::vector<std::vector<RebField>> archive_v3() {
 void expect_particles(const LoadedSnapshot& s, const std::vector<RebParticle>& want) {
   const Particles& p = s.snapshot.particles;
   ASSERT_EQ(p.size(), want.size());
-  for (std::size_t i = 0; i < want.size(); ++i) {
-    EXPECT_EQ(p.id[i], i);
-    EXPECT_EQ(p.mass_kg[i], want[i].m);
-    EXPECT_EQ(p.radius_m[i], want[i].r);
-    EXPECT_EQ(p.position_m[i], Vec3(want[i].x, want[i].y, want[i].z));
-    EXPECT_EQ(p.velocity_m_s[i], Vec3(want[i].vx, want[i].vy, want[i].vz));
-    EXPECT_EQ(p.spin_rad_s[i], Vec3::Zero());
-  }
+  for (std::size_t i = 0; i < want.size(); ++i)
+    expect_particle_is(p, i, want[i].m, want[i].r, Vec3(want[i].x, want[i].y, want[i].z),
+                       Vec3(want[i].vx, want[i].vy, want[i].vz), Vec3::Zero());
 }
 
 }  // namespace
