@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/file_checks.hpp"
+#include "core/hdf5_util.hpp"
 #include "core/formats/byte_io.hpp"
 #include "core/formats/code_units.hpp"
 #include "core/formats/rebound.hpp"
@@ -225,6 +226,9 @@ std::size_t pick_snapshot(const std::string& path, const ReboundIndex& idx, cons
 }
 
 LoadedSnapshot load_cairn(const std::string& path) {
+  // A cut-short file says so (the superblock's end-of-file address beyond its size) before
+  // the root attributes, which a truncated file may lack, are looked at.
+  if (const auto problem = h5::truncation_problem(path)) throw FileError(path, "", *problem);
   if (!is_cairn_snapshot(path))
     throw FileError(path, "", "an HDF5 file, but not a Cairn snapshot (its root lacks format = \"" +
                                   std::string(kSnapshotFormat) + "\"); tried: Cairn HDF5");

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/hdf5_util.hpp"
+#include "core/formats.hpp"
 #include "core/snapshot.hpp"
 #include "testing/errors.hpp"
 #include "testing/temp_dir.hpp"
@@ -104,6 +105,19 @@ TEST_F(SnapshotReadReliability, TruncationIsReportedAsTruncationNamingTheFile) {
     write_snapshot(path, small_snapshot());
     fs::resize_file(path, fs::file_size(path) - cut);
     const std::string e = read_error();
+    EXPECT_THAT(e, HasSubstr(path)) << cut;
+    EXPECT_THAT(e, HasSubstr("truncated: the file has")) << cut;
+    EXPECT_THAT(e, Not(HasSubstr("not a Cairn snapshot"))) << cut;
+  }
+}
+
+// The same through the reader `inspect`, `analyze` and `convert` use (any format): a
+// truncated Cairn file is reported as truncated, not as "not a Cairn snapshot".
+TEST_F(SnapshotReadReliability, TruncationIsReportedAsTruncationByTheAnyFormatReader) {
+  for (const std::uintmax_t cut : {std::uintmax_t{1}, std::uintmax_t{1000}}) {
+    write_snapshot(path, small_snapshot());
+    fs::resize_file(path, fs::file_size(path) - cut);
+    const std::string e = cairn::testing::error_of([&] { cairn::load_snapshot_any(path); });
     EXPECT_THAT(e, HasSubstr(path)) << cut;
     EXPECT_THAT(e, HasSubstr("truncated: the file has")) << cut;
     EXPECT_THAT(e, Not(HasSubstr("not a Cairn snapshot"))) << cut;

@@ -63,6 +63,9 @@ def cli(cairn_binary):
 def small_run(tmp_path_factory):
     """A finished small collapse run (made with cairn.run); returns its folder."""
     out = tmp_path_factory.mktemp("small_run") / "run"
-    result = cairn.run(cairn.Scene(SMALL_COLLAPSE, "small_collapse.toml"), str(out))
+    # Seed 1: its last snapshot holds a non-bouncing orbit with the default contact scheme, so
+    # test_analysis compares a non-empty orbits table (seed 3 leaves only bouncing pairs).
+    scene = SMALL_COLLAPSE.replace("seed = 3", "seed = 1")
+    result = cairn.run(cairn.Scene(scene, "small_collapse.toml"), str(out))
     assert result["final_snapshot"]
     return out
