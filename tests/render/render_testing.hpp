@@ -3,21 +3,23 @@
 // and running an external program.
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <string>
-#include <unistd.h>
+#include <vector>
 
 #include "core/snapshot.hpp"
 #include "core/units.hpp"
 #include "testing/run_binary.hpp"
+#include "testing/temp_dir.hpp"
 
 namespace cairn::testing {
 
-// A fresh empty folder under the system temp dir.
+// A fresh empty folder under the system temp dir, removed with everything in it when the
+// test program exits (kept when CAIRN_KEEP_TEMP is set; see testing/temp_dir.hpp).
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("cairn_render_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  static std::vector<std::unique_ptr<TempDir>> dirs;
+  dirs.push_back(std::make_unique<TempDir>("render_" + name));
+  return dirs.back()->path();
 }
 
 // A straight rod of n touching spheres (centres 1.98 r apart, so they overlap and
