@@ -27,6 +27,17 @@ namespace {
 // Loops shorter than this run on one thread (waking the team costs more).
 constexpr std::int64_t kParallelMinItems = 2048;
 
+// body(k) for k = 0 .. n-1, threaded when n is large; each k writes only its own slots, so
+// the result does not depend on the thread count.
+template <class Body>
+void for_each_index(std::size_t n, Body&& body) {
+  const auto n_i = static_cast<std::int64_t>(n);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
+#endif
+  for (std::int64_t kk = 0; kk < n_i; ++kk) body(static_cast<std::size_t>(kk));
+}
+
 // Persistent state of one contact (SSDEM.md sec. 3).
 struct PairState {
   Vec3 shear = Vec3::Zero();        // S, m
@@ -1002,12 +1013,7 @@ void ContactSolver::Impl::store(std::size_t k, const PairResult& r, std::uint8_t
 // PKDGRAV scheme (SSDEM.md sec. 5.1): one pass of the per-contact law.
 void ContactSolver::Impl::pkdgrav_pass(const StepArrays& a) {
   const bool friction = !model.frictionless();
-  const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
-#endif
-  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk);
+  for_each_index(pairs.size(), [&](std::size_t k) {
     bool flip = false;
     const PairInput in = pair_input(a, k, flip);
     PairState dummy;
@@ -1016,7 +1022,7 @@ void ContactSolver::Impl::pkdgrav_pass(const StepArrays& a) {
     overlap_fraction[k] = pair_law_pkdgrav(model, in, a.dt, old_state(k), friction ? state[k] : dummy,
                                            result, sliding, energy[k]);
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0)));
-  }
+  });
 }
 
 // Trapezoid scheme (SSDEM.md sec. 5.3): per particle the sum of sqrt(mu) over its contacts,
@@ -1064,13 +1070,8 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max
 void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a) {
   const bool friction = !model.frictionless();
   const Particles& p = a.p;
-  const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
   const double half_h = 0.5 * a.dt;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_pairs_i >= kParallelMinItems)
-#endif
-  for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk);
+  for_each_index(pairs.size(), [&](std::size_t k) {
     bool flip = false;
     PairInput half = pair_input(a, k, flip);
     half.kappa = kappa[k];
@@ -1091,7 +1092,7 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a) {
     trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k),
                        friction ? state[k] : dummy, result, sliding, ahead, energy[k]);
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));
-  }
+  });
   ended_ahead.clear();
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (flags[k] & 4) {

@@ -95,15 +95,20 @@ void expect_plain_csv(const fs::path& dir) {
   }
 }
 
+// The tiny scene run into `run` (its scene file written beside it in `dir`).
+void run_tiny_scene(const fs::path& dir, const fs::path& run) {
+  std::ofstream(dir / "tiny.toml") << kTinyScene;
+  const auto r = run_cairn("run " + q(dir / "tiny.toml") + " --out " + q(run) + " --progress quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
 }  // namespace
 
 TEST(OutputProvenanceE2E, AnalyzeRecordsTheCommandVersionAndInputInEveryCatalogueFolder) {
   const cairn::testing::TempDir tmp("provenance_analyze");
   const fs::path run = tmp.path() / "tiny";
-  std::ofstream(tmp.path() / "tiny.toml") << kTinyScene;
-  auto r = run_cairn("run " + q(tmp.path() / "tiny.toml") + " --out " + q(run) + " --progress quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_cairn("analyze " + q(run) + " --hill-factor 0.9");
+  ASSERT_NO_FATAL_FAILURE(run_tiny_scene(tmp.path(), run));
+  auto r = run_cairn("analyze " + q(run) + " --hill-factor 0.9");
   ASSERT_EQ(r.exit_code, 0) << r.err;
 
   // RUN/catalogue: the final catalogue and growth.csv, made from the run folder.
@@ -146,11 +151,9 @@ TEST(OutputProvenanceE2E, AnalyzeRecordsTheCommandVersionAndInputInEveryCatalogu
 TEST(OutputProvenanceE2E, ReportListsEveryFileItWroteWithTheCommandAndVersion) {
   const cairn::testing::TempDir tmp("provenance_report");
   const fs::path run = tmp.path() / "tiny";
-  std::ofstream(tmp.path() / "tiny.toml") << kTinyScene;
-  auto r = run_cairn("run " + q(tmp.path() / "tiny.toml") + " --out " + q(run) + " --progress quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_NO_FATAL_FAILURE(run_tiny_scene(tmp.path(), run));
   ASSERT_EQ(run_cairn("analyze " + q(run)).exit_code, 0);
-  r = run_cairn("report " + q(run) + " --gallery-count 1");
+  const auto r = run_cairn("report " + q(run) + " --gallery-count 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
 
   const fs::path report = run / "report";

@@ -19,6 +19,7 @@
 #include "core/folder_lock.hpp"
 #include "core/snapshot.hpp"
 #include "suite/process.hpp"
+#include "testing/endless_suite.hpp"
 #include "testing/run_binary.hpp"
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
@@ -29,22 +30,6 @@ namespace fs = std::filesystem;
 using cairn::testing::read_text;
 using cairn::testing::wait_until;
 using ::testing::HasSubstr;
-
-// One run that never finishes on its own (gravity only, 2e6 steps).
-const char* kEndlessSuite = R"(
-name = "endless"
-seed_base = 5
-[base.run]
-t_end_s = 1.0e9
-dt_s = 500.0
-output_every_s = 1.0e8
-[base.cloud]
-n_particles = 200
-[base.gravity]
-theta = 0.5
-[[group]]
-runs_per_point = 1
-)";
 
 // The status of `pid` (a child or an orphan reparented to this subreaper) once it has exited
 // within `timeout_s`; nullopt when it still runs (it is then killed, so no test leaves it behind).
@@ -93,7 +78,7 @@ TEST_F(ReliabilitySuiteOrphan, RunProcessChildGetsSigtermWhenItsParentIsKilled) 
 
 TEST_F(ReliabilitySuiteOrphan, KillNineOfTheSuiteStopsItsRunWhichASecondSuiteResumes) {
   cairn::testing::TempDir tmp("rel_orphan_suite");
-  cairn::testing::write_text(tmp.path() / "endless.toml", kEndlessSuite);
+  cairn::testing::write_text(tmp.path() / "endless.toml", cairn::testing::endless_suite_text(1, 5));
   const fs::path out = tmp.path() / "suite";
   const std::vector<std::string> args = {"suite", (tmp.path() / "endless.toml").string(), "--out", out.string(),
                                          "--jobs", "1", "--no-report"};

@@ -22,10 +22,9 @@
 
 namespace cairn::testing {
 
-// Two runs that never finish on their own (gravity only, 2e6 steps each).
-inline constexpr const char* kEndlessSuite = R"(
-name = "endless"
-seed_base = 3
+// A suite of `runs` runs that never finish on their own (gravity only, 2e6 steps each).
+inline std::string endless_suite_text(int runs, int seed_base) {
+  return "\nname = \"endless\"\nseed_base = " + std::to_string(seed_base) + R"(
 [base.run]
 t_end_s = 1.0e9
 dt_s = 500.0
@@ -35,8 +34,10 @@ n_particles = 200
 [base.gravity]
 theta = 0.5
 [[group]]
-runs_per_point = 2
-)";
+runs_per_point = )" + std::to_string(runs) + "\n";
+}
+// Two such runs.
+inline const std::string kEndlessSuite = endless_suite_text(2, 3);
 
 struct RunningProcess {
   pid_t pid = -1;
