@@ -275,7 +275,10 @@ RunAccuracy read_run_accuracy(const std::string& diagnostics_path) {
   const auto c_lx = find_column(t, "angular_momentum_x_kg_m2_s");
   const auto c_ly = find_column(t, "angular_momentum_y_kg_m2_s");
   const auto c_lz = find_column(t, "angular_momentum_z_kg_m2_s");
-  const auto c_ov = find_column(t, "max_overlap_fraction");
+  // The peak overlap: the running maximum over every step (issue 11) where the run wrote it,
+  // else the largest sampled row (runs written before that column existed).
+  auto c_ov = find_column(t, "running_max_overlap_fraction");
+  if (!c_ov) c_ov = find_column(t, "max_overlap_fraction");
   auto max_of = [&](std::size_t c) {
     std::optional<double> m;
     for (std::size_t r = 0; r < t.rows.size(); ++r)

@@ -101,7 +101,7 @@ TEST(LadderEndToEnd, ConvergenceSectionComesFromTheRuns) {
       ASSERT_FALSE(agg.rows.empty());
       largest_sum += max_of_column(agg, "mass_kg") / kCloudMass_kg;
       const CsvFile diag = read_csv_file(rd / "diagnostics.csv");
-      overlap_sum += max_of_column(diag, "max_overlap_fraction");
+      overlap_sum += max_of_column(diag, "running_max_overlap_fraction");
       wall_sum += max_of_column(diag, "wall_s");
     }
     std::map<std::string, std::vector<std::string>> row_of;

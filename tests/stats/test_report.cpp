@@ -93,9 +93,9 @@ class ReportOnHandMadeSuite : public ::testing::Test {
     put(r1 / "diagnostics.csv",
         "time_s,step,wall_s,kinetic_J,spin_J,potential_J,total_J,momentum_x_kg_m_s,momentum_y_kg_m_s,"
         "momentum_z_kg_m_s,angular_momentum_x_kg_m2_s,angular_momentum_y_kg_m2_s,angular_momentum_z_kg_m2_s,"
-        "n_contacts,max_overlap_fraction\n"
-        "0,0,0,1,0,-2,-1.0,0,0,0,0,0,2,0,0.1\n"
-        "1000,100,12,1,0,-2.001,-1.001,0,0,0,0,0,2.002,10,0.15\n");
+        "n_contacts,max_overlap_fraction,running_max_overlap_fraction\n"
+        "0,0,0,1,0,-2,-1.0,0,0,0,0,0,2,0,0.1,0.1\n"
+        "1000,100,12,1,0,-2.001,-1.001,0,0,0,0,0,2.002,10,0.15,0.18\n");
     // Run 2 (same point): three aggregates, a pair (1, 2) and a single (3); binary a/R_H = 0.06.
     const fs::path r2 = dir / "runs" / "s1-f0.4-r02";
     put_run(r2, with_seed(scene_f04, 2),
@@ -180,7 +180,8 @@ TEST_F(ReportOnHandMadeSuite, TablesHoldTheCountsTheCataloguesImply) {
   const auto r1 = runs.where("run", "s1-f0.4-r01")[0];
   EXPECT_NEAR(d(r1[runs.col("relative_energy_error")]), 1e-3, 1e-12);
   EXPECT_NEAR(d(r1[runs.col("relative_angular_momentum_error")]), 1e-3, 1e-12);
-  EXPECT_DOUBLE_EQ(d(r1[runs.col("max_overlap_fraction")]), 0.15);
+  // The peak overlap is the running maximum of every step (0.18), not the rows' samples (0.15).
+  EXPECT_DOUBLE_EQ(d(r1[runs.col("max_overlap_fraction")]), 0.18);
   EXPECT_DOUBLE_EQ(d(r1[runs.col("wall_s")]), 12.0);
   EXPECT_DOUBLE_EQ(d(r1[runs.col("dt_used_s")]), 10.0);  // t = 1000 s at step 100
   EXPECT_EQ(runs.where("run", "s1-f0.4-r03")[0][runs.col("analysed")], "0");

@@ -225,12 +225,16 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
   });
 
   // Wait for the queue to drain. Slurm holds a requeued job for a fixed 2 minutes before
-  // it may start again; the test lets it start at once (scontrol update StartTime=now),
-  // which changes nothing but the wait. A task being requeued is missing from squeue for a
+  // it may start again; the test lets it start 3 s later (scontrol update StartTime=now+3),
+  // which changes nothing but the wait. Not at once: slurmd refuses a job whose new
+  // credential is from the same second as its requeue ("Killing non-startable batch JobId=1:
+  // Job credential revoked" in slurmctld.log, then the task ends with exit 1 and never
+  // resumes), the 2-minute hold is there to avoid that. A task being requeued is missing from squeue for a
   // moment (and the report job may run then and wait again, see report.sh): the queue counts
   // as drained only when it has stayed empty for 10 polls in a row.
   bool drained = false;
   int empty_polls = 0;
+  std::map<std::string, std::chrono::steady_clock::time_point> start_moved;  // job id -> when
   const auto start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - start < std::chrono::minutes(8)) {
     const Shell queue = sh(conf + "squeue -h -o '%i %T %r'");
@@ -241,8 +245,15 @@ TEST(SlurmEndToEnd, RequeuedRunsResumeExactlyAndTheReportWaitsForEveryRun) {
       break;
     }
     std::istringstream lines(queue.out);
-    for (std::string id, state, reason; lines >> id >> state >> reason;)
-      if (state == "PENDING" && reason == "BeginTime") sh(conf + "scontrol update JobId=" + id + " StartTime=now");
+    for (std::string id, state, reason; lines >> id >> state >> reason;) {
+      // Once per hold: a later poll must not push the start back again.
+      const auto now = std::chrono::steady_clock::now();
+      if (state == "PENDING" && reason == "BeginTime" &&
+          (!start_moved.count(id) || now - start_moved[id] > std::chrono::seconds(10))) {
+        sh(conf + "scontrol update JobId=" + id + " StartTime=now+3");
+        start_moved[id] = now;
+      }
+    }
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   EXPECT_TRUE(drained) << sh(conf + "squeue").out;
