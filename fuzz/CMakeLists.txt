@@ -49,7 +49,8 @@ add_library(cairn_fuzz_parsers STATIC
   ${CAIRN_FUZZ_ROOT}/core/scene.cpp
   ${CAIRN_FUZZ_ROOT}/core/resolution.cpp
   ${CAIRN_FUZZ_ROOT}/stats/suite.cpp
-  ${CAIRN_FUZZ_ROOT}/stats/csv_table.cpp)
+  ${CAIRN_FUZZ_ROOT}/stats/csv_table.cpp
+  ${CAIRN_FUZZ_ROOT}/core/text.cpp)
 target_include_directories(cairn_fuzz_parsers PUBLIC ${CAIRN_FUZZ_ROOT})
 target_link_libraries(cairn_fuzz_parsers PUBLIC Eigen3::Eigen toml11::toml11)
 target_compile_options(cairn_fuzz_parsers PUBLIC -g -O1 ${CAIRN_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
