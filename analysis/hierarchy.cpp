@@ -37,15 +37,22 @@ bool is_primary(const HierarchyNode& x, const HierarchyNode& y) {
   return x.key < y.key;
 }
 
+// Position and velocity of y relative to x, and the pair's total mass.
+struct Relative {
+  Vec3 dr_m, dv_m_s;
+  double mass_kg;
+};
+Relative relative(const HierarchyNode& x, const HierarchyNode& y) {
+  return {y.position_m - x.position_m, y.velocity_m_s - x.velocity_m_s, x.mass_kg + y.mass_kg};
+}
+
 // Point-mass two-body energy E = mu_red (|dv|^2/2 - G M/|dr|) (Bate 2009; spec hierarchy.md 0.2).
 double pair_energy_J(const HierarchyNode& x, const HierarchyNode& y, double G) {
-  const Vec3 dr = y.position_m - x.position_m;
-  const Vec3 dv = y.velocity_m_s - x.velocity_m_s;
-  const double m = x.mass_kg + y.mass_kg;
-  const double mu_red = x.mass_kg * y.mass_kg / m;
-  const double r = dr.norm();
+  const Relative d = relative(x, y);
+  const double mu_red = x.mass_kg * y.mass_kg / d.mass_kg;
+  const double r = d.dr_m.norm();
   if (r == 0.0) return -std::numeric_limits<double>::infinity();
-  return mu_red * (0.5 * dv.squaredNorm() - G * m / r);
+  return mu_red * (0.5 * d.dv_m_s.squaredNorm() - G * d.mass_kg / r);
 }
 
 }  // namespace
@@ -182,9 +189,7 @@ StabilityMiss unstable_inner_orbit(const HierarchyNode& P, const HierarchyNode& 
 // The centre-of-mass node of primary P (node p) and secondary S (node s), bound on rec's orbit.
 HierarchyNode merged_node(int p, int s, const HierarchyNode& P, const HierarchyNode& S, const RejectedPair& rec,
                           int members, bool bouncing, std::span<const Body> bodies) {
-  const Vec3 dr = S.position_m - P.position_m;
-  const Vec3 dv = S.velocity_m_s - P.velocity_m_s;
-  const double m = P.mass_kg + S.mass_kg;
+  const auto [dr, dv, m] = relative(P, S);
   HierarchyNode node;
   node.primary = p;
   node.secondary = s;
@@ -248,9 +253,7 @@ Hierarchy build_hierarchy(std::span<const Body> bodies, const HierarchyParams& p
     if (!is_primary(h.nodes[p], h.nodes[s])) std::swap(p, s);
     const HierarchyNode& P = h.nodes[p];
     const HierarchyNode& S = h.nodes[s];
-    const Vec3 dr = S.position_m - P.position_m;
-    const Vec3 dv = S.velocity_m_s - P.velocity_m_s;
-    const double m = P.mass_kg + S.mass_kg;
+    const auto [dr, dv, m] = relative(P, S);
     RejectedPair rec;
     rec.primary = p;
     rec.secondary = s;

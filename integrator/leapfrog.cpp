@@ -151,9 +151,8 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
     compute_forces(p, v_pred_, w_pred_, w_half_, step, want_potential);
   gravity_due_ = false;
 
-  // The energy tally is kept by single-rate steps only (as before multi-rate and the
-  // tally were merged into one function).
-  if (contacts_ && !multirate) {
+  // The contact energy tally and the running peak overlap, at every (inner) step.
+  if (contacts_) {
     last_step_ = DissipatedEnergy{contact_stats_.dissipated_normal_J,
                                   contact_stats_.dissipated_tangential_J,
                                   contact_stats_.dissipated_rolling_J,

@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include <Eigen/Dense>
+#include <gsl/gsl_cdf.h>
 
 #include "core/scene.hpp"
 #include "stats/report_sections.hpp"
@@ -150,11 +151,15 @@ struct Extrapolation {
   std::optional<double> value, uncertainty, slope, chi2_per_dof;
 };
 
+// Below this chi^2 probability the 1/N line is rejected as a model of the ladder.
+constexpr double kMinFitProbability = 0.01;
+
 // Weighted least squares y = a + b / N on the point means (weights 1 / SE^2; a zero SE
 // takes the smallest positive one, all zero: equal weights), evaluated at N_ref with the
 // standard error from the parameter covariance (X^T W X)^-1 (e.g. Press et al., Numerical
 // Recipes sec. 15.2). Not justified with fewer than 3 points, an undefined scatter, a
-// non-monotone sequence, or a seed scatter larger than the change over the ladder.
+// non-monotone sequence, a seed scatter larger than the change over the ladder, or a fit
+// whose chi^2 probability is below kMinFitProbability (ibid. sec. 15.1).
 Extrapolation extrapolate(const std::vector<std::pair<double, PointStat>>& by_n, double n_ref) {
   Extrapolation e;
   if (by_n.size() < 3) {
@@ -203,12 +208,21 @@ Extrapolation extrapolate(const std::vector<std::pair<double, PointStat>>& by_n,
   const Eigen::Vector2d coef = cov * (x.transpose() * w.asDiagonal() * y);
   const Eigen::Vector2d at(1.0, 1.0 / n_ref);
   const Eigen::VectorXd resid = y - x * coef;
+  const double chi2 = resid.dot(w.asDiagonal() * resid), dof = static_cast<double>(m - 2);
+  e.chi2_per_dof = chi2 / dof;
+  // Goodness of fit: the probability of a chi^2 this large were the points scattered about
+  // a line in 1/N by their SEs alone (chi^2 distribution with m - 2 degrees of freedom).
+  const double p_fit = gsl_cdf_chisq_Q(chi2, dof);
+  const std::string fit_text = "chi²/dof = " + short_num(chi2 / dof) + ", p = " + short_num(p_fit);
+  if (p_fit < kMinFitProbability) {
+    e.reason = "not justified: the points are not on a line in 1/N within their seed errors (" + fit_text + ")";
+    return e;
+  }
   e.justified = true;
   e.value = at.dot(coef);
   e.uncertainty = std::sqrt(at.dot(cov * at));
   e.slope = coef(1);
-  e.chi2_per_dof = resid.dot(w.asDiagonal() * resid) / static_cast<double>(m - 2);
-  e.reason = "weighted least squares in 1/N over " + std::to_string(m) + " resolutions";
+  e.reason = "weighted least squares in 1/N over " + std::to_string(m) + " resolutions (" + fit_text + ")";
   return e;
 }
 

@@ -19,24 +19,12 @@
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
 #include "integrator/simulation.hpp"
+#include "testing/temp_dir.hpp"
 
 using namespace cairn;
 using namespace cairn::testing;
 
 namespace {
-
-namespace fs = std::filesystem;
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) {
-    path = fs::temp_directory_path() / ("cairn_test_guards_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string sub(const std::string& s) const { return (path / s).string(); }
-};
 
 struct Tally {
   double n = 0, t = 0, r = 0, q = 0;
@@ -157,13 +145,13 @@ RunOptions quiet(std::ostream& log, bool strict = false) {
 // continues the tally.
 TEST(ContactStiffEnergy, DiagnosticsCsvClosesTheBalanceAndResumes) {
   TempDir tmp("csv");
-  const std::string ics = write_clump(tmp.sub("clump.h5"), 2.0);
+  const std::string ics = write_clump(tmp.file("clump.h5"), 2.0);
   // tau ~ 95 s for k_n = 1e9 and these masses; dt = 4 s, 1500 steps.
   const Scene scene = parse_scene_text(scene_text(ics, "t_end_s = 6000.0\ndt_s = 4.0\n", ""), "c.toml");
   std::ostringstream log;
-  const RunResult res = run_simulation(scene, tmp.sub("run"), quiet(log));
+  const RunResult res = run_simulation(scene, tmp.file("run"), quiet(log));
   ASSERT_EQ(res.final_step, 1500u);
-  const std::vector<Diagnostics> rows = read_rows(read_text(tmp.sub("run/diagnostics.csv")));
+  const std::vector<Diagnostics> rows = read_rows(read_text(tmp.file("run/diagnostics.csv")));
   ASSERT_GT(rows.size(), 100u);
   const Diagnostics& first = rows.front();
   const double e0 = first.total_J + first.contact_elastic_J;
@@ -191,9 +179,9 @@ TEST(ContactStiffEnergy, DiagnosticsCsvClosesTheBalanceAndResumes) {
   // step's share, which the row does not carry: within 1e-3 of the whole).
   RunOptions stop = quiet(log);
   stop.should_stop = [](std::uint64_t step) { return step == 733; };
-  run_simulation(scene, tmp.sub("split"), stop);
-  resume_simulation(tmp.sub("split"), quiet(log));
-  const std::vector<Diagnostics> resumed = read_rows(read_text(tmp.sub("split/diagnostics.csv")));
+  run_simulation(scene, tmp.file("split"), stop);
+  resume_simulation(tmp.file("split"), quiet(log));
+  const std::vector<Diagnostics> resumed = read_rows(read_text(tmp.file("split/diagnostics.csv")));
   ASSERT_EQ(resumed.back().step, rows.back().step);
   EXPECT_NEAR(resumed.back().dissipated_J, rows.back().dissipated_J, 1e-3 * rows.back().dissipated_J);
   EXPECT_NE(resumed.back().dissipated_J, 0.0);
@@ -208,17 +196,17 @@ TEST(ContactStiffGuards, TwentyKilometresPerSecondHeadOnIsCaught) {
   const double m = 4.19e13, r = 2150.0;
   snap.particles.push_back(1, m, r, Vec3(-3.0e5, 0, 0), Vec3(1.0e4, 0, 0));
   snap.particles.push_back(2, m, r, Vec3(3.0e5, 0, 0), Vec3(-1.0e4, 0, 0));
-  write_snapshot(tmp.sub("pair.h5"), snap);
+  write_snapshot(tmp.file("pair.h5"), snap);
   const std::string run = "t_end_s = 100.0\ndt_s = 4.5\n";
   const std::string contacts = "k_n = 1.0e11\n";
   auto scene = [&](const std::string& extra) {
-    std::string text = "initial = \"" + tmp.sub("pair.h5") + "\"\n[run]\n" + run +
+    std::string text = "initial = \"" + tmp.file("pair.h5") + "\"\n[run]\n" + run +
                        "output_every_s = 1.0e9\nseed = 1\n[contacts]\n" + contacts + extra;
     return parse_scene_text(text, "pair.toml");
   };
   std::ostringstream log;
   try {
-    run_simulation(scene(""), tmp.sub("a"), quiet(log));
+    run_simulation(scene(""), tmp.file("a"), quiet(log));
     ADD_FAILURE() << "a tunnelling pair ran";
   } catch (const SceneError& e) {
     const std::string msg = e.what();
@@ -226,12 +214,12 @@ TEST(ContactStiffGuards, TwentyKilometresPerSecondHeadOnIsCaught) {
     EXPECT_NE(msg.find("particle id 1"), std::string::npos) << msg;
   }
   std::ostringstream warn;
-  EXPECT_NO_THROW(run_simulation(scene("accept_unresolved = true\n"), tmp.sub("b"), quiet(warn)));
+  EXPECT_NO_THROW(run_simulation(scene("accept_unresolved = true\n"), tmp.file("b"), quiet(warn)));
   EXPECT_NE(warn.str().find("accept_unresolved = true: the step is not checked"), std::string::npos)
       << warn.str();
   EXPECT_NE(warn.str().find("warning: step 0: particle id 1 moves"), std::string::npos) << warn.str();
   std::ostringstream strict;
-  EXPECT_THROW(run_simulation(scene("accept_unresolved = true\n"), tmp.sub("c"), quiet(strict, true)),
+  EXPECT_THROW(run_simulation(scene("accept_unresolved = true\n"), tmp.file("c"), quiet(strict, true)),
                Error);
   // The guard sees it; the contact search never does (no step finds them overlapping).
   ContactStepStats s;
@@ -243,13 +231,13 @@ TEST(ContactStiffGuards, TwentyKilometresPerSecondHeadOnIsCaught) {
 // gains energy; it warns (naming the watchdog and accept_unresolved), and --strict stops it.
 TEST(ContactStiffGuards, EnergyWatchdogWarnsAndStrictStops) {
   TempDir tmp("watchdog");
-  const std::string ics = write_clump(tmp.sub("clump.h5"), 0.5);
+  const std::string ics = write_clump(tmp.file("clump.h5"), 0.5);
   // tau ~ 95 s: dt = 60 s is 1.6 steps per collision (omega h ~ 2: unstable).
   const Scene scene = parse_scene_text(
       scene_text(ics, "t_end_s = 30000.0\ndt_s = 60.0\n", "accept_unresolved = true\n"), "w.toml");
   std::ostringstream log;
   try {
-    run_simulation(scene, tmp.sub("warn"), quiet(log));
+    run_simulation(scene, tmp.file("warn"), quiet(log));
   } catch (const Error&) {
     // The overlap stop may end it once the energy has grown: the watchdog spoke first.
   }
@@ -257,7 +245,7 @@ TEST(ContactStiffGuards, EnergyWatchdogWarnsAndStrictStops) {
   EXPECT_NE(log.str().find("accept_unresolved = true: the dt checks are off"), std::string::npos);
   std::ostringstream strict_log;
   try {
-    run_simulation(scene, tmp.sub("strict"), quiet(strict_log, true));
+    run_simulation(scene, tmp.file("strict"), quiet(strict_log, true));
     ADD_FAILURE() << "--strict did not stop";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("(--strict)"), std::string::npos) << e.what();
@@ -266,7 +254,7 @@ TEST(ContactStiffGuards, EnergyWatchdogWarnsAndStrictStops) {
   const Scene ok = parse_scene_text(scene_text(ics, "t_end_s = 2000.0\ndt_s = 4.0\n", ""), "ok.toml");
   std::ostringstream ok_log;
   try {
-    run_simulation(ok, tmp.sub("ok"), quiet(ok_log, true));
+    run_simulation(ok, tmp.file("ok"), quiet(ok_log, true));
   } catch (const std::exception& e) {
     ADD_FAILURE() << e.what();
   }

@@ -18,6 +18,7 @@
 #include "core/particles.hpp"
 #include "core/scene.hpp"
 #include "core/snapshot.hpp"
+#include "contact_testing.hpp"
 #include "core/units.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
@@ -146,6 +147,50 @@ TEST(MultiRate, MomentumStaysExactWithFmmGravity) {
   const auto [P1, scale1] = momentum();
   EXPECT_GT(contacts, 1000u);  // the clump is held by its contacts
   EXPECT_LT((P1 - P0).norm() / std::max(scale0, scale1), 1e-13);
+}
+
+// The contact bookkeeping is kept at every inner step of a multi-rate run as at k = 1: the
+// energy the dashpots and sliders dissipate closes E_kin + E_grav + E_elastic + dissipated
+// (the potential is that of the current positions at every step), and the running maximum
+// overlap is the largest of the steps' own. Dissipative clump under self-gravity.
+TEST(MultiRate, DissipatedEnergyAndPeakOverlapAreTalliedAtEveryStep) {
+  // 125 spheres of 1 km, 40 m apart, random velocities of ~0.2 m/s.
+  const Particles p0 = testing::lattice_clump(5, 1000.0, -0.04, 0.2, 1e-4, 5);
+  auto energy = [](const Particles& p, const Stepper& s) {
+    double e = testing::kinetic_energy(p) + s.last_contact_stats().elastic_J;
+    for (std::size_t i = 0; i < p.size(); ++i) e += 0.5 * p.mass_kg[i] * s.potential_J_kg()[i];
+    const DissipatedEnergy d = s.dissipated();
+    return std::pair{e, d.normal_J + d.tangential_J + d.rolling_J + d.twisting_J};
+  };
+  double dissipated_k1 = 0.0;
+  for (int every : {1, 4}) {
+    Particles p = p0;
+    StepperOptions o = gravity_only(7.0, every);
+    ContactParams cp;
+    cp.k_n = 1e9;
+    cp.eps_n = 0.3;
+    cp.mu_s = 0.5;
+    o.contacts = make_contact_model(cp, p);
+    Stepper s(o);
+    s.compute_initial_accelerations(p, 0, true);
+    const double e0 = energy(p, s).first, ke0 = testing::kinetic_energy(p);
+    double worst = 0.0, step_max = 0.0, dissipated = 0.0;
+    for (std::uint64_t step = 0; step < 240; ++step) {
+      s.advance(p, step, true);
+      step_max = std::max(step_max, s.last_contact_stats().max_overlap_fraction);
+      const auto [e, d] = energy(p, s);
+      worst = std::max(worst, std::abs(e + d - e0));
+      dissipated = d;
+    }
+    std::printf("k = %d: dissipated %.3g of the initial kinetic energy, worst balance %.3g of it, "
+                "peak overlap %.3g\n", every, dissipated / ke0, worst / ke0, step_max);
+    EXPECT_GT(dissipated, 0.2 * ke0) << every;
+    EXPECT_LT(worst, 0.02 * ke0) << every;
+    EXPECT_GT(step_max, 0.0) << every;
+    EXPECT_EQ(s.running_max_overlap_fraction(), step_max) << every;
+    if (every == 1) dissipated_k1 = dissipated;
+    else EXPECT_NEAR(dissipated, dissipated_k1, 0.05 * dissipated_k1);
+  }
 }
 
 // ---- Restarts through the run loop (cairn run / --resume) ----

@@ -141,3 +141,24 @@ TEST(ReportConvergence, ScatterLargerThanTheTrendIsNotExtrapolated) {
   EXPECT_EQ(rows[0][ext.col("justified")], "0");
   EXPECT_NE(rows[0][ext.col("reason")].find("exceeds the change over the ladder"), std::string::npos);
 }
+
+// Monotone in 1/N with a small seed scatter, but bent far off any line in 1/N: the
+// chi² test rejects the fit (Q(chi², 2) << 0.01), and the rejected fit's chi²/dof is kept.
+TEST(ReportConvergence, PointsOffTheLineInOneOverNAreNotExtrapolated) {
+  cairn::testing::TempDir tmp("report_convergence_bent");
+  const fs::path suite = tmp.path();
+  const std::vector<long long> ns = {500, 1000, 2000, 4000};
+  const double ys[] = {0.50, 0.30, 0.29, 0.28};  // a step between the first two points only
+  for (std::size_t k = 0; k < ns.size(); ++k) {
+    make_run(suite, "sN-N" + std::to_string(ns[k]) + "-r01", ns[k], 1, ys[k] - 0.001, 1.0, 0.1);
+    make_run(suite, "sN-N" + std::to_string(ns[k]) + "-r02", ns[k], 2, ys[k] + 0.001, 1.0, 0.1);
+  }
+  cairn::stats::write_report(suite.string(), cairn::stats::ReportOptions{});
+  const CsvFile ext = read_csv_file(suite / "report" / "tables" / "convergence_extrapolation.csv");
+  const auto rows = ext.where("outcome", "largest_mass_fraction");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0][ext.col("justified")], "0");
+  EXPECT_EQ(rows[0][ext.col("value")], "");
+  EXPECT_NE(rows[0][ext.col("reason")].find("not on a line in 1/N"), std::string::npos) << rows[0][ext.col("reason")];
+  EXPECT_GT(std::stod(rows[0][ext.col("chi2_per_dof")]), 10.0);
+}
