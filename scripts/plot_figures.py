@@ -382,36 +382,42 @@ def fig_phi(d):
 
 
 def fig_convergence(d):
-    """One panel per headline outcome against the ladder axis (mean +- seed sd per point),
-    one line per suite label, and a last panel with the wall time per run."""
+    """Top row: one panel per headline outcome against the ladder axis (mean +- seed sd per
+    point), one line per suite label, and a last panel with the wall time per run. Bottom
+    row: the same outcomes against the wall time each point cost (outcome against cost)."""
     rows = read(d, "fig_convergence.csv")
     outcomes = sorted({r["outcome"] for r in rows})
-    fig, axes = plt.subplots(1, len(outcomes) + 1, figsize=(3.2 * (len(outcomes) + 1), 3.2), squeeze=False)
-    axes = axes[0]
+    fig, axes = plt.subplots(2, len(outcomes) + 1, figsize=(3.2 * (len(outcomes) + 1), 6.4), squeeze=False)
     if not rows:
-        for ax in axes:
+        for ax in axes.flat:
             no_data(ax, "no ladder in this suite")
         return fig
     suites = sorted({(r["suite"], r["axis"]) for r in rows})
-    for ax, outcome in zip(axes, outcomes):
+    for k, outcome in enumerate(outcomes):
         for suite, axis in suites:
-            pts = sorted((num(r["x"]), num(r["mean"]), num(r["sd"])) for r in rows
+            pts = sorted((num(r["x"]), num(r["mean"]), num(r["sd"]), num(r["wall_s_mean"])) for r in rows
                          if r["outcome"] == outcome and r["suite"] == suite)
-            ax.errorbar([p[0] for p in pts], [p[1] for p in pts],
-                        yerr=[0.0 if math.isnan(p[2]) else p[2] for p in pts],
-                        marker="o", capsize=3, label="%s (%s)" % (suite, axis))
-        ax.set_xscale("log")
-        ax.set_title(outcome, fontsize=8)
-    wall = axes[-1]
+            yerr = [0.0 if math.isnan(p[2]) else p[2] for p in pts]
+            label = "%s (%s)" % (suite, axis)
+            axes[0][k].errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=yerr, marker="o", capsize=3,
+                                label=label)
+            axes[1][k].errorbar([p[3] for p in pts], [p[1] for p in pts], yerr=yerr, marker="o", capsize=3,
+                                label=label)
+        for row in (0, 1):
+            axes[row][k].set_xscale("log")
+            axes[row][k].set_title(outcome, fontsize=8)
+        axes[0][k].set_xlabel("ladder value (N, steps/collision or theta)", fontsize=7)
+        axes[1][k].set_xlabel("wall time per run (s)", fontsize=7)
+    wall = axes[0][-1]
     for suite, axis in suites:
         pts = sorted({(num(r["x"]), num(r["wall_s_mean"])) for r in rows if r["suite"] == suite})
         wall.plot([p[0] for p in pts], [p[1] for p in pts], marker="s", label="%s (%s)" % (suite, axis))
     wall.set_xscale("log")
     wall.set_yscale("log")
     wall.set_title("wall time per run (s)", fontsize=8)
+    wall.set_xlabel("ladder value (N, steps/collision or theta)", fontsize=7)
     wall.legend(fontsize=7)
-    for ax in axes:
-        ax.set_xlabel("ladder value (N, steps/collision or theta)", fontsize=7)
+    axes[1][-1].axis("off")
     fig.tight_layout()
     return fig
 
