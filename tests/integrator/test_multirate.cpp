@@ -198,20 +198,16 @@ TEST(MultiRate, DissipatedEnergyAndPeakOverlapAreTalliedAtEveryStep) {
 using test::quiet;
 using testing::TempDir;
 
-// 100 spheres falling inward onto each other (frictional contacts within tens of steps).
+// 125 spheres of 1 km, 300 m apart, falling inward onto each other (frictional contacts
+// within tens of steps).
 std::string write_clump(const std::string& path) {
   Snapshot snap;
-  std::mt19937_64 rng(2024);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  const double r = 1000.0, m = 4.0 / 3.0 * units::pi * r * r * r * 1000.0;
-  std::uint64_t id = 100;
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j)
-      for (int k = 0; k < 4; ++k) {
-        const Vec3 x = 2300.0 * Vec3(i - 2.0, j - 2.0, k - 1.5) + 100.0 * Vec3(u(rng), u(rng), u(rng));
-        snap.particles.push_back(id++, m, r, x, -x / 3000.0 + Vec3(u(rng), u(rng), u(rng)),
-                                 1e-3 * Vec3(u(rng), u(rng), u(rng)));
-      }
+  snap.particles = testing::lattice_clump(5, 1000.0, -0.3, 0.5, 1e-3, 2024);
+  const Vec3 centre = 0.5 * (snap.particles.position_m.front() + snap.particles.position_m.back());
+  for (std::size_t i = 0; i < snap.particles.size(); ++i) {
+    snap.particles.position_m[i] -= centre;
+    snap.particles.velocity_m_s[i] -= snap.particles.position_m[i] / 3000.0;
+  }
   write_snapshot(path, snap);
   return path;
 }

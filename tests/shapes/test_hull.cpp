@@ -12,11 +12,9 @@
 
 namespace {
 
-using cairn::HullMeasures;
-using cairn::hull_measures;
-using cairn::Vec3;
-using cairn::test::Aggregate;
-constexpr double pi = cairn::units::pi;
+using namespace cairn;
+using test::Aggregate;
+constexpr double pi = units::pi;
 constexpr double rho_p = 1000.0;
 
 // Exact (Steiner) path: only round-off in CGAL's sums and the degenerate-direction projection.

@@ -13,11 +13,9 @@
 
 namespace {
 
-using cairn::InertiaEllipsoid;
-using cairn::inertia_ellipsoid;
-using cairn::Vec3;
-using cairn::test::Aggregate;
-constexpr double pi = cairn::units::pi;
+using namespace cairn;
+using test::Aggregate;
+constexpr double pi = units::pi;
 
 // Round-off in sums of O(1e5) terms, relative.
 constexpr double kRoundoffRel = 1e-12;
