@@ -11,6 +11,8 @@
 // Usage: bench_step [--scene FILE] [--n N] [--steps S] [--state sparse|collapsed]...
 //                   [--method tree|fmm]... [--theta T] [--fmm-theta T] [--threads T]...
 //                   [--every K]...   (multi-rate: gravity every K steps, [gravity] every_steps)
+//                   [--scheme trapezoid|pkdgrav]...  (contact scheme, default the scene's;
+//                   both: the same states, step and particles, for the cost per step of each)
 // The contact search is the Verlet list (integrator/contact_search.hpp), amortised over
 // the timed steps; "fresh" is one fresh cell-grid search at the final positions, timed
 // in the same run (the search of every step before the list, the baseline).
@@ -98,7 +100,7 @@ struct Options {
   long long n_override = -1;
   int steps = 5;
   double theta = -1.0, fmm_theta = -1.0;
-  std::vector<std::string> states, methods;
+  std::vector<std::string> states, methods, schemes;
   std::vector<int> threads, everys;
 };
 
@@ -117,6 +119,7 @@ Options parse_options(int argc, char** argv) {
     else if (arg == "--fmm-theta") o.fmm_theta = std::atof(next());
     else if (arg == "--threads") o.threads.push_back(std::atoi(next()));
     else if (arg == "--every") o.everys.push_back(std::atoi(next()));
+    else if (arg == "--scheme") o.schemes.push_back(next());
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
       std::exit(2);
@@ -129,9 +132,10 @@ Options parse_options(int argc, char** argv) {
   return o;
 }
 
-// What one table row measures: the gravity method and its theta, k and the thread count.
+// What one table row measures: the gravity method and its theta, k, the thread count and
+// the contact scheme.
 struct Config {
-  std::string state, method;
+  std::string state, method, scheme;
   double theta = 0.5;
   int every = 1, threads = 1;
 };
@@ -205,8 +209,9 @@ void bench_one(const Config& config, const cairn::Particles& start, const cairn:
       fresh = std::min(fresh, now_s() - f0);
     }
   }
-  std::printf("%-9s %-5s %3d %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f %8.4f\n",
-              config.state.c_str(), config.method.c_str(), config.every, config.threads, row.wall + row.output,
+  std::printf("%-9s %-5s %-9s %3d %3d %9.4f %9.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.5f %9.2f %8.4f %8.4f\n",
+              config.state.c_str(), config.method.c_str(), config.scheme.c_str(), config.every, config.threads,
+              row.wall + row.output,
               row.cpu, row.gravity, row.build, row.search, row.forces, row.kick, row.output,
               row.contacts_per_particle, rest, fresh);
   std::printf("# %s %s %d threads: snapshot write %.3f s every %llu steps, diagnostics row %.4f s every %llu steps\n",
@@ -244,7 +249,7 @@ int main(int argc, char** argv) {
               o.scene_path.c_str(), setup.particles.size(), o.steps, tree_theta, fmm_th);
   std::printf("# seconds per step; output = one snapshot / output interval + one diagnostics row / "
               "diagnostics interval; cpu = process CPU time (all threads)\n");
-  std::printf("%-9s %-5s %3s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s %8s\n", "state", "grav", "k", "thr", "wall_s",
+  std::printf("%-9s %-5s %-9s %3s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s %8s\n", "state", "grav", "scheme", "k", "thr", "wall_s",
               "cpu_s", "gravity", "tree", "search", "c_force", "kick", "output", "contacts", "rest", "fresh");
 
   for (const std::string& state : o.states) {
@@ -255,12 +260,23 @@ int main(int argc, char** argv) {
       return 2;
     }
     const cairn::ContactModel model = cairn::make_contact_model(*scene.contacts, start);
+    // One step for every scheme: the scene's (its dt check), so the rows compare cost per step.
     const double dt = cairn::choose_timestep_s(*scene.contacts, model, scene.run.dt_s);
-    for (const std::string& method : o.methods)
-      for (int every : o.everys)
-        for (int t : o.threads)
-          bench_one({state, method, method == "fmm" ? fmm_th : tree_theta, every, t}, start, scene, model, dt,
-                    o.steps, tmp_dir);
+    std::vector<std::string> schemes = o.schemes;
+    if (schemes.empty()) schemes = {model.scheme == cairn::ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid"};
+    for (const std::string& scheme : schemes) {
+      if (scheme != "trapezoid" && scheme != "pkdgrav") {
+        std::fprintf(stderr, "bench_step: unknown scheme %s (trapezoid or pkdgrav)\n", scheme.c_str());
+        return 2;
+      }
+      cairn::ContactModel m = model;
+      m.scheme = scheme == "pkdgrav" ? cairn::ContactScheme::pkdgrav : cairn::ContactScheme::trapezoid;
+      for (const std::string& method : o.methods)
+        for (int every : o.everys)
+          for (int t : o.threads)
+            bench_one({state, method, scheme, method == "fmm" ? fmm_th : tree_theta, every, t}, start, scene, m,
+                      dt, o.steps, tmp_dir);
+    }
   }
   std::filesystem::remove_all(tmp_dir);
   return 0;
