@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/resolution.hpp"
+#include "core/text.hpp"
 
 namespace cairn {
 
@@ -391,6 +392,11 @@ std::string KeyRange::describe(const std::string& key) const {
 }
 
 Scene parse_scene_text(const std::string& text, const std::string& origin) {
+  try {
+    require_utf8(text, origin);
+  } catch (const FileError& e) {
+    throw SceneError(e.what());  // every scene-text error is a SceneError
+  }
   toml::value data;
   try {
     std::istringstream in(text);

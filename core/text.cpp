@@ -1,10 +1,14 @@
 #include "core/text.hpp"
 
+#include <algorithm>
 #include <ctime>
+#include <iterator>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include <toml.hpp>
 
 #include "core/error.hpp"
 
@@ -48,6 +52,16 @@ std::string escape_markup(const std::string& s) {
     else out += c;
   }
   return out;
+}
+
+void require_utf8(const std::string& text, const std::string& origin) {
+  const std::ptrdiff_t bad = toml::detail::check_utf8_validity(text);  // -1: valid
+  if (bad < 0) return;
+  const auto end = text.begin() + bad;
+  const auto line = 1 + std::count(text.begin(), end, '\n');
+  const auto line_start = std::find(std::make_reverse_iterator(end), text.rend(), '\n').base();
+  throw FileError(origin, "line " + std::to_string(line) + ", column " + std::to_string(1 + (end - line_start)),
+                  "not valid UTF-8 (a TOML file must be UTF-8 text)");
 }
 
 std::string utc_now_text() {

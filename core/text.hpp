@@ -19,6 +19,12 @@ std::string trim(const std::string& s);
 // `s` with & < > " written as entities, for HTML and XML text and attribute values.
 std::string escape_markup(const std::string& s);
 
+// Throws FileError "<origin>: line L, column C: not valid UTF-8 ..." unless `text` is UTF-8.
+// Call it before handing text to toml11: TOML must be UTF-8, and toml11 3.7 reads past its
+// buffer when it reports a bad byte inside a string (its error path rewinds to an iterator
+// of another buffer; found by fuzz/fuzz_scene).
+void require_utf8(const std::string& text, const std::string& origin);
+
 // The current time in UTC as ISO 8601, "2026-12-15T13:46:49Z" (provenance records).
 std::string utc_now_text();
 

@@ -11,6 +11,7 @@
 
 #include "core/astro.hpp"
 #include "core/scene.hpp"
+#include "core/text.hpp"
 #include "core/units.hpp"
 #include "stats/report_sections.hpp"
 
@@ -23,7 +24,11 @@ void write_caveat(ReportContext& c) {
   if (!fs::exists(path)) return;  // a folder of runs without its suite file: nothing to quote
   std::string caveat;
   try {
-    std::ifstream in(path);
+    std::ifstream file(path, std::ios::binary);
+    std::ostringstream text;
+    text << file.rdbuf();
+    require_utf8(text.str(), path.string());
+    std::istringstream in(text.str());
     const toml::value root = toml::parse(in, path.string());
     if (root.is_table() && root.contains("caveat") && root.at("caveat").is_string())
       caveat = root.at("caveat").as_string().str;

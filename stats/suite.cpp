@@ -9,6 +9,7 @@
 #include <toml.hpp>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "stats/csv_table.hpp"
 
 namespace cairn::stats {
@@ -70,6 +71,7 @@ FlatScene flat_scene_from_table(const toml::table& table, const std::string& ori
 }
 
 toml::value parse_toml(const std::string& text, const std::string& origin) {
+  require_utf8(text, origin);
   std::istringstream in(text);
   try {
     return toml::parse(in, origin);

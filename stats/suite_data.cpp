@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/scene.hpp"
+#include "core/text.hpp"
 #include "stats/csv_table.hpp"
 #include "stats/suite.hpp"
 
@@ -187,7 +188,7 @@ std::vector<BinaryRow> read_binaries(const std::string& path, const std::map<lon
     b.system_id = cell_integer(t, r, c_sys);
     b.primary_id = cell_integer(t, r, c_p);
     b.secondary_id = cell_integer(t, r, c_s);
-    for (const auto [id, c] : {std::pair{b.primary_id, c_p}, std::pair{b.secondary_id, c_s}})
+    for (const auto& [id, c] : {std::pair{b.primary_id, c_p}, std::pair{b.secondary_id, c_s}})
       if (!aggregates.count(id))
         throw FileError(path, row_column(t, r, c),
                         std::to_string(id) + " is not an aggregate_id of aggregates.csv");
@@ -242,6 +243,7 @@ RunParameters read_run_parameters(const std::string& scene_path) {
     }
   };
   {
+    require_utf8(scene.source_text, scene_path);
     std::istringstream in(scene.source_text);
     flatten(toml::parse(in, scene_path), "");
   }

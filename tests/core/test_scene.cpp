@@ -126,6 +126,10 @@ TEST(Scene, MissingRunOrParticlesAndBadTomlAreErrors) {
   EXPECT_NE(error_of("[cloud]\n").find("missing section [run]"), std::string::npos);
   EXPECT_NE(error_of("[run]\nt_end_s = 1.0\ndt_s = 1.0\n").find("no particles"), std::string::npos);
   EXPECT_NE(error_of("[run\nt_end_s = 1").find("s.toml: not valid TOML"), std::string::npos);
+  // A bad byte inside a string: toml11 3.7 reads past its buffer reporting it (fuzz_scene),
+  // so the parser refuses non-UTF-8 text first.
+  EXPECT_EQ(error_of("[run]\nt_end_s = 1.0\nx = 'ab\xff'\n"),
+            "s.toml: line 3, column 8: not valid UTF-8 (a TOML file must be UTF-8 text)");
   EXPECT_EQ(error_of("[run]\nt_end_s = 1.0\ndt_s = 1.0\n[cloud]\n").find("(no error)"), 0u);
 }
 

@@ -45,3 +45,13 @@ TEST(Text, EscapeMarkupWritesTheFourEntities) {
   EXPECT_EQ(escape_markup("plain 'text'"), "plain 'text'");
   EXPECT_EQ(escape_markup("&amp;"), "&amp;amp;");  // escaping is not idempotent: done once, at output
 }
+
+TEST(Text, RequireUtf8NamesTheLineAndColumnOfTheFirstBadByte) {
+  EXPECT_NO_THROW(require_utf8("a = 'caf\xc3\xa9'\n# \xe2\x86\x92 \xf0\x9f\x8c\x8d\n", "s.toml"));  // 2-, 3-, 4-byte forms
+  const auto refused = [](const std::string& text) {
+    return cairn::testing::error_of<FileError>([&] { require_utf8(text, "s.toml"); });
+  };
+  EXPECT_EQ(refused("a = 1\nb = 'x\xffy'\n"), "s.toml: line 2, column 7: not valid UTF-8 (a TOML file must be UTF-8 text)");
+  EXPECT_EQ(refused("\xc3"), "s.toml: line 1, column 1: not valid UTF-8 (a TOML file must be UTF-8 text)");  // cut short
+  EXPECT_EQ(refused("x\n\n\xc0\xaf"), "s.toml: line 3, column 1: not valid UTF-8 (a TOML file must be UTF-8 text)");  // overlong
+}

@@ -100,6 +100,12 @@ TEST(Suite, SceneTextCarriesGridValuesAndBase) {
 }
 
 TEST(Suite, ErrorsNameTheKey) {
+  try {  // not UTF-8, inside a string (toml11 3.7 reads past its buffer on this: fuzz_suite)
+    parse_suite_text("caveat = 'N = 2000 \xe9'\n", "bad.toml", ".");
+    FAIL() << "expected an error";
+  } catch (const cairn::Error& e) {
+    EXPECT_STREQ(e.what(), "bad.toml: line 1, column 20: not valid UTF-8 (a TOML file must be UTF-8 text)");
+  }
   try {
     parse_suite_text("bogus = 1\n[base.run]\nt_end_s = 1.0\n[[group]]\n", "bad.toml", ".");
     FAIL() << "expected an error";
