@@ -417,6 +417,8 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
 // non-dashpot force; the dashpot's own effect on u^+ is implicit (gain, with kappa).
 struct NormalImpulse {
   double f_spring = 0, f_damp = 0, phi = 1;
+  // The contact's part of the kick interval around the force time t: [t - t_first, t + t_last].
+  double t_first = 0, t_last = 0;
   double dissipated_J = 0;       // f_damp h (u^- + u^+) / 2: the dashpot's work in the kick
   bool accounted_ahead = false;  // the impulse until the exit includes the next step's
 };
@@ -471,6 +473,8 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
       r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
     }
     r.phi = (t_first + 0.5 * h) / h;
+    r.t_first = t_first;
+    r.t_last = 0.5 * h;
     return r;
   }
   // It ends before the next force time: end at x = 0. Second half: the area until the
@@ -512,6 +516,8 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
     r.dissipated_J -= 0.5 * g.mu * (1.0 / (c_amp * c_amp) - 1.0) * u_plus * u_plus;
   }
   r.phi = (t_first + t_second) / h;
+  r.t_first = t_first;
+  r.t_last = t_second;
   return r;
 }
 
@@ -553,7 +559,31 @@ inline double time_since_entry(const PairInput& half, double h) {
 struct FrictionContext {
   const PairGeometry& gp;
   double h = 0, kappa = 1, phi = 1, normal_load = 0;
+  // The contact's part of the kick interval, [t - t_first, t + t_last] (phi h long), and
+  // the pass-1 geometry (rates at the half step, u^-). Inside a contact both are h/2.
+  double t_first = 0, t_last = 0;
+  const PairGeometry* g_half = nullptr;
+  Vec3 w_rel_half = Vec3::Zero();  // relative spin at the half step, w_n - w_p
+  bool cut() const { return t_first != 0.5 * h || t_last != 0.5 * h; }
 };
+
+// A spring-dashpot element over a kick interval cut by the contact's entry or exit
+// (FrictionContext::cut). The spring s moves at the rate u^- before the force time and u^+
+// after it, so over [t - t_first, t + t_last] it holds int s = phi h s + (t_last^2 u^+ -
+// t_first^2 u^-) / 2, and its dashpot's impulse telescopes, int C u = C (t_first u^- +
+// t_last u^+), with u^+ = u_0 - b F_damp (u_0 the rate after the kick without this
+// dashpot, b = kappa h w: the dashpot implicit, as dashpot_gain is inside a contact, to
+// which both reduce at t_first = t_last = h/2). Returns the element's mean force over h.
+template <class V>
+inline V cut_interval_force(double k, double c, double w, const FrictionContext& f, const V& s,
+                            const V& u_minus, const V& u_pred) {
+  const double h = f.h, b = f.kappa * h * w;
+  const V u0 = 2.0 * u_pred - u_minus;  // u_pred = (u^- + u_0) / 2
+  const V f_damp = (c / (h + c * f.t_last * b)) * (f.t_first * u_minus + f.t_last * u0);
+  const V u_plus = u0 - b * f_damp;
+  return f.phi * k * s + (k / (2.0 * h)) * (f.t_last * f.t_last * u_plus - f.t_first * f.t_first * u_minus) +
+         f_damp;
+}
 
 // Tangential spring-dashpot-slider, F_T = phi (k_t S + C_t u_t) (S12 eq. 17) with the
 // trapezoidal dashpot (inverse mass w_t = 1/mu + l_p^2/I_p + l_n^2/I_n). A binding cap:
@@ -562,7 +592,8 @@ struct FrictionContext {
 inline Vec3 tangential_force_trapezoid(const ContactModel& m, const FrictionContext& f, double w_t,
                                        Vec3& shear, bool& sliding) {
   const double c_t = m.damping_t_per_sqrt_kg * f.gp.sqrt_mu;
-  Vec3 f_t = f.phi * (m.k_t * shear + dashpot_gain(c_t, w_t, f.h, f.kappa) * f.gp.u_t);
+  Vec3 f_t = f.cut() ? cut_interval_force(m.k_t, c_t, w_t, f, shear, f.g_half->u_t, f.gp.u_t)
+                     : Vec3(f.phi * (m.k_t * shear + dashpot_gain(c_t, w_t, f.h, f.kappa) * f.gp.u_t));
   const double cap = m.mu_s * f.normal_load;
   const double f_t_norm = f_t.norm();
   if (f_t_norm > cap) {
@@ -587,8 +618,15 @@ inline Vec3 rolling_moment_trapezoid(const ContactModel& m, const FrictionContex
                                      double w_twist, double lever, double inv_i, Vec3& roll) {
   const double l2 = lever * lever, k_r = m.k_n * l2;
   const double c_n = m.damping_n_per_sqrt_kg * f.gp.sqrt_mu;
-  Vec3 moment = f.phi * (k_r * roll + dashpot_gain(c_n * l2, inv_i, f.h, f.kappa) *
-                                          rolling_rate(f.gp, w_rel, w_twist));
+  const Vec3 rate = rolling_rate(f.gp, w_rel, w_twist);
+  Vec3 moment;
+  if (f.cut()) {
+    const Vec3 rate_half =
+        rolling_rate(*f.g_half, f.w_rel_half, f.w_rel_half.dot(f.g_half->nhat));
+    moment = cut_interval_force(k_r, c_n * l2, inv_i, f, roll, rate_half, rate);
+  } else {
+    moment = f.phi * (k_r * roll + dashpot_gain(c_n * l2, inv_i, f.h, f.kappa) * rate);
+  }
   const double cap = m.mu_r * lever * f.normal_load;
   const double norm = moment.norm();
   if (norm > cap) {
@@ -605,7 +643,9 @@ inline double twisting_moment_trapezoid(const ContactModel& m, const FrictionCon
                                         double lever, double inv_i, double& twist) {
   const double l2 = lever * lever, k_q = 2.0 * m.k_t * l2;
   const double c_t = m.damping_t_per_sqrt_kg * f.gp.sqrt_mu;
-  double moment = f.phi * (k_q * twist + dashpot_gain(2.0 * c_t * l2, inv_i, f.h, f.kappa) * w_twist);
+  double moment =
+      f.cut() ? cut_interval_force(k_q, 2.0 * c_t * l2, inv_i, f, twist, f.w_rel_half.dot(f.g_half->nhat), w_twist)
+              : f.phi * (k_q * twist + dashpot_gain(2.0 * c_t * l2, inv_i, f.h, f.kappa) * w_twist);
   const double cap = m.mu_t * lever * m.mu_s * f.normal_load;
   if (std::abs(moment) > cap) {
     moment = std::copysign(cap, moment);
@@ -651,7 +691,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   if (m.frictionless()) return;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
-  const FrictionContext f{gp, h, half.kappa, ni.phi, std::abs(f_n)};
+  const FrictionContext f{gp, h, half.kappa, ni.phi, std::abs(f_n), ni.t_first, ni.t_last, &g, half.wn - half.wp};
   const double inv_i = inverse_inertia_sum(half);
   OwnKick own;
   own.springs = state;

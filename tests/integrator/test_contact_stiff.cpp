@@ -270,11 +270,14 @@ TEST(ContactStiffStability, DtCheckUsesTheBoundWithKtAndRolling) {
 namespace {
 
 // Kinetic energy of a no-slip oblique collision (eps_n = eps_t = 1) after / before.
-double oblique_energy_ratio(double kt_over_kn, double h, ContactScheme scheme) {
+// `phase` in [0, 1) shifts the start by that fraction of a step's approach.
+double oblique_energy_ratio(double kt_over_kn, double h, ContactScheme scheme, double phase = 0.0) {
   const double m = 1.0, r = 1.0, k = 1.0e6, v_n = 0.01;
   ContactModel model = simple_model(k, 1.0, 1.0e6, 1.0, 0.0, 0.0, 0.5, scheme);
   model.k_t = kt_over_kn * k;
-  KdkLoop loop(head_on_pair(m, m, r, r, v_n, Vec3(0, 0.5 * v_n, 0)), model, h);
+  Particles p = head_on_pair(m, m, r, r, v_n, Vec3(0, 0.5 * v_n, 0));
+  p.position_m[1].x() += phase * v_n * h;
+  KdkLoop loop(std::move(p), model, h);
   const double ke0 = kinetic_energy(loop.p);
   loop.initial_forces();
   bool touched = false;
@@ -289,22 +292,31 @@ double oblique_energy_ratio(double kt_over_kn, double h, ContactScheme scheme) {
 
 }  // namespace
 
-// k_t/k_n = 10: at the step the trapezoid dt check allows, an elastic oblique collision
-// does not gain energy; PKDGRAV at tau/dt = 10 (its check's floor) multiplies it.
+// An elastic no-slip oblique collision (eps_n = eps_t = 1) keeps its kinetic energy up to
+// what the tangential spring holds at the separation, dropped with the contact: the
+// converged ratio (here at tau/400) is 1.000 for k_t/k_n = 2/7 (the tangential period is
+// twice the contact's), 0.991 for 1, 0.973 for 3, 0.996 for 10. At the largest step the
+// dt check accepts with the default floor, min(stability bound, tau/10), the trapezoid
+// scheme stays within 0.75 % of it for every entry phase (measured 2026-12-15: +0.28 %,
+// +0.50 %, -0.65 %, +0.57 %; the form before the cut-interval friction impulses of
+// SSDEM.md sec. 5.4: +0.62 %, +1.8 %, -1.5 %, +2.3 %), and within 2.5 % at the stability
+// bound itself, tau/h = 5.44 for 2/7 (a scene lowering min_steps_per_collision; +2.2 %).
+// PKDGRAV at tau/dt = 10 (its check's floor) multiplies the energy at k_t/k_n = 10.
 TEST(ContactStiffStability, StiffTangentialSpringAtTheAcceptedStep) {
-  const double k = 1.0e6, mu = 0.5;
-  ContactModel model = simple_model(k, 1.0, 1.0e6, 1.0);
-  model.k_t = 10.0 * k;
-  const double h_ok = stable_step_s(model, mu, kAssumedNetworkFactor);
-  const double ratio = oblique_energy_ratio(10.0, h_ok, ContactScheme::trapezoid);
-  // (What the tangential spring holds at separation is dropped with the contact: < 1.)
-  EXPECT_LE(ratio, 1.0 + 1e-3);
-  EXPECT_GT(ratio, 0.95);
-  const double tau = contact_time(k, mu, 1.0);
-  const double pkd = oblique_energy_ratio(10.0, tau / 10.0, ContactScheme::pkdgrav);
-  std::printf("k_t/k_n = 10: trapezoid at h = %.3g tau: E ratio %.6f; pkdgrav at tau/10: %.3f\n",
-              h_ok / tau, ratio, pkd);
-  EXPECT_GT(pkd, 1.5);
+  const double k = 1.0e6, mu = 0.5, tau = contact_time(k, mu, 1.0);
+  for (const double kt_over_kn : {2.0 / 7.0, 1.0, 3.0, 10.0}) {
+    ContactModel model = simple_model(k, 1.0, 1.0e6, 1.0);
+    model.k_t = kt_over_kn * k;
+    const double h_bound = stable_step_s(model, mu, kAssumedNetworkFactor);
+    const double converged = oblique_energy_ratio(kt_over_kn, tau / 400.0, ContactScheme::trapezoid);
+    for (const double h : {std::min(h_bound, tau / 10.0), h_bound}) {
+      const double tol = h < tau / 9.99 ? 0.0075 : 0.025;
+      for (int q = 0; q < 16; ++q)
+        EXPECT_NEAR(oblique_energy_ratio(kt_over_kn, h, ContactScheme::trapezoid, q / 16.0), converged, tol)
+            << "k_t/k_n " << kt_over_kn << " tau/h " << tau / h << " phase " << q;
+    }
+  }
+  EXPECT_GT(oblique_energy_ratio(10.0, tau / 10.0, ContactScheme::pkdgrav), 1.5);
 }
 
 // eps_n = 0 (critical damping) at the resolution step tau/10: no rebound, no NaN.

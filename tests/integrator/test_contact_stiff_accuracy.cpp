@@ -220,26 +220,38 @@ TEST(ContactStiffAccuracy, PeakOverlapAtEpsOneHasNoLeapfrogAmplitudeError) {
 // No-slip oblique impact (mu_s large, k_t = 2/7 k_n): the contact-point tangential velocity
 // after / before within 1 % of the tangential oscillator's closed form over the normal
 // contact time (Schwartz et al. 2012 eq. 35: omega_t^2 = 3.5 k_t / mu, gamma_t = 1.75
-// C_t / mu for equal solid spheres) at 20 steps per collision, every phase.
+// C_t / mu for equal solid spheres) at 20 steps per collision, every one of 32 phases, for
+// eps_t >= 0.5, and within 0.005 absolute below. As for eps_n (SSDEM.md sec. 5.4), the
+// interior's second-order error is ~0.002-0.004 absolute at small eps_t, so relative to a
+// small restitution it grows (measured 2026-12-15: 1.2-1.4 % at eps_t = 0.3, 2.9-4.4 % at
+// 0.1, 7-13 % of 0.033-0.037 at 0.0, at most 0.0043 absolute; at eps_t >= 0.5 at most 0.97 %). Before the friction impulses over cut kick
+// intervals (SSDEM.md sec. 5.4) the worst phases, where a contact begins or ends right at
+// a force time, were off by 1.1-1.5 % at eps_t >= 0.5, up to 0.012 absolute.
 TEST(ContactStiffAccuracy, TangentialRestitutionWithinOnePercentAtTwentySteps) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5;
-  for (double eps_n : {0.5, 0.8, 1.0})
-    for (double eps_t : {0.5, 1.0}) {
+  for (double eps_n : {0.2, 0.5, 0.8, 1.0})
+    for (double eps_t : {0.0, 0.1, 0.3, 0.5, 0.8, 1.0}) {
       const ContactModel model = simple_model(k, eps_n, 1.0e6, eps_t);
       const double tau = contact_time(k, mu, eps_n), k_t = 2.0 / 7.0 * k;
       const double c_t = 2.0 * zeta_of(eps_t) * std::sqrt(k_t * mu);
       const double w0 = std::sqrt(3.5 * k_t / mu), g = 1.75 * c_t / mu;
-      const double w1 = std::sqrt(w0 * w0 - g * g);
-      const double target = std::exp(-g * tau) * (std::cos(w1 * tau) - g / w1 * std::sin(w1 * tau));
-      for (int q = 0; q < 8; ++q) {
-        const Collision c = collide(model, m, m, r, r, v0, 0.2 * v0, tau / 20.0, (q + 0.5) / 8,
-                                    ContactScheme::trapezoid);
-        // 1 % at most phases; up to 1.4 % where the contact begins or ends right at a
-        // force time (the friction's entry/exit weight phi is first order there).
-        const double tol = 0.015;
-        EXPECT_NEAR(c.tangential, target, tol * std::abs(target))
-            << "eps_n " << eps_n << " eps_t " << eps_t << " phase " << q;
+      // u(tau) / u(0) of u'' + 2 g u' + w0^2 u = 0, u'(0) = -2 g u(0) (the dashpot acts at once):
+      // under- or over-damped (eps_t = 0.1 is over-damped for the tangential mode).
+      const double d = std::sqrt(std::abs(w0 * w0 - g * g));
+      const double target = g < w0 ? std::exp(-g * tau) * (std::cos(d * tau) - g / d * std::sin(d * tau))
+                                   : std::exp(-g * tau) * (std::cosh(d * tau) - g / d * std::sinh(d * tau));
+      ASSERT_TRUE(std::isfinite(target));
+      double worst = 0.0;
+      for (int q = 0; q < 32; ++q) {
+        const Collision c = collide(model, m, m, r, r, v0, 0.2 * v0, tau / 20.0, q / 32.0, ContactScheme::trapezoid);
+        worst = std::max(worst, std::abs(c.tangential / target - 1.0));
       }
+      std::printf("eps_n %.1f eps_t %.1f: tangential restitution %.4f, worst error over 32 phases %.4f (abs %.4f)\n", eps_n,
+                  eps_t, target, worst, worst * std::abs(target));
+      if (eps_t >= 0.5)
+        EXPECT_LE(worst, 0.01) << "eps_n " << eps_n << " eps_t " << eps_t;
+      else
+        EXPECT_LE(worst * std::abs(target), 0.005) << "eps_n " << eps_n << " eps_t " << eps_t;
     }
 }
 
