@@ -189,6 +189,10 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
   return m;
 }
 
+double steps_for_peak_overlap_within_one_percent(double eps_n) {
+  return eps_n >= 0.2 ? 10.0 : eps_n >= 0.1 ? 14.0 : 20.0;
+}
+
 double choose_timestep_s(const ContactParams& params, const ContactModel& model,
                          const std::optional<double>& dt_s) {
   const double tau = model.collision_time_s;

@@ -73,6 +73,13 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
 double choose_timestep_s(const ContactParams& params, const ContactModel& model,
                          const std::optional<double>& dt_s);
 
+// Steps per resolution time (collision_time_s / dt) from which the trapezoid scheme keeps
+// the peak overlap of a collision within 1 % of the oscillator's for this eps_n, measured
+// over every entry phase (SSDEM.md sec. 5.4, ContactStiffAccuracy.PeakOverlapWithinOne-
+// PercentAtTenSteps): 10 for eps_n >= 0.2, 14 for eps_n >= 0.1, 20 below. A run with
+// fewer is told so at its start (the dt check's floor stays min_steps_per_collision).
+double steps_for_peak_overlap_within_one_percent(double eps_n);
+
 // Throws cairn::Error naming the first overlapping pair (by id, in (i, j)
 // index order) and `origin`; the stepper rejects initial overlaps with it.
 void check_no_overlaps(const Particles& p, const std::string& origin);

@@ -223,6 +223,16 @@ void announce_run(const RunState& state, const RunPlan& plan, std::ostream& log)
   if (so.hill_frequency_rad_s) msg << "; Hill frame, Omega = " << *so.hill_frequency_rad_s << " rad/s";
   if (!state.scene.gravity) msg << "; no self-gravity";
   log << msg.str() << "\n";
+  if (so.contacts && so.contacts->scheme == ContactScheme::trapezoid) {
+    const double steps = so.contacts->collision_time_s / plan.dt_s;
+    const double needed = steps_for_peak_overlap_within_one_percent(so.contacts->eps_n);
+    std::ostringstream w;
+    w << "warning: [contacts] eps_n = " << so.contacts->eps_n << " at tau/dt = " << std::setprecision(3) << steps;
+    if (steps < needed)
+      log << w.str() << ": the peak overlap of a collision can exceed the oscillator's by more than 1 % (the drift into "
+             "a strongly damped contact runs ahead of it: 3.4 % at eps_n = 0.05, 27 % at 0, at tau/dt = 10; "
+             "integrator/SSDEM.md sec. 5.4); tau/dt >= " << needed << " keeps it within 1 %\n";
+  }
 }
 
 // The built-in progress reporter: a self-overwriting line or rate-limited log lines.

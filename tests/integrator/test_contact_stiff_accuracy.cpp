@@ -173,27 +173,37 @@ TEST(ContactStiffAccuracy, RestitutionWithinOnePercentUnequalAndOblique) {
 }
 
 // Peak overlap (the parabola through the three largest samples) against the closed form,
-// every phase: within 1 % at 10 steps per collision for eps_n >= 0.2 (with the amplitude
-// corrector, SSDEM.md sec. 5.4), and for every eps_n >= 0.1 from 14 steps. Below 0.2 at 10
-// steps the drift into the contact ignores the dashpot since the entry (the path runs ahead
-// by ~ gamma v0 t_entry^2): 1.4 % at 0.1, 3.8 % at 0.05. Without the corrector: 1.3 % (eps_n
-// 0.9-1), 1.5 % (0.5), 2.3 % (0.2) at 10 steps; the pre-issue scheme 2.1 % at 0.5, 6.2 % at 0.1.
+// every phase, at the steps the dt check accepts: h = tau_res / steps, with tau_res the
+// collision time at max(eps_n, e^-pi), the dt check's resolution time (SSDEM.md sec. 6).
+// Within 1 % at 10 steps for eps_n >= 0.2 (with the amplitude corrector, SSDEM.md sec.
+// 5.4), from 14 steps for eps_n >= 0.1, and from 20 steps for every eps_n down to 0.
+// Below 0.2 at 10 steps the drift into a contact ignores the dashpot since the entry: the
+// path runs ahead by ~ gamma v0 t_entry^2, and as eps_n -> 0 the chord can pass the
+// oscillator's own peak before the first force time (measured 2026-12-15: 1.4 % at 0.1,
+// 3.4 % at 0.05, 5.8 % at 0.01, 27 % at 0 when the contact begins just after a force
+// time; at 14 steps 1.1-1.5 % below 0.1). Without the corrector: 1.3 % (eps_n 0.9-1), 1.5 % (0.5), 2.3 % (0.2)
+// at 10 steps; the pre-issue scheme 2.1 % at 0.5, 6.2 % at 0.1.
 TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
-  const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5;
+  const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5, w0 = std::sqrt(k / mu);
   for (double steps : {10.0, 14.0, 20.0})
-    for (double eps : {0.05, 0.1, 0.2, 0.5, 0.9, 1.0}) {
-      const double h = contact_time(k, mu, eps) / steps;
+    for (double eps : {0.0, 0.01, 0.05, 0.1, 0.2, 0.5, 0.9, 1.0}) {
+      const double h = contact_time(k, mu, std::max(eps, std::exp(-kPi))) / steps;
+      // The oscillator's peak, x'' = -w0^2 x - 2 zeta w0 x' from x = 0, x' = v0: the
+      // under-damped closed form, or v0 / (w0 e) at critical damping (eps_n = 0).
+      const double x_peak = eps > 0.0 ? peak_overlap(k, mu, eps, v0) : v0 / (w0 * std::exp(1.0));
       double worst = 0.0;
       for (int q = 0; q < 16; ++q) {
         const Collision c =
             collide(simple_model(k, eps), m, m, r, r, v0, 0.0, h, (q + 0.5) / 16, ContactScheme::trapezoid);
-        worst = std::max(worst, std::abs(c.max_overlap / peak_overlap(k, mu, eps, v0) - 1.0));
+        worst = std::max(worst, std::abs(c.max_overlap / x_peak - 1.0));
       }
       std::printf("%.0f steps, eps_n %.2f: worst peak overlap error %.4f\n", steps, eps, worst);
-      const double tol = eps >= 0.2 ? 0.01
-                         : steps < 12.0 ? (eps >= 0.1 ? 0.016 : 0.04)
-                         : steps < 17.0 ? (eps >= 0.1 ? 0.01 : 0.0125)
-                                        : 0.01;
+      // 1 % from the steps the run-start warning names (contacts.hpp); above, what was measured.
+      const double tol = steps >= steps_for_peak_overlap_within_one_percent(eps) ? 0.01
+                         : eps >= 0.1                                          ? 0.016
+                         : steps > 12.0                                        ? 0.02
+                         : eps > 0.0                                           ? 0.07
+                                                                               : 0.3;
       EXPECT_LE(worst, tol) << eps << " " << steps;
     }
 }

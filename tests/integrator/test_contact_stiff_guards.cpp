@@ -273,3 +273,29 @@ TEST(ContactStiffGuards, StepCountOverflowIsRefused) {
     EXPECT_NE(std::string(e.what()).find("[run] t_end_s"), std::string::npos) << e.what();
   }
 }
+
+// Strongly damped contacts at the step floor: the run says at its start that the peak
+// overlap is not within 1 % (SSDEM.md sec. 5.4), and says nothing where it is.
+TEST(ContactStiffGuards, StronglyDampedContactsBelowTheirAccuracyStepAreWarnedAtTheStart) {
+  TempDir tmp("damped_warning");
+  Snapshot snap;
+  const double m = 4.19e13, r = 2150.0;
+  snap.particles.push_back(1, m, r, Vec3(-3.0e3, 0, 0), Vec3(1.0, 0, 0));
+  snap.particles.push_back(2, m, r, Vec3(3.0e3, 0, 0), Vec3(-1.0, 0, 0));
+  write_snapshot(tmp.file("pair.h5"), snap);
+  auto log_of = [&](double eps_n, double steps, const std::string& name) {
+    const std::string text = "initial = \"" + tmp.file("pair.h5") + "\"\n[run]\nt_end_s = 1000.0\n" +
+                             "dt_s = \"auto\"\noutput_every_s = 1.0e9\nseed = 1\n[contacts]\nk_n = 1.0e11\n" +
+                             "eps_n = " + std::to_string(eps_n) + "\nsteps_per_collision = " + std::to_string(steps) + "\n";
+    std::ostringstream log;
+    run_simulation(parse_scene_text(text, name + ".toml"), tmp.file(name), quiet(log));
+    return log.str();
+  };
+  const std::string warned = log_of(0.05, 10.0, "a");
+  EXPECT_NE(warned.find("warning: [contacts] eps_n = 0.05 at tau/dt = 10: the peak overlap"), std::string::npos)
+      << warned;
+  EXPECT_NE(warned.find("tau/dt >= 20 keeps it within 1 %"), std::string::npos) << warned;
+  EXPECT_EQ(log_of(0.05, 20.0, "b").find("peak overlap"), std::string::npos);
+  EXPECT_EQ(log_of(0.5, 10.0, "c").find("peak overlap"), std::string::npos);
+  EXPECT_NE(log_of(0.15, 10.0, "d").find("tau/dt >= 14 keeps it"), std::string::npos);
+}
