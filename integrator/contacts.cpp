@@ -344,12 +344,55 @@ inline double inverse_inertia_sum(const PairInput& in) {
   return 1.0 / sphere_inertia_kg_m2(in.mp, in.sp) + 1.0 / sphere_inertia_kg_m2(in.mn, in.sn);
 }
 
+// The time since the contact began on the last drift, 0 when the pair already overlapped
+// one step back. The drift is a straight chord of the separation, rho(t_{n+1} - s) = rho -
+// s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n at the entry (exact for
+// oblique approaches too, where the overlap is not linear in s; SSDEM.md sec. 5.4).
+inline double time_since_entry(const PairInput& half, double h) {
+  const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
+  const double reach = half.sp + half.sn;
+  if ((rho - h * v_rel).squaredNorm() < reach * reach) return 0.0;
+  const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
+  const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
+  const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
+  // The positive root (cq < 0), written without cancellation.
+  return std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a), 1e-300, h);
+}
+
+// The damped oscillator mu x'' = -k x - C x' (S12 eq. 16) from x = 0, x' = v0: its overlap
+// and spring area A = int_0^t x at time t, for damping up to critical (eps_n >= 0); the
+// area from the first integral x' = v0 - omega^2 A - 2 gamma x (SSDEM.md sec. 5.4).
+struct OscillatorPath {
+  double x = 0, area = 0;
+};
+inline OscillatorPath oscillator_path(double w2, double gamma, double v0, double t) {
+  const double wd = std::sqrt(std::max(w2 - gamma * gamma, 0.0)), th = wd * t;
+  const double sin_over_wd = th < 1e-4 ? t * (1.0 - th * th / 6.0) : std::sin(th) / wd;
+  const double decay = std::exp(-gamma * t);
+  OscillatorPath o;
+  o.x = v0 * decay * sin_over_wd;
+  if (w2 * t * t < 1e-6) {  // the first integral cancels here; its series to O(t^3)
+    o.area = v0 * t * t * (0.5 - gamma * t / 3.0);
+  } else {
+    const double rate = v0 * decay * (std::cos(th) - gamma * sin_over_wd);
+    o.area = (v0 - rate - 2.0 * gamma * o.x) / w2;
+  }
+  return o;
+}
+
+// The no-slip tangential mode of a contact from its entry, per unit of the entry's
+// tangential rate: omega_t^2 = k_t w_t and gamma_t = C_t w_t / 2, w_t the inverse effective
+// mass of the contact-point rate (SSDEM.md sec. 5.2). S(t) = u_t x, int S = u_t area.
+inline OscillatorPath tangential_path(const ContactModel& m, double c_t, double w_t, double t) {
+  return oscillator_path(m.k_t * w_t, 0.5 * c_t * w_t, 1.0, t);
+}
+
 // Pass 1: springs only, with the increments from the half-step velocities in `in` (the
 // midpoint rule: the stored springs integrate the same velocities as the positions).
 // Fills `out` with the spring force and torques and `state` with the springs.
 inline double trapezoid_springs(const ContactModel& m, const PairInput& in, double h,
                                 const PairState* old, PairState& state, PairResult& out,
-                                PairGeometry& g) {
+                                PairGeometry& g, double entry_s) {
   g = pair_geometry(in);
   const double overlap_fraction = g.x / std::min(in.sp, in.sn);
   out.force = (-m.k_n * g.x) * g.nhat;
@@ -369,6 +412,8 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
     // S.n = 0 and Theta_r.n = 0 to round-off (the rotations keep it only to second order).
     shear = onto_tangent_plane(shear, g.nhat);
     roll = onto_tangent_plane(roll, g.nhat);
+  } else if (entry_s > 0.0) {  // moved onto the oscillator's path (prepare_step): its age
+    h_increment = entry_s;
   } else if (g.u_n < 0.0) {
     h_increment = std::min(h, g.x / -g.u_n);
   }
@@ -378,7 +423,13 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
   const double r_star = in.sp * in.sn / (in.sp + in.sn);
   const double lever = m.beta * r_star, l2 = lever * lever;
   if (m.mu_s > 0.0) {
-    shear += h_increment * g.u_t;
+    if (!old && entry_s > 0.0) {  // on the tangential oscillator's path since the entry
+      const double w_t = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(in.mp, in.sp) +
+                         g.ln * g.ln / sphere_inertia_kg_m2(in.mn, in.sn);
+      shear = tangential_path(m, m.damping_t_per_sqrt_kg * g.sqrt_mu, w_t, entry_s).x * g.u_t;
+    } else {
+      shear += h_increment * g.u_t;
+    }
     const Vec3 f_t = m.k_t * shear;
     out.force += f_t;
     out.torque_p = g.lp * g.nhat.cross(f_t);
@@ -424,14 +475,19 @@ struct NormalImpulse {
 };
 // since_entry: the time since the contact began on the last drift (0 < since_entry <= h),
 // or 0 when the pair already overlapped one step back.
+// on_path: the pair was moved onto the oscillator's path at this step (prepare_step), so x is
+// the path's overlap since_entry after the entry and the first part's area is the path's.
 inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, double u_full,
-                                    double h, double kappa, double since_entry) {
+                                    double h, double kappa, double since_entry, bool on_path) {
   const double x = g.x, u_half = g.u_n, b = kappa * h / g.mu;  // d u^+ / d f_damp = -b
   const bool new_contact = since_entry > 0.0;
   // Start of the contact in the interval: overlap and the area/time of the first half.
   const double x_start = new_contact ? 0.0 : x + 0.5 * h * u_half;
   const double t_first = new_contact ? since_entry : 0.5 * h;
-  const double area_first = new_contact ? 0.5 * x * t_first : 0.5 * h * x;
+  const double gamma_n = 0.5 * c / g.mu, w2_n = k / g.mu;
+  const double area_first = !new_contact ? 0.5 * h * x
+                            : on_path    ? oscillator_path(w2_n, gamma_n, -u_half, t_first).area
+                                         : 0.5 * x * t_first;
   // u^+ without this contact's dashpot, with the first half's spring area (exact chord).
   const double u0_raw = u_full + k * (area_first - 0.5 * h * x) / g.mu;
   NormalImpulse r;
@@ -442,7 +498,7 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // the larger area (2/3) gamma v0 t_first^3 + O(t^4) than the free chord's x^2 / (2 v0);
   // the missing spring impulse is added here (SSDEM.md sec. 5.4).
   double entry_kick = 0.0;  // added to u^+
-  if (new_contact) {
+  if (new_contact && !on_path) {
     const double gamma = 0.5 * c / g.mu, w2 = k / g.mu, v0 = -u_half, d = t_first;
     entry_kick = w2 * v0 * d * d * d *
                  ((2.0 / 3.0) * gamma + (gamma * gamma + 0.125 * w2) * d +
@@ -538,20 +594,6 @@ inline void release_ended_ahead(const ContactModel& m, const PairInput& half, co
   state.twist = 0.0;
 }
 
-// The time since the contact began on the last drift, 0 when the pair already overlapped
-// one step back. The drift is a straight chord of the separation, rho(t_{n+1} - s) = rho -
-// s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n at the entry (exact for
-// oblique approaches too, where the overlap is not linear in s; SSDEM.md sec. 5.4).
-inline double time_since_entry(const PairInput& half, double h) {
-  const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
-  const double reach = half.sp + half.sn;
-  if ((rho - h * v_rel).squaredNorm() < reach * reach) return 0.0;
-  const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
-  const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
-  const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
-  // The positive root (cq < 0), written without cancellation.
-  return std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a), 1e-300, h);
-}
 
 // What the trapezoid friction terms share (SSDEM.md sec. 5.2): the pass-1 geometry at the
 // predicted rates (gp), the step, the network factor, the entry/exit weight phi of the
@@ -564,6 +606,7 @@ struct FrictionContext {
   double t_first = 0, t_last = 0;
   const PairGeometry* g_half = nullptr;
   Vec3 w_rel_half = Vec3::Zero();  // relative spin at the half step, w_n - w_p
+  bool on_path = false;            // a contact moved onto the oscillator's path (prepare_step)
   bool cut() const { return t_first != 0.5 * h || t_last != 0.5 * h; }
 };
 
@@ -574,15 +617,23 @@ struct FrictionContext {
 // t_last u^+), with u^+ = u_0 - b F_damp (u_0 the rate after the kick without this
 // dashpot, b = kappa h w: the dashpot implicit, as dashpot_gain is inside a contact, to
 // which both reduce at t_first = t_last = h/2). Returns the element's mean force over h.
+// area_first, moved_first: int s and the change of s over [t - t_first, t]; on the linear
+// chord t_first s - t_first^2 u^- / 2 and t_first u^- (cut_interval_force below), on the
+// oscillator's path its area and s itself (a contact moved onto its path, prepare_step).
+template <class V>
+inline V cut_interval_force(double k, double c, double w, const FrictionContext& f, const V& s,
+                            const V& u_minus, const V& u_pred, const V& area_first, const V& moved_first) {
+  const double h = f.h, b = f.kappa * h * w;
+  const V u0 = 2.0 * u_pred - u_minus;  // u_pred = (u^- + u_0) / 2
+  const V f_damp = (c / (h + c * f.t_last * b)) * (moved_first + f.t_last * u0);
+  const V u_plus = u0 - b * f_damp;
+  return (k / h) * (area_first + f.t_last * s + (0.5 * f.t_last * f.t_last) * u_plus) + f_damp;
+}
 template <class V>
 inline V cut_interval_force(double k, double c, double w, const FrictionContext& f, const V& s,
                             const V& u_minus, const V& u_pred) {
-  const double h = f.h, b = f.kappa * h * w;
-  const V u0 = 2.0 * u_pred - u_minus;  // u_pred = (u^- + u_0) / 2
-  const V f_damp = (c / (h + c * f.t_last * b)) * (f.t_first * u_minus + f.t_last * u0);
-  const V u_plus = u0 - b * f_damp;
-  return f.phi * k * s + (k / (2.0 * h)) * (f.t_last * f.t_last * u_plus - f.t_first * f.t_first * u_minus) +
-         f_damp;
+  return cut_interval_force(k, c, w, f, s, u_minus, u_pred,
+                            V(f.t_first * s - (0.5 * f.t_first * f.t_first) * u_minus), V(f.t_first * u_minus));
 }
 
 // Tangential spring-dashpot-slider, F_T = phi (k_t S + C_t u_t) (S12 eq. 17) with the
@@ -592,8 +643,16 @@ inline V cut_interval_force(double k, double c, double w, const FrictionContext&
 inline Vec3 tangential_force_trapezoid(const ContactModel& m, const FrictionContext& f, double w_t,
                                        Vec3& shear, bool& sliding) {
   const double c_t = m.damping_t_per_sqrt_kg * f.gp.sqrt_mu;
-  Vec3 f_t = f.cut() ? cut_interval_force(m.k_t, c_t, w_t, f, shear, f.g_half->u_t, f.gp.u_t)
-                     : Vec3(f.phi * (m.k_t * shear + dashpot_gain(c_t, w_t, f.h, f.kappa) * f.gp.u_t));
+  Vec3 f_t;
+  if (f.cut() && f.on_path) {  // the tangential oscillator's path since the entry (sec. 5.4)
+    const OscillatorPath unit = tangential_path(m, c_t, w_t, f.t_first);
+    f_t = cut_interval_force(m.k_t, c_t, w_t, f, shear, f.g_half->u_t, f.gp.u_t,
+                             Vec3(unit.area * f.g_half->u_t), shear);
+  } else if (f.cut()) {
+    f_t = cut_interval_force(m.k_t, c_t, w_t, f, shear, f.g_half->u_t, f.gp.u_t);
+  } else {
+    f_t = f.phi * (m.k_t * shear + dashpot_gain(c_t, w_t, f.h, f.kappa) * f.gp.u_t);
+  }
   const double cap = m.mu_s * f.normal_load;
   const double f_t_norm = f_t.norm();
   if (f_t_norm > cap) {
@@ -662,7 +721,8 @@ inline double twisting_moment_trapezoid(const ContactModel& m, const FrictionCon
 inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, const PairInput& pred,
                                const PairGeometry& g, double h, bool accounted,
                                const PairState* old, PairState& state, PairResult& out,
-                               bool& sliding, bool& ahead, PairEnergy& energy) {
+                               bool& sliding, bool& ahead, PairEnergy& energy, double since_entry,
+                               bool on_path) {
   sliding = false;
   ahead = false;
   out.torque_p.setZero();
@@ -682,7 +742,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   // predicted with every non-dashpot force, u^- + h (du/dt)_springs.
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
   const NormalImpulse ni =
-      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, half.kappa, time_since_entry(half, h));
+      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, half.kappa, since_entry, on_path);
   // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
   const double f_n = ni.f_spring + ni.f_damp;
   ahead = ni.accounted_ahead;
@@ -691,7 +751,8 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   if (m.frictionless()) return;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
-  const FrictionContext f{gp, h, half.kappa, ni.phi, std::abs(f_n), ni.t_first, ni.t_last, &g, half.wn - half.wp};
+  const FrictionContext f{gp,         h,    half.kappa,          ni.phi, std::abs(f_n), ni.t_first,
+                          ni.t_last,  &g,   half.wn - half.wp,   on_path};
   const double inv_i = inverse_inertia_sum(half);
   OwnKick own;
   own.springs = state;
@@ -792,6 +853,11 @@ struct ContactSolver::Impl {
   std::vector<Vec3> acc_springs, ang_acc_springs;  // per particle (trapezoid pass 1)
   // Trapezoid: id pairs (lower, higher) ended ahead of their exit at the last step, sorted.
   std::vector<std::pair<std::uint64_t, std::uint64_t>> ended_ahead;
+  // prepare_step (SSDEM.md sec. 5.4): the pairs found there, for the add_forces that
+  // follows, and per pair the age of a contact moved onto the oscillator's path (else 0).
+  bool prepared = false;
+  double prepare_search_s = 0.0;
+  std::vector<double> entry_s, entry_shift_m;
 
   ContactHistory id_history() const;
   void bind_history(const ContactHistory& h, const Particles& p);
@@ -868,6 +934,76 @@ void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::spa
 
 }
 
+
+void ContactSolver::prepare_step(Particles& p, double dt) {
+  Impl& s = *impl_;
+  s.prepared = false;
+  if (s.model.scheme != ContactScheme::trapezoid) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
+  const std::size_t n_pairs = s.pairs.size();
+  s.entry_s.assign(n_pairs, 0.0);
+  s.entry_shift_m.assign(n_pairs, 0.0);
+  // Each contact begun on the drift: its age d (the chord's root), and how far the chord
+  // ran past the path, x - X(d) (>= 0: the contact force only slows the approach).
+  for_each_index(n_pairs, [&](std::size_t k) {
+    const auto [i, j] = s.pairs[k];
+    const PairInput in{p.position_m[i], p.position_m[j], p.velocity_m_s[i], p.velocity_m_s[j],
+                       Vec3::Zero(),    Vec3::Zero(),    Vec3::Zero(),      Vec3::Zero(),
+                       p.radius_m[i],   p.radius_m[j],   p.mass_kg[i],      p.mass_kg[j]};
+    const double d = time_since_entry(in, dt);
+    if (!(d > 0.0)) return;
+    const PairGeometry g = pair_geometry(in);
+    const double v0 = -g.u_n;
+    if (!(v0 > 0.0)) return;
+    const double gamma = 0.5 * s.model.damping_n_per_sqrt_kg * g.sqrt_mu / g.mu, w2 = s.model.k_n / g.mu;
+    const OscillatorPath path = oscillator_path(w2, gamma, v0, d);
+    if (!(path.x > 0.0) || !(g.x > path.x)) return;
+    s.entry_s[k] = d;
+    s.entry_shift_m[k] = g.x - path.x;
+  });
+  // Move each such pair apart along its normal, about its centre of mass, in pair order
+  // (the same for any thread count); the relative tangential velocity is scaled by
+  // rho / (rho + shift), so the pair's orbital angular momentum mu rho x v_rel is kept.
+  bool moved = false;
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    const double shift = s.entry_shift_m[k];
+    if (!(shift > 0.0)) continue;
+    moved = true;
+    const auto [i, j] = s.pairs[k];
+    const Vec3 rho = p.position_m[j] - p.position_m[i];
+    const double dist = rho.norm();
+    const Vec3 n = rho / dist;
+    const double mi = p.mass_kg[i], mj = p.mass_kg[j], m = mi + mj;
+    p.position_m[i] -= (mj / m * shift) * n;
+    p.position_m[j] += (mi / m * shift) * n;
+    const Vec3 v_rel = p.velocity_m_s[j] - p.velocity_m_s[i];
+    const Vec3 dv = (-shift / (dist + shift)) * (v_rel - v_rel.dot(n) * n);
+    p.velocity_m_s[i] -= (mj / m) * dv;
+    p.velocity_m_s[j] += (mi / m) * dv;
+  }
+  if (moved) {
+    // A moved sphere may part from, or touch, a third: the pairs again (the list is
+    // reused), each moved pair keeping its age (both lists are sorted by (i, j)).
+    std::vector<IndexPair> before;
+    before.swap(s.pairs);
+    std::vector<double> age;
+    age.swap(s.entry_s);
+    find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
+    s.entry_s.assign(s.pairs.size(), 0.0);
+    for (std::size_t a = 0, b = 0; a < before.size() && b < s.pairs.size();) {
+      if (before[a] < s.pairs[b]) {
+        ++a;
+      } else if (s.pairs[b] < before[a]) {
+        ++b;
+      } else {
+        s.entry_s[b++] = age[a++];
+      }
+    }
+  }
+  s.prepared = true;
+  s.prepare_search_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 ContactHistory ContactSolver::Impl::id_history() const {
   if (pending) return *pending;
@@ -1099,7 +1235,8 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max
     PairState dummy;
     PairResult result;
     overlap_fraction[k] =
-        trapezoid_springs(model, in, a.dt, old_state(k), friction ? state[k] : dummy, result, geometry[k]);
+        trapezoid_springs(model, in, a.dt, old_state(k), friction ? state[k] : dummy, result, geometry[k],
+                          entry_s[k]);
     store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
   }
   max_kappa = max_k;
@@ -1129,8 +1266,10 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a) {
         !ended_ahead.empty() &&
         std::binary_search(ended_ahead.begin(), ended_ahead.end(),
                            std::pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])));
+    const bool on_path = entry_s[k] > 0.0;  // moved onto the oscillator's path (prepare_step)
     trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k),
-                       friction ? state[k] : dummy, result, sliding, ahead, energy[k]);
+                       friction ? state[k] : dummy, result, sliding, ahead, energy[k],
+                       on_path ? entry_s[k] : time_since_entry(half, a.dt), on_path);
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));
   });
   ended_ahead.clear();
@@ -1195,7 +1334,14 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   const bool friction = !s.model.frictionless();
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
+  double search_s = 0.0;
+  if (s.prepared) {  // the pairs prepare_step found at these positions
+    s.prepared = false;
+    search_s = s.prepare_search_s;
+  } else {
+    find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
+    s.entry_s.assign(s.pairs.size(), 0.0);
+  }
   const auto t1 = clock::now();
   const EndedSprings ended = friction ? s.match_history(p) : EndedSprings{};
   s.resize_per_pair(friction);
@@ -1229,7 +1375,7 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
     s.have_prev = true;
   }
   const auto t2 = clock::now();
-  stats.search_s = std::chrono::duration<double>(t1 - t0).count();
+  stats.search_s = search_s + std::chrono::duration<double>(t1 - t0).count();
   stats.forces_s = std::chrono::duration<double>(t2 - t1).count();
 }
 

@@ -76,7 +76,7 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
 // Steps per resolution time (collision_time_s / dt) from which the trapezoid scheme keeps
 // the peak overlap of a collision within 1 % of the oscillator's for this eps_n, measured
 // over every entry phase (SSDEM.md sec. 5.4, ContactStiffAccuracy.PeakOverlapWithinOne-
-// PercentAtTenSteps): 10 for eps_n >= 0.2, 14 for eps_n >= 0.1, 20 below. A run with
+// PercentAtTenSteps): 10 for eps_n >= 0.2, 14 for eps_n >= 0.05, 20 below. A run with
 // fewer is told so at its start (the dt check's floor stays min_steps_per_collision).
 double steps_for_peak_overlap_within_one_percent(double eps_n);
 
@@ -133,6 +133,17 @@ class ContactSolver {
   void add_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
                   std::span<const Vec3> w_half, double dt, std::uint64_t step,
                   std::span<Vec3> acc, std::span<Vec3> ang_acc, ContactStepStats& stats);
+
+  // Trapezoid scheme, between the drift and the force evaluation (gravity included): a
+  // contact that began on the drift had no force on it there, so its chord ran deeper
+  // than the contact force would have let it (by ~ gamma v0 d^2; near critical damping
+  // past the oscillator's own peak). This finds the overlapping pairs and moves each such
+  // pair apart onto the damped oscillator's path at its age d, along the normal about its
+  // centre of mass, keeping its momentum and orbital angular momentum (SSDEM.md sec. 5.4);
+  // the next add_forces takes these pairs and the path's area. Without it add_forces lumps
+  // the entry into the impulse instead (prescribed kinematics, the first force evaluation).
+  // The pkdgrav scheme: does nothing.
+  void prepare_step(Particles& p, double dt);
 
   const ContactModel& model() const;
   ContactHistory history() const;            // sorted by (id_a, id_b)

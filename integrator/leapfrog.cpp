@@ -141,6 +141,9 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
     p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
   }
   times_.kick_drift_s += seconds_since(t0);
+  // Contacts begun on the drift, onto the path their force would have given them, before
+  // any force sees the positions (SSDEM.md sec. 5.4).
+  if (contacts_) contacts_->prepare_step(p, h);
 
   // The trapezoid contact scheme's dashpots and spring increments take the half-step
   // velocities and spins (integrator/SSDEM.md sec. 5); pkdgrav's the predicted ones.

@@ -66,6 +66,7 @@ struct KdkLoop {
     }
     const std::vector<Vec3> w_half = p.spin_rad_s;
     for (std::size_t i = 0; i < n; ++i) p.position_m[i] += h * p.velocity_m_s[i];
+    solver.prepare_step(p, h);  // the trapezoid scheme's entries (SSDEM.md sec. 5.4)
     ++step;
     // The trapezoid scheme takes the half-step velocities and spins (SSDEM.md sec. 5).
     if (solver.model().scheme == ContactScheme::trapezoid)

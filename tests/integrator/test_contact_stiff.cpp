@@ -297,10 +297,11 @@ double oblique_energy_ratio(double kt_over_kn, double h, ContactScheme scheme, d
 // converged ratio (here at tau/400) is 1.000 for k_t/k_n = 2/7 (the tangential period is
 // twice the contact's), 0.991 for 1, 0.973 for 3, 0.996 for 10. At the largest step the
 // dt check accepts with the default floor, min(stability bound, tau/10), the trapezoid
-// scheme stays within 0.75 % of it for every entry phase (measured 2026-12-15: +0.28 %,
-// +0.50 %, -0.65 %, +0.57 %; the form before the cut-interval friction impulses of
-// SSDEM.md sec. 5.4: +0.62 %, +1.8 %, -1.5 %, +2.3 %), and within 2.5 % at the stability
-// bound itself, tau/h = 5.44 for 2/7 (a scene lowering min_steps_per_collision; +2.2 %).
+// scheme stays within 0.75 % of it for every entry phase (measured 2026-12-15: +0.26 %,
+// +0.27 %, -0.64 %, +0.41 %; the form before the cut-interval friction impulses and the
+// entry on the oscillator's path of SSDEM.md sec. 5.4: +0.62 %, +1.8 %, -1.5 %, +2.3 %),
+// and within 2.5 % at the stability bound itself, tau/h = 5.44 for 2/7 (a scene lowering
+// min_steps_per_collision; +2.2 %).
 // PKDGRAV at tau/dt = 10 (its check's floor) multiplies the energy at k_t/k_n = 10.
 TEST(ContactStiffStability, StiffTangentialSpringAtTheAcceptedStep) {
   const double k = 1.0e6, mu = 0.5, tau = contact_time(k, mu, 1.0);

@@ -175,14 +175,14 @@ TEST(ContactStiffAccuracy, RestitutionWithinOnePercentUnequalAndOblique) {
 // Peak overlap (the parabola through the three largest samples) against the closed form,
 // every phase, at the steps the dt check accepts: h = tau_res / steps, with tau_res the
 // collision time at max(eps_n, e^-pi), the dt check's resolution time (SSDEM.md sec. 6).
-// Within 1 % at 10 steps for eps_n >= 0.2 (with the amplitude corrector, SSDEM.md sec.
-// 5.4), from 14 steps for eps_n >= 0.1, and from 20 steps for every eps_n down to 0.
-// Below 0.2 at 10 steps the drift into a contact ignores the dashpot since the entry: the
-// path runs ahead by ~ gamma v0 t_entry^2, and as eps_n -> 0 the chord can pass the
-// oscillator's own peak before the first force time (measured 2026-12-15: 1.4 % at 0.1,
-// 3.4 % at 0.05, 5.8 % at 0.01, 27 % at 0 when the contact begins just after a force
-// time; at 14 steps 1.1-1.5 % below 0.1). Without the corrector: 1.3 % (eps_n 0.9-1), 1.5 % (0.5), 2.3 % (0.2)
-// at 10 steps; the pre-issue scheme 2.1 % at 0.5, 6.2 % at 0.1.
+// Within 1 % at 10 steps for eps_n >= 0.2 (with the amplitude corrector and the entry
+// moved onto the oscillator's path, SSDEM.md sec. 5.4), from 14 steps for eps_n >= 0.05,
+// and from 20 steps for every eps_n down to 0: the thresholds of
+// steps_for_peak_overlap_within_one_percent. Below, at 10 steps (measured 2026-12-15):
+// 1.4 % at 0.1, 2.1 % at 0.05, 2.9 % at 0.01, 3.7 % at 0 - the interior's damped
+// amplitude, which the corrector's undamped factor does not match. Before the entry was
+// moved onto the path (the drift into the contact ignoring the dashpot, its chord past the
+// oscillator's own peak near critical damping): 3.4 % at 0.05, 5.8 % at 0.01, 27 % at 0.
 TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5, w0 = std::sqrt(k / mu);
   for (double steps : {10.0, 14.0, 20.0})
@@ -202,8 +202,8 @@ TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
       const double tol = steps >= steps_for_peak_overlap_within_one_percent(eps) ? 0.01
                          : eps >= 0.1                                          ? 0.016
                          : steps > 12.0                                        ? 0.02
-                         : eps > 0.0                                           ? 0.07
-                                                                               : 0.3;
+                         : eps > 0.0                                           ? 0.035
+                                                                               : 0.045;
       EXPECT_LE(worst, tol) << eps << " " << steps;
     }
 }
@@ -233,10 +233,11 @@ TEST(ContactStiffAccuracy, PeakOverlapAtEpsOneHasNoLeapfrogAmplitudeError) {
 // C_t / mu for equal solid spheres) at 20 steps per collision, every one of 32 phases, for
 // eps_t >= 0.5, and within 0.005 absolute below. As for eps_n (SSDEM.md sec. 5.4), the
 // interior's second-order error is ~0.002-0.004 absolute at small eps_t, so relative to a
-// small restitution it grows (measured 2026-12-15: 1.2-1.4 % at eps_t = 0.3, 2.9-4.4 % at
-// 0.1, 7-13 % of 0.033-0.037 at 0.0, at most 0.0043 absolute; at eps_t >= 0.5 at most 0.97 %). Before the friction impulses over cut kick
-// intervals (SSDEM.md sec. 5.4) the worst phases, where a contact begins or ends right at
-// a force time, were off by 1.1-1.5 % at eps_t >= 0.5, up to 0.012 absolute.
+// small restitution it grows (measured 2026-12-15: 1.5 % at eps_t = 0.3, 3.1-5.2 % at 0.1,
+// 7-12 % of 0.033-0.037 at 0.0, at most 0.0040 absolute; at eps_t >= 0.5 at most 0.72 %).
+// Before the friction impulses over cut kick intervals and the entry on the tangential
+// oscillator's path (SSDEM.md sec. 5.4) the worst phases, where a contact begins or ends
+// right at a force time, were off by 1.1-1.5 % at eps_t >= 0.5, up to 0.012 absolute.
 TEST(ContactStiffAccuracy, TangentialRestitutionWithinOnePercentAtTwentySteps) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5;
   for (double eps_n : {0.2, 0.5, 0.8, 1.0})
@@ -308,4 +309,52 @@ TEST(ContactStiffAccuracy, UnequalRadiiOneToTwoEndRollingAtTheClosedForm) {
                    l2 * n.cross(loop.p.spin_rad_s[1]) + l1 * n.cross(loop.p.spin_rad_s[0]);
     EXPECT_LT((u - u.dot(n) * n).norm(), 1e-3 * v_slip) << static_cast<int>(scheme);
   }
+}
+
+// prepare_step (SSDEM.md sec. 5.4): a contact that began d ago on the drift is moved apart
+// onto the damped oscillator's path, x = (v0 / w1) e^(-gamma d) sin(w1 d) (head-on, every
+// eps_n down to critical damping: then x = v0 d e^(-w0 d)); an oblique one keeps the total
+// momentum and angular momentum to round-off; a pair already in contact one step back and
+// the pkdgrav scheme are not moved.
+TEST(ContactEntry, PrepareStepMovesANewContactOntoTheOscillatorsPath) {
+  const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5, w0 = std::sqrt(k / mu);
+  const double h = contact_time(k, mu, 0.5) / 10.0;
+  for (double eps : {0.0, 0.05, 0.5, 1.0})
+    for (double age : {0.1, 0.5, 1.0}) {
+      const double d = age * h;
+      Particles p = head_on_pair(m, m, r, r, v0);
+      p.position_m[1].x() = 2.0 * r - v0 * d;  // touched d ago at the approach speed v0
+      ContactSolver solver(simple_model(k, eps));
+      solver.prepare_step(p, h);
+      const double z = zeta_of(eps), gamma = z * w0, w1 = w0 * std::sqrt(std::max(0.0, 1.0 - z * z));
+      const double x_path = z < 1.0 ? v0 / w1 * std::exp(-gamma * d) * std::sin(w1 * d) : v0 * d * std::exp(-w0 * d);
+      const double x = 2.0 * r - (p.position_m[1] - p.position_m[0]).norm();
+      EXPECT_NEAR(x, x_path, 1e-9 * v0 * d) << eps << " " << age;
+      EXPECT_LT(x, v0 * d);
+      EXPECT_NEAR(p.position_m[0].x() + p.position_m[1].x(), 2.0 * r - v0 * d, 1e-12);  // centre of mass kept
+    }
+  // Oblique, unequal masses: momenta kept; the normal gap closes onto the path.
+  Particles p = head_on_pair(1.0, 3.0, 1.0, 1.5, v0, Vec3(0.0, 0.4 * v0, 0.1 * v0));
+  const Vec3 v_rel = p.velocity_m_s[1] - p.velocity_m_s[0];
+  p.position_m[1] = Vec3(2.5, 0.0, 0.0) + 0.7 * h * v_rel;
+  const Vec3 p0 = total_momentum(p), l0 = total_angular_momentum(p);
+  const double gap0 = (p.position_m[1] - p.position_m[0]).norm();
+  ContactSolver solver(simple_model(k, 0.2, 0.5, 0.5));
+  solver.prepare_step(p, h);
+  EXPECT_GT((p.position_m[1] - p.position_m[0]).norm(), gap0);
+  EXPECT_LT((total_momentum(p) - p0).norm(), 1e-15 * v0 * 4.0);
+  EXPECT_LT((total_angular_momentum(p) - l0).norm(), 1e-13 * l0.norm() + 1e-15);
+  // Already overlapping one step back: not new, not moved. The pkdgrav scheme: not moved.
+  Particles q = head_on_pair(m, m, r, r, v0);
+  q.position_m[1].x() = 2.0 * r - 2.0 * v0 * h;
+  const Particles q0 = q;
+  ContactSolver(simple_model(k, 0.5)).prepare_step(q, h);
+  EXPECT_EQ(q.position_m, q0.position_m);
+  q.position_m[1].x() = 2.0 * r - 0.5 * v0 * h;
+  const Particles q1 = q;
+  ContactModel pkd = simple_model(k, 0.5);
+  pkd.scheme = ContactScheme::pkdgrav;
+  ContactSolver(pkd).prepare_step(q, h);
+  EXPECT_EQ(q.position_m, q1.position_m);
+  EXPECT_EQ(q.velocity_m_s, q1.velocity_m_s);
 }

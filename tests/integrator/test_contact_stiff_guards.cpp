@@ -232,9 +232,10 @@ TEST(ContactStiffGuards, TwentyKilometresPerSecondHeadOnIsCaught) {
 TEST(ContactStiffGuards, EnergyWatchdogWarnsAndStrictStops) {
   TempDir tmp("watchdog");
   const std::string ics = write_clump(tmp.file("clump.h5"), 0.5);
-  // tau ~ 95 s: dt = 60 s is 1.6 steps per collision (omega h ~ 2: unstable).
+  // tau ~ 95 s: dt = 80 s is 1.2 steps per collision (omega h ~ 2.7 > 2: unstable; at 60 s,
+  // omega h ~ 2, the bound itself, the entries moved onto their path keep the clump tame).
   const Scene scene = parse_scene_text(
-      scene_text(ics, "t_end_s = 30000.0\ndt_s = 60.0\n", "accept_unresolved = true\n"), "w.toml");
+      scene_text(ics, "t_end_s = 30000.0\ndt_s = 80.0\n", "accept_unresolved = true\n"), "w.toml");
   std::ostringstream log;
   try {
     run_simulation(scene, tmp.file("warn"), quiet(log));
@@ -291,11 +292,11 @@ TEST(ContactStiffGuards, StronglyDampedContactsBelowTheirAccuracyStepAreWarnedAt
     run_simulation(parse_scene_text(text, name + ".toml"), tmp.file(name), quiet(log));
     return log.str();
   };
-  const std::string warned = log_of(0.05, 10.0, "a");
-  EXPECT_NE(warned.find("warning: [contacts] eps_n = 0.05 at tau/dt = 10: the peak overlap"), std::string::npos)
+  const std::string warned = log_of(0.02, 10.0, "a");
+  EXPECT_NE(warned.find("warning: [contacts] eps_n = 0.02 at tau/dt = 10: the peak overlap"), std::string::npos)
       << warned;
   EXPECT_NE(warned.find("tau/dt >= 20 keeps it within 1 %"), std::string::npos) << warned;
-  EXPECT_EQ(log_of(0.05, 20.0, "b").find("peak overlap"), std::string::npos);
+  EXPECT_EQ(log_of(0.02, 20.0, "b").find("peak overlap"), std::string::npos);
   EXPECT_EQ(log_of(0.5, 10.0, "c").find("peak overlap"), std::string::npos);
   EXPECT_NE(log_of(0.15, 10.0, "d").find("tau/dt >= 14 keeps it"), std::string::npos);
 }
