@@ -187,16 +187,25 @@ TEST(ContactStiffEnergy, DiagnosticsCsvClosesTheBalanceAndResumes) {
   EXPECT_NE(resumed.back().dissipated_J, 0.0);
 }
 
+namespace {
+// Two paper particles (m = 4.19e13 kg, r = 2150 m) at x = -+x_m closing head-on at +-v_m_s
+// each, written as a snapshot; returns r.
+double write_paper_pair(const std::string& path, double x_m, double v_m_s) {
+  Snapshot snap;
+  const double m = 4.19e13, r = 2150.0;
+  snap.particles.push_back(1, m, r, Vec3(-x_m, 0, 0), Vec3(v_m_s, 0, 0));
+  snap.particles.push_back(2, m, r, Vec3(x_m, 0, 0), Vec3(-v_m_s, 0, 0));
+  write_snapshot(path, snap);
+  return r;
+}
+}  // namespace
+
 // 20 km/s head-on pair of paper particles at dt = 4.5 s (tau/dt = 10.2): each moves 42 radii
 // per step and the pair would pass through each other unseen. The run is refused naming the
 // particle; with accept_unresolved it runs with warnings; with --strict it stops.
 TEST(ContactStiffGuards, TwentyKilometresPerSecondHeadOnIsCaught) {
   TempDir tmp("tunnel");
-  Snapshot snap;
-  const double m = 4.19e13, r = 2150.0;
-  snap.particles.push_back(1, m, r, Vec3(-3.0e5, 0, 0), Vec3(1.0e4, 0, 0));
-  snap.particles.push_back(2, m, r, Vec3(3.0e5, 0, 0), Vec3(-1.0e4, 0, 0));
-  write_snapshot(tmp.file("pair.h5"), snap);
+  const double r = write_paper_pair(tmp.file("pair.h5"), 3.0e5, 1.0e4);
   const std::string run = "t_end_s = 100.0\ndt_s = 4.5\n";
   const std::string contacts = "k_n = 1.0e11\n";
   auto scene = [&](const std::string& extra) {
@@ -279,11 +288,7 @@ TEST(ContactStiffGuards, StepCountOverflowIsRefused) {
 // overlap is not within 1 % (SSDEM.md sec. 5.4), and says nothing where it is.
 TEST(ContactStiffGuards, StronglyDampedContactsBelowTheirAccuracyStepAreWarnedAtTheStart) {
   TempDir tmp("damped_warning");
-  Snapshot snap;
-  const double m = 4.19e13, r = 2150.0;
-  snap.particles.push_back(1, m, r, Vec3(-3.0e3, 0, 0), Vec3(1.0, 0, 0));
-  snap.particles.push_back(2, m, r, Vec3(3.0e3, 0, 0), Vec3(-1.0, 0, 0));
-  write_snapshot(tmp.file("pair.h5"), snap);
+  write_paper_pair(tmp.file("pair.h5"), 3.0e3, 1.0);
   auto log_of = [&](double eps_n, double steps, const std::string& name) {
     const std::string text = "initial = \"" + tmp.file("pair.h5") + "\"\n[run]\nt_end_s = 1000.0\n" +
                              "dt_s = \"auto\"\noutput_every_s = 1.0e9\nseed = 1\n[contacts]\nk_n = 1.0e11\n" +
