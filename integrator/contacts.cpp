@@ -948,6 +948,10 @@ void ContactSolver::prepare_step(Particles& p, double dt) {
   // ran past the path, x - X(d) (>= 0: the contact force only slows the approach).
   for_each_index(n_pairs, [&](std::size_t k) {
     const auto [i, j] = s.pairs[k];
+    // Most pairs overlapped one step back too (time_since_entry's first test, inlined).
+    const double reach = p.radius_m[i] + p.radius_m[j];
+    const Vec3 back = (p.position_m[j] - p.position_m[i]) - dt * (p.velocity_m_s[j] - p.velocity_m_s[i]);
+    if (back.squaredNorm() < reach * reach) return;
     const PairInput in{p.position_m[i], p.position_m[j], p.velocity_m_s[i], p.velocity_m_s[j],
                        Vec3::Zero(),    Vec3::Zero(),    Vec3::Zero(),      Vec3::Zero(),
                        p.radius_m[i],   p.radius_m[j],   p.mass_kg[i],      p.mass_kg[j]};
@@ -1228,15 +1232,14 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max
     const std::size_t k = static_cast<std::size_t>(kk);
     bool flip = false;
     const PairInput in = pair_input(a, k, flip);
-    const double r = std::sqrt(in.mp * in.mn / (in.mp + in.mn));
-    const auto [i, j] = pairs[k];
-    kappa[k] = std::max(1.0, r * (sqrt_mu_sum[i] / p.mass_kg[i] + sqrt_mu_sum[j] / p.mass_kg[j]));
-    max_k = std::max(max_k, kappa[k]);
     PairState dummy;
     PairResult result;
     overlap_fraction[k] =
         trapezoid_springs(model, in, a.dt, old_state(k), friction ? state[k] : dummy, result, geometry[k],
                           entry_s[k]);
+    const auto [i, j] = pairs[k];
+    kappa[k] = std::max(1.0, geometry[k].sqrt_mu * (sqrt_mu_sum[i] / p.mass_kg[i] + sqrt_mu_sum[j] / p.mass_kg[j]));
+    max_k = std::max(max_k, kappa[k]);
     store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
   }
   max_kappa = max_k;
