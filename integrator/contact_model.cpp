@@ -190,7 +190,7 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
 }
 
 double steps_for_peak_overlap_within_one_percent(double eps_n) {
-  return eps_n >= 0.2 ? 10.0 : eps_n >= 0.05 ? 14.0 : 20.0;
+  return eps_n >= 0.05 ? 10.0 : 14.0;
 }
 
 double choose_timestep_s(const ContactParams& params, const ContactModel& model,

@@ -473,6 +473,37 @@ struct NormalImpulse {
   double dissipated_J = 0;       // f_damp h (u^- + u^+) / 2: the dashpot's work in the kick
   bool accounted_ahead = false;  // the impulse until the exit includes the next step's
 };
+// The amplitude corrector's factor c (SSDEM.md sec. 5.4, 4.): entered at a force time at
+// speed v0, the scheme's first drift has u^+ = v0 / (1 + g) and its overlaps then follow
+// (1 + g) y_{n+2} - (2 - W^2) y_{n+1} + (1 - g) y_n = 0 from y_0 = 0 (g = gamma h, W =
+// omega_0 h); c scales the rate so that their peak is the oscillator's, (v0 / omega_0)
+// e^{-gamma t*}. Closed forms through the roots z of (1 + g) z^2 - (2 - W^2) z + (1 - g):
+// complex z = rho e^{+-i theta}, peak at s* = atan2(theta, -ln rho) / theta; real z_1 > z_2,
+// at s* = ln(ln z_2 / ln z_1) / ln(z_1 / z_2); double, at s* = -1 / ln z. At g = 0 it is
+// cos(theta / 2) = sqrt(1 - W^2 / 4). Lengths in units of v0 / omega_0 (h v0 = W).
+inline double amplitude_factor(double g, double w) {
+  if (g <= 0.0) return std::sqrt(1.0 - 0.25 * w * w);
+  const double a = 1.0 + g, b = 2.0 - w * w, c = 1.0 - g;
+  const double y1 = w / a;  // the first sample, h u^+
+  const double disc = b * b - 4.0 * a * c;
+  double peak = 0.0;
+  if (disc < 0.0) {
+    const double rho = std::sqrt(c / a), theta = std::acos(std::clamp(b / (2.0 * std::sqrt(a * c)), -1.0, 1.0));
+    const double sigma = std::log(rho), s = std::atan2(theta, -sigma) / theta;
+    peak = y1 * std::exp(sigma * (s - 1.0)) * std::sin(theta * s) / std::sin(theta);
+  } else if (disc > 1e-14 * b * b) {
+    const double q = std::sqrt(disc), z1 = (b + q) / (2.0 * a), z2 = (b - q) / (2.0 * a);
+    const double s = std::log(std::log(z2) / std::log(z1)) / std::log(z1 / z2);
+    peak = y1 * (std::pow(z1, s) - std::pow(z2, s)) / (z1 - z2);
+  } else {
+    const double z = b / (2.0 * a), s = -1.0 / std::log(z);
+    peak = y1 * s * std::pow(z, s - 1.0);
+  }
+  const double zeta = std::min(g / w, 1.0), r = std::sqrt(1.0 - zeta * zeta);
+  const double x_peak = zeta < 1.0 ? std::exp(-zeta / r * std::atan2(r, zeta)) : std::exp(-1.0);
+  return x_peak / peak;
+}
+
 // since_entry: the time since the contact began on the last drift (0 < since_entry <= h),
 // or 0 when the pair already overlapped one step back.
 // on_path: the pair was moved onto the oscillator's path at this step (prepare_step), so x is
@@ -514,7 +545,7 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // contact begins and by 1 / c_amp when it ends (the discrete rate is c_amp times the true
   // one); the kinetic energy this moves is tallied with the dashpot's.
   const double w2h2 = k * h * h / g.mu;
-  const double c_amp = w2h2 < 1.0 ? std::sqrt(1.0 - 0.25 * w2h2) : 1.0;
+  const double c_amp = w2h2 < 1.0 ? amplitude_factor(gamma_n * h, std::sqrt(w2h2)) : 1.0;
   const double f_cont = (c / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c * b);
   if (x - h * (u0 - b * f_cont) > 0.0) {
     r.f_damp = f_cont;

@@ -76,7 +76,7 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
 // Steps per resolution time (collision_time_s / dt) from which the trapezoid scheme keeps
 // the peak overlap of a collision within 1 % of the oscillator's for this eps_n, measured
 // over every entry phase (SSDEM.md sec. 5.4, ContactStiffAccuracy.PeakOverlapWithinOne-
-// PercentAtTenSteps): 10 for eps_n >= 0.2, 14 for eps_n >= 0.05, 20 below. A run with
+// PercentAtTenSteps): 10 for eps_n >= 0.05, 14 below. A run with
 // fewer is told so at its start (the dt check's floor stays min_steps_per_collision).
 double steps_for_peak_overlap_within_one_percent(double eps_n);
 

@@ -229,7 +229,8 @@ std::vector<Body> bodies_from_arrays(py::handle mass_kg, py::handle position_m, 
 // cairn.hierarchy(...): the bodies, the parameters checked, the merge tree as a dict.
 py::dict hierarchy_of(py::handle mass_kg, py::handle position_m, py::handle velocity_m_s, py::handle radius_m,
                       py::handle id, double G, double a_sun_m, double M_sun_kg, double hill_factor,
-                      std::optional<int> max_multiplicity, bool check_stability, py::handle reference_axis) {
+                      std::optional<int> max_multiplicity, bool check_stability, py::handle reference_axis,
+                      bool apply_hill_cut) {
   const std::vector<Body> bodies = bodies_from_arrays(mass_kg, position_m, velocity_m_s, radius_m, id);
   HierarchyParams hp;
   hp.G = G;
@@ -238,6 +239,7 @@ py::dict hierarchy_of(py::handle mass_kg, py::handle position_m, py::handle velo
   hp.hill_factor = hill_factor;
   hp.max_multiplicity = max_multiplicity;
   hp.check_stability = check_stability;
+  hp.apply_hill_cut = apply_hill_cut;
   if (!reference_axis.is_none()) hp.reference_axis = vec3(reference_axis, "reference_axis");
   validate(hp);
   Hierarchy h;
@@ -299,11 +301,12 @@ void bind_hierarchy(py::module_& m) {
       py::arg("mass_kg"), py::arg("position_m"), py::arg("velocity_m_s"), py::arg("radius_m") = py::none(),
       py::arg("id") = py::none(), py::arg("G") = units::G_SI, py::arg("a_sun_m") = units::AU_m,
       py::arg("M_sun_kg") = units::M_sun_kg, py::arg("hill_factor") = 1.0, py::arg("max_multiplicity") = py::none(),
-      py::arg("check_stability") = true, py::arg("reference_axis") = py::none(),
+      py::arg("check_stability") = true, py::arg("reference_axis") = py::none(), py::arg("apply_hill_cut") = true,
       R"doc(
 Bound hierarchy of point-mass bodies (analysis/hierarchy.hpp): repeatedly merges the most
-bound eligible pair (a < hill_factor R_Hill, not bouncing, Mardling-Aarseth stable when a
-system grows) into a centre-of-mass node.
+bound eligible pair (a < hill_factor R_Hill when apply_hill_cut, not bouncing,
+Mardling-Aarseth stable when a system grows) into a centre-of-mass node. cairn.analyze
+applies the Hill cut only to a run with tides (its summary's hill_cut_applied).
 
 mass_kg (N,), position_m (N, 3), velocity_m_s (N, 3); radius_m (N,) for the bouncing test
 (default 0); id (N,) unique body ids (default 0..N-1; ties go to the lower id).

@@ -175,14 +175,13 @@ TEST(ContactStiffAccuracy, RestitutionWithinOnePercentUnequalAndOblique) {
 // Peak overlap (the parabola through the three largest samples) against the closed form,
 // every phase, at the steps the dt check accepts: h = tau_res / steps, with tau_res the
 // collision time at max(eps_n, e^-pi), the dt check's resolution time (SSDEM.md sec. 6).
-// Within 1 % at 10 steps for eps_n >= 0.2 (with the amplitude corrector and the entry
-// moved onto the oscillator's path, SSDEM.md sec. 5.4), from 14 steps for eps_n >= 0.05,
-// and from 20 steps for every eps_n down to 0: the thresholds of
-// steps_for_peak_overlap_within_one_percent. Below, at 10 steps (measured 2026-12-15):
-// 1.4 % at 0.1, 2.1 % at 0.05, 2.9 % at 0.01, 3.7 % at 0 - the interior's damped
-// amplitude, which the corrector's undamped factor does not match. Before the entry was
-// moved onto the path (the drift into the contact ignoring the dashpot, its chord past the
-// oscillator's own peak near critical damping): 3.4 % at 0.05, 5.8 % at 0.01, 27 % at 0.
+// Within 1 % at 10 steps for eps_n >= 0.05 (the damped amplitude corrector and the entry
+// moved onto the oscillator's path, SSDEM.md sec. 5.4), and from 14 steps for every eps_n
+// down to 0: the thresholds of steps_for_peak_overlap_within_one_percent. Below 0.05 at
+// 10 steps (measured 2026-12-15): 2.3 % at 0.01, 2.9 % at 0, of which the estimator itself
+// accounts for up to 1.0-1.3 % (the parabola through exact samples at the same times). With
+// the undamped corrector: 0.73 % at 0.2, 1.4 % at 0.1, 2.1 % at 0.05, 3.7 % at 0; before the
+// entry was moved onto the path: 0.97 %, 1.4 %, 3.4 % and 27 %.
 TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5, w0 = std::sqrt(k / mu);
   for (double steps : {10.0, 14.0, 20.0})
@@ -200,10 +199,8 @@ TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
       std::printf("%.0f steps, eps_n %.2f: worst peak overlap error %.4f\n", steps, eps, worst);
       // 1 % from the steps the run-start warning names (contacts.hpp); above, what was measured.
       const double tol = steps >= steps_for_peak_overlap_within_one_percent(eps) ? 0.01
-                         : eps >= 0.1                                          ? 0.016
-                         : steps > 12.0                                        ? 0.02
-                         : eps > 0.0                                           ? 0.035
-                                                                               : 0.045;
+                         : eps > 0.0                                           ? 0.03
+                                                                               : 0.035;
       EXPECT_LE(worst, tol) << eps << " " << steps;
     }
 }

@@ -300,8 +300,8 @@ TEST(ContactStiffGuards, StronglyDampedContactsBelowTheirAccuracyStepAreWarnedAt
   const std::string warned = log_of(0.02, 10.0, "a");
   EXPECT_NE(warned.find("warning: [contacts] eps_n = 0.02 at tau/dt = 10: the peak overlap"), std::string::npos)
       << warned;
-  EXPECT_NE(warned.find("tau/dt >= 20 keeps it within 1 %"), std::string::npos) << warned;
-  EXPECT_EQ(log_of(0.02, 20.0, "b").find("peak overlap"), std::string::npos);
+  EXPECT_NE(warned.find("tau/dt >= 14 keeps it within 1 %"), std::string::npos) << warned;
+  EXPECT_EQ(log_of(0.02, 14.0, "b").find("peak overlap"), std::string::npos);
   EXPECT_EQ(log_of(0.5, 10.0, "c").find("peak overlap"), std::string::npos);
-  EXPECT_NE(log_of(0.15, 10.0, "d").find("tau/dt >= 14 keeps it"), std::string::npos);
+  EXPECT_EQ(log_of(0.15, 10.0, "d").find("peak overlap"), std::string::npos);
 }

@@ -62,10 +62,16 @@ def cli(cairn_binary):
 @pytest.fixture(scope="module")
 def small_run(tmp_path_factory):
     """A finished small collapse run (made with cairn.run); returns its folder."""
-    out = tmp_path_factory.mktemp("small_run") / "run"
-    # Seed 1: its last snapshot holds a non-bouncing orbit with the default contact scheme, so
-    # test_analysis compares a non-empty orbits table (seed 3 leaves only bouncing pairs).
-    scene = SMALL_COLLAPSE.replace("seed = 3", "seed = 1")
-    result = cairn.run(cairn.Scene(scene, "small_collapse.toml"), str(out))
-    assert result["final_snapshot"]
-    return out
+    # The first seed whose last snapshot holds a bound pair with an orbit (a non-bouncing
+    # one), so test_analysis compares non-empty binaries and orbits tables. Which seed that
+    # is depends on the contact scheme's details (seed 3 leaves only bouncing pairs; seed 1
+    # had an orbit before the entry corrections of integrator/SSDEM.md sec. 5.4).
+    for seed in range(1, 9):
+        out = tmp_path_factory.mktemp(f"small_run_seed{seed}") / "run"
+        scene = SMALL_COLLAPSE.replace("seed = 3", f"seed = {seed}")
+        result = cairn.run(cairn.Scene(scene, "small_collapse.toml"), str(out))
+        assert result["final_snapshot"]
+        cat = cairn.analyze(cairn.read(cairn.list_snapshots(str(out))[-1]))
+        if len(cat.orbits["system_id"]) >= 1:
+            return out
+    pytest.fail("none of seeds 1-8 of the small collapse made a bound pair with an orbit")

@@ -166,8 +166,10 @@ def test_aggregates_without_masses_order_by_count():
 def test_hierarchy_of_the_catalogue_bodies_is_the_catalogue_hierarchy(small_run):
     snap = cairn.read(last_snapshot(small_run))
     cat = cairn.analyze(snap)
+    # The catalogue applies the Hill cut to runs with tides only (this one has none).
+    hill_cut = bool(cat.table("summary")["hill_cut_applied"][0])
     h = cairn.hierarchy(**cat.bodies, G=snap.G, a_sun_m=cat.cloud["a_sun_m"],
-                        reference_axis=cat.cloud["reference_axis"])
+                        reference_axis=cat.cloud["reference_axis"], apply_hill_cut=hill_cut)
     expected = cat.hierarchy
     assert np.array_equal(h["roots"], expected["roots"])
     for name, column in expected["nodes"].items():
@@ -193,6 +195,17 @@ def test_hierarchy_of_a_circular_binary():
     # Unbound (twice the escape speed): no merge.
     h = cairn.hierarchy([m, m], [[-d / 2, 0, 0], [d / 2, 0, 0]], [[0, -4 * v, 0], [0, 4 * v, 0]])
     assert sorted(h["roots"].tolist()) == [0, 1]
+    # Bound but wider than the Hill radius (R_H = a_sun (2 m / (3 M_sun))^(1/3) = 9.6 km at
+    # 0.01 AU): rejected with the Hill cut, merged without it (cairn.analyze's choice for a
+    # run without tides).
+    a_sun = 0.01 * cairn.AU_m
+    r_hill = a_sun * (2 * m / (3 * cairn.M_sun_kg)) ** (1 / 3)
+    assert r_hill < d
+    cut = cairn.hierarchy([m, m], [[-d / 2, 0, 0], [d / 2, 0, 0]], [[0, -v, 0], [0, v, 0]], a_sun_m=a_sun)
+    assert sorted(cut["roots"].tolist()) == [0, 1] and cut["rejected"]["verdict"] == ["outside-hill"]
+    free = cairn.hierarchy([m, m], [[-d / 2, 0, 0], [d / 2, 0, 0]], [[0, -v, 0], [0, v, 0]], a_sun_m=a_sun,
+                           apply_hill_cut=False)
+    assert free["roots"].tolist() == [2]
 
 
 def test_analyze_without_cloud_needs_the_cloud_arguments(tmp_path, cli):
