@@ -544,8 +544,11 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // relative normal rate is scaled by c_amp = cos(theta/2) = sqrt(1 - (omega h)^2 / 4) when the
   // contact begins and by 1 / c_amp when it ends (the discrete rate is c_amp times the true
   // one); the kinetic energy this moves is tallied with the dashpot's.
-  const double w2h2 = k * h * h / g.mu;
-  const double c_amp = w2h2 < 1.0 ? amplitude_factor(gamma_n * h, std::sqrt(w2h2)) : 1.0;
+  // The factor is needed at a contact's two ends only (it costs a few transcendentals).
+  const auto c_amp_at_end = [&] {
+    const double w2h2 = k * h * h / g.mu;
+    return w2h2 < 1.0 ? amplitude_factor(gamma_n * h, std::sqrt(w2h2)) : 1.0;
+  };
   const double f_cont = (c / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c * b);
   if (x - h * (u0 - b * f_cont) > 0.0) {
     r.f_damp = f_cont;
@@ -555,6 +558,7 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
     r.dissipated_J = f_cont * h * 0.5 * (u_half + u0 - (h / g.mu) * f_cont);
     r.f_spring = -k * (area_first + 0.5 * h * x) / h - g.mu * entry_kick / h;
     if (new_contact) {  // the corrector's entry: u^+ -> c_amp u^+
+      const double c_amp = c_amp_at_end();
       const double u_plus = u0 - b * f_cont;
       r.f_spring += (g.mu / h) * (1.0 - c_amp) * u_plus;
       r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
@@ -599,6 +603,7 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   r.dissipated_J = r.f_damp * h * 0.5 * (u_half + u_plus + (b - h / g.mu) * r.f_damp);
   r.f_spring = -k * (area_first + area2(u_plus)) / h - g.mu * entry_kick / h;
   if (!new_contact) {  // the corrector's exit: u^+ -> u^+ / c_amp (none for a one-step graze)
+    const double c_amp = c_amp_at_end();
     r.f_spring -= (g.mu / h) * (1.0 / c_amp - 1.0) * u_plus;
     r.dissipated_J -= 0.5 * g.mu * (1.0 / (c_amp * c_amp) - 1.0) * u_plus * u_plus;
   }
