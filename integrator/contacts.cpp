@@ -348,15 +348,17 @@ inline double inverse_inertia_sum(const PairInput& in) {
 // one step back. The drift is a straight chord of the separation, rho(t_{n+1} - s) = rho -
 // s v_rel (v_rel at the half step); |rho - s v_rel| = s_p + s_n at the entry (exact for
 // oblique approaches too, where the overlap is not linear in s; SSDEM.md sec. 5.4).
-inline double time_since_entry(const PairInput& half, double h) {
-  const Vec3 rho = half.xn - half.xp, v_rel = half.vn - half.vp;
-  const double reach = half.sp + half.sn;
+// rho = x_n - x_p and v_rel = v_n - v_p (half step), reach = s_p + s_n.
+inline double time_since_entry(const Vec3& rho, const Vec3& v_rel, double reach, double h) {
   if ((rho - h * v_rel).squaredNorm() < reach * reach) return 0.0;
   const double a = v_rel.squaredNorm(), bq = -2.0 * rho.dot(v_rel);
   const double cq = rho.squaredNorm() - reach * reach;  // < 0: overlapping now
   const double disc = std::sqrt(std::max(0.0, bq * bq - 4.0 * a * cq));
   // The positive root (cq < 0), written without cancellation.
   return std::clamp(bq > 0.0 ? -2.0 * cq / (bq + disc) : (disc - bq) / (2.0 * a), 1e-300, h);
+}
+inline double time_since_entry(const PairInput& half, double h) {
+  return time_since_entry(half.xn - half.xp, half.vn - half.vp, half.sp + half.sn, h);
 }
 
 // The damped oscillator mu x'' = -k x - C x' (S12 eq. 16) from x = 0, x' = v0: its overlap
@@ -984,23 +986,19 @@ void ContactSolver::prepare_step(Particles& p, double dt) {
   // ran past the path, x - X(d) (>= 0: the contact force only slows the approach).
   for_each_index(n_pairs, [&](std::size_t k) {
     const auto [i, j] = s.pairs[k];
-    // Most pairs overlapped one step back too (time_since_entry's first test, inlined).
+    const Vec3 rho = p.position_m[j] - p.position_m[i], v_rel = p.velocity_m_s[j] - p.velocity_m_s[i];
     const double reach = p.radius_m[i] + p.radius_m[j];
-    const Vec3 back = (p.position_m[j] - p.position_m[i]) - dt * (p.velocity_m_s[j] - p.velocity_m_s[i]);
-    if (back.squaredNorm() < reach * reach) return;
-    const PairInput in{p.position_m[i], p.position_m[j], p.velocity_m_s[i], p.velocity_m_s[j],
-                       Vec3::Zero(),    Vec3::Zero(),    Vec3::Zero(),      Vec3::Zero(),
-                       p.radius_m[i],   p.radius_m[j],   p.mass_kg[i],      p.mass_kg[j]};
-    const double d = time_since_entry(in, dt);
+    const double d = time_since_entry(rho, v_rel, reach, dt);  // 0 for most: overlapping one step back
     if (!(d > 0.0)) return;
-    const PairGeometry g = pair_geometry(in);
-    const double v0 = -g.u_n;
+    // The normal approach speed (spins add nothing along the normal) and the pair's oscillator.
+    const double dist = rho.norm(), x = reach - dist, v0 = -v_rel.dot(rho) / dist;
     if (!(v0 > 0.0)) return;
-    const double gamma = 0.5 * s.model.damping_n_per_sqrt_kg * g.sqrt_mu / g.mu, w2 = s.model.k_n / g.mu;
+    const double mu = p.mass_kg[i] * p.mass_kg[j] / (p.mass_kg[i] + p.mass_kg[j]);
+    const double gamma = 0.5 * s.model.damping_n_per_sqrt_kg / std::sqrt(mu), w2 = s.model.k_n / mu;
     const OscillatorPath path = oscillator_path(w2, gamma, v0, d);
-    if (!(path.x > 0.0) || !(g.x > path.x)) return;
+    if (!(path.x > 0.0) || !(x > path.x)) return;
     s.entry_s[k] = d;
-    s.entry_shift_m[k] = g.x - path.x;
+    s.entry_shift_m[k] = x - path.x;
   });
   // Move each such pair apart along its normal, about its centre of mass, in pair order
   // (the same for any thread count); the relative tangential velocity is scaled by
