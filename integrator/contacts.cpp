@@ -92,6 +92,13 @@ struct PairGeometry {
   double d = 0, x = 0, lp = 0, ln = 0, mu = 0, sqrt_mu = 0, u_n = 0;
 };
 
+// The normal part of a pair's geometry, all the frictionless trapezoid passes need: the
+// unit normal p -> n, the overlap, the normal rate at the half step and the reduced mass.
+struct NormalGeometry {
+  Vec3 nhat;
+  double x = 0, u_n = 0, mu = 0;
+};
+
 inline PairGeometry pair_geometry(const PairInput& in) {
   PairGeometry g;
   const Vec3 rho = in.xn - in.xp;
@@ -751,6 +758,29 @@ inline double twisting_moment_trapezoid(const ContactModel& m, const FrictionCon
   return moment;
 }
 
+// Pass 2's normal part: the impulse over the kick interval (sec. 5.4) from the rate after the
+// kick predicted with every non-dashpot force, u^- + h (du/dt)_springs = 2 u_n_pred - u^-
+// (u_n_pred: the normal rate at the force time from the predicted velocities). Returns false
+// when the pair was ended ahead at the last step and is on its way out (no force).
+inline bool trapezoid_normal(const ContactModel& m, const PairGeometry& g, double u_n_pred, double h,
+                             double kappa, bool accounted, double since_entry, bool on_path,
+                             NormalImpulse& ni, PairResult& out, bool& ahead, PairEnergy& energy) {
+  ahead = false;
+  energy = PairEnergy{};
+  energy.elastic = 0.5 * m.k_n * g.x * g.x;
+  if (accounted && g.u_n > 0.0 && g.x <= h * g.u_n) {
+    out.force.setZero();
+    return false;
+  }
+  const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
+  ni = normal_impulse(m.k_n, c_n, g, 2.0 * u_n_pred - g.u_n, h, kappa, since_entry, on_path);
+  // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
+  ahead = ni.accounted_ahead;
+  energy.d_n = ni.dissipated_J;
+  out.force = (ni.f_spring + ni.f_damp) * g.nhat;
+  return true;
+}
+
 // Pass 2: the dashpots from the rates at the force time predicted with every
 // non-dashpot force (`pred`: v_half + h/2 a_springs, w_half + h/2 alpha_springs), the
 // sliders (a binding cap sets the stored spring to the cap along the force: it never
@@ -762,31 +792,20 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
                                bool& sliding, bool& ahead, PairEnergy& energy, double since_entry,
                                bool on_path) {
   sliding = false;
-  ahead = false;
   out.torque_p.setZero();
   out.torque_n.setZero();
-  energy = PairEnergy{};
-  energy.elastic = 0.5 * m.k_n * g.x * g.x;
-  if (accounted && g.u_n > 0.0 && g.x <= h * g.u_n) {
-    release_ended_ahead(m, half, old, state, out, energy);
-    return;
-  }
   // The pass-1 geometry with the relative velocity at the predicted rates (eq. 1.3).
   PairGeometry gp = g;
   gp.u = (pred.vn - pred.vp) + g.ln * g.nhat.cross(pred.wn) + g.lp * g.nhat.cross(pred.wp);
   gp.u_n = gp.u.dot(g.nhat);
   gp.u_t = gp.u - gp.u_n * g.nhat;
-  // Normal: the impulse over the kick interval (sec. 5.4) from the rate after the kick
-  // predicted with every non-dashpot force, u^- + h (du/dt)_springs.
-  const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
-  const NormalImpulse ni =
-      normal_impulse(m.k_n, c_n, g, 2.0 * gp.u_n - g.u_n, h, half.kappa, since_entry, on_path);
-  // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
-  const double f_n = ni.f_spring + ni.f_damp;
-  ahead = ni.accounted_ahead;
-  energy.d_n = ni.dissipated_J;
-  out.force = f_n * g.nhat;
+  NormalImpulse ni;
+  if (!trapezoid_normal(m, g, gp.u_n, h, half.kappa, accounted, since_entry, on_path, ni, out, ahead, energy)) {
+    release_ended_ahead(m, half, old, state, out, energy);
+    return;
+  }
   if (m.frictionless()) return;
+  const double f_n = ni.f_spring + ni.f_damp;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
   const FrictionContext f{gp,         h,    half.kappa,          ni.phi, std::abs(f_n), ni.t_first,
@@ -840,6 +859,20 @@ struct StepArrays {
   double dt = 0;
 };
 
+// Per particle, what trapezoid pass 2 reads, packed so that a pair reads two records of
+// each array: the rate at the force time predicted with every non-dashpot force, v_half +
+// h/2 a (gravity, tides and the pass-1 springs), and the sum of sqrt(mu) over the
+// particle's contacts over its mass (for the network factor kappa); with friction also
+// the predicted spin w_half + h/2 alpha, the half-step spin, the mass and the radius.
+struct PredictedRate {
+  Vec3 v_pred;
+  double q_over_m = 0;
+};
+struct PredictedSpin {
+  Vec3 w_pred, w_half;
+  double mass_kg = 0, radius_m = 0;
+};
+
 // Energy the springs of contacts that ended since the last step held (dissipated).
 struct EndedSprings {
   double tangential_J = 0, rolling_J = 0, twisting_J = 0;
@@ -881,14 +914,16 @@ struct ContactSolver::Impl {
   std::vector<double> overlap_fraction;
   std::vector<PairEnergy> energy;   // per pair (SSDEM.md sec. 8)
   std::vector<std::uint8_t> prev_matched;  // per previous contact: found again this step
-  std::vector<double> sqrt_mu_sum;  // per particle: sum of sqrt(mu) over its contacts (kappa)
+  std::vector<double> since_entry;  // per pair (trapezoid): time since a contact began on the drift, else 0
   std::vector<std::uint8_t> flags;  // bit 0 sliding, bit 1 p is the pair's second index
   // Per particle: its pairs as first index (contiguous in the sorted list) and as second.
   std::vector<std::uint32_t> first_start, second_start, second_fill, second_pairs;
 
-  std::vector<double> kappa;                    // per pair (trapezoid)
-  std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2)
-  std::vector<Vec3> acc_springs, ang_acc_springs;  // per particle (trapezoid pass 1)
+  std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2), with friction
+  std::vector<NormalGeometry> normal_geometry;  // the same without friction
+  std::vector<double> pair_sqrt_mu;             // per pair (trapezoid): sqrt(mu), for kappa
+  std::vector<PredictedRate> predicted_rate;    // per particle (trapezoid pass 1 -> pass 2)
+  std::vector<PredictedSpin> predicted_spin;    // the same, with friction
   // Trapezoid: id pairs (lower, higher) ended ahead of their exit at the last step, sorted.
   std::vector<std::pair<std::uint64_t, std::uint64_t>> ended_ahead;
   // prepare_step (SSDEM.md sec. 5.4): the pairs found there, for the add_forces that
@@ -900,8 +935,10 @@ struct ContactSolver::Impl {
   ContactHistory id_history() const;
   void bind_history(const ContactHistory& h, const Particles& p);
   void build_index(std::size_t n);
+  void sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t, double* q_sum = nullptr) const;
   void accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
                   std::span<Vec3> ang_acc) const;
+  void predict(const StepArrays& a, std::span<const Vec3> acc, std::span<const Vec3> ang_acc);
 
   // Parts of add_forces.
   EndedSprings match_history(const Particles& p);
@@ -910,9 +947,8 @@ struct ContactSolver::Impl {
   const PairState* old_state(std::size_t k) const;
   void store(std::size_t k, const PairResult& r, std::uint8_t pair_flags);
   void pkdgrav_pass(const StepArrays& a);
-  void network_factors(const Particles& p);
-  void trapezoid_spring_pass(const StepArrays& a, double& max_kappa);
-  void trapezoid_dashpot_pass(const StepArrays& a);
+  void trapezoid_spring_pass(const StepArrays& a);
+  void trapezoid_dashpot_pass(const StepArrays& a, double& max_kappa);
   void tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) const;
 };
 
@@ -937,41 +973,75 @@ void ContactSolver::Impl::build_index(std::size_t n) {
 
 }
 
-// Each particle sums its pair terms in the fixed order of build_index (independent of
-// the thread count) and adds force/m and torque/I to acc and ang_acc.
+// Particle i's sum of its pair terms in the fixed order of build_index (independent of
+// the thread count): p of a pair gets +force and torque_p; n gets -force and torque_n.
+void ContactSolver::Impl::sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t,
+                                         double* q_sum) const {
+  f.setZero();
+  t.setZero();
+  double q = 0.0;
+  for (std::uint32_t k = first_start[i]; k < first_start[i + 1]; ++k) {
+    const bool i_is_p = !(flags[k] & 2);
+    if (i_is_p) f += force[k]; else f -= force[k];
+    if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
+    if (q_sum) q += pair_sqrt_mu[k];
+  }
+  for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
+    const std::uint32_t k = second_pairs[s];
+    const bool i_is_p = (flags[k] & 2) != 0;
+    if (i_is_p) f += force[k]; else f -= force[k];
+    if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
+    if (q_sum) q += pair_sqrt_mu[k];
+  }
+  if (q_sum) *q_sum = q;
+}
+
+// Adds force/m and torque/I of every particle's contacts to acc and ang_acc.
 void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
                                      std::span<Vec3> ang_acc) const {
-  const std::size_t n = p.size();
-  const std::int64_t n_i = static_cast<std::int64_t>(n);
+  const std::int64_t n_i = static_cast<std::int64_t>(p.size());
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
 #endif
   for (std::int64_t ii = 0; ii < n_i; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    // Particle p of a pair gets +force and torque_p; n gets -force and torque_n.
-    for (std::uint32_t k = first_start[i]; k < first_start[i + 1]; ++k) {
-      const bool i_is_p = !(flags[k] & 2);
-      if (i_is_p) f += force[k]; else f -= force[k];
-      if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
-    }
-    for (std::uint32_t q = second_start[i]; q < second_start[i + 1]; ++q) {
-      const std::uint32_t k = second_pairs[q];
-      const bool i_is_p = (flags[k] & 2) != 0;
-      if (i_is_p) f += force[k]; else f -= force[k];
-      if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
-    }
-    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1])
-      continue;
+    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1]) continue;
+    Vec3 f, t;
+    sum_pair_terms(i, friction, f, t);
     acc[i] += f / p.mass_kg[i];
-    if (friction) {
-      const double inertia = sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
-      ang_acc[i] += t / inertia;
-    }
+    if (friction) ang_acc[i] += t / sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
   }
-
 }
 
+// Trapezoid, after pass 1: each particle's predicted rates (PredictedRate, PredictedSpin)
+// from the pass-1 springs and the incoming acc and ang_acc (gravity and tides), for the
+// particles in contact.
+void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc,
+                                  std::span<const Vec3> ang_acc) {
+  const Particles& p = a.p;
+  const bool friction = !model.frictionless();
+  const double half_h = 0.5 * a.dt;
+  predicted_rate.resize(p.size());
+  if (friction) predicted_spin.resize(p.size());
+  const std::int64_t n_i = static_cast<std::int64_t>(p.size());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
+#endif
+  for (std::int64_t ii = 0; ii < n_i; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1]) continue;
+    Vec3 f, t;
+    double q_sum = 0.0;
+    sum_pair_terms(i, friction, f, t, &q_sum);
+    const double m = p.mass_kg[i];
+    predicted_rate[i] = PredictedRate{a.v_pred[i] + half_h * (acc[i] + f / m), q_sum / m};
+    if (friction) {
+      const double r = p.radius_m[i];
+      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[i] + t / sphere_inertia_kg_m2(m, r)),
+                                        a.w_half[i], m, r};
+    }
+  }
+}
 
 void ContactSolver::prepare_step(Particles& p, double dt) {
   Impl& s = *impl_;
@@ -1239,22 +1309,54 @@ void ContactSolver::Impl::pkdgrav_pass(const StepArrays& a) {
   });
 }
 
-// Trapezoid scheme (SSDEM.md sec. 5.3): per particle the sum of sqrt(mu) over its contacts,
-// for each contact's network factor kappa = sqrt(mu) (q_i/m_i + q_j/m_j), the row-sum
-// (Gershgorin) bound of the contact-space stiffness, 1 for an isolated pair.
-void ContactSolver::Impl::network_factors(const Particles& p) {
-  sqrt_mu_sum.assign(p.size(), 0.0);
-  for (const auto& [i, j] : pairs) {
-    const double r = std::sqrt(p.mass_kg[i] * p.mass_kg[j] / (p.mass_kg[i] + p.mass_kg[j]));
-    sqrt_mu_sum[i] += r;
-    sqrt_mu_sum[j] += r;
+// Trapezoid pass 1: the springs (increments from the half-step velocities), the geometry
+// pass 2 reuses, and the time since each contact begun on the drift began.
+void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a) {
+  const std::size_t n_pairs = pairs.size();
+  since_entry.resize(n_pairs);
+  pair_sqrt_mu.resize(n_pairs);
+  const Particles& p = a.p;
+  if (model.frictionless()) {  // the normal spring only: no spins, no stored springs
+    normal_geometry.resize(n_pairs);
+    for_each_index(n_pairs, [&](std::size_t k) {
+      const auto [i, j] = pairs[k];
+      const bool flip = p.id[i] > p.id[j];
+      const std::uint32_t u = flip ? j : i, v = flip ? i : j;
+      const Vec3 rho = p.position_m[v] - p.position_m[u], v_rel = a.v_pred[v] - a.v_pred[u];
+      const double sp = p.radius_m[u], sn = p.radius_m[v], d = rho.norm();
+      NormalGeometry& g = normal_geometry[k];
+      g.nhat = rho * (1.0 / d);
+      g.x = sp + sn - d;
+      g.u_n = v_rel.dot(g.nhat);
+      g.mu = p.mass_kg[u] * p.mass_kg[v] / (p.mass_kg[u] + p.mass_kg[v]);
+      pair_sqrt_mu[k] = std::sqrt(g.mu);
+      overlap_fraction[k] = g.x / std::min(sp, sn);
+      force[k] = (-model.k_n * g.x) * g.nhat;
+      flags[k] = flip ? 2 : 0;
+      // entry_s > 0: moved onto the oscillator's path at that age (prepare_step).
+      since_entry[k] = entry_s[k] > 0.0 ? entry_s[k] : time_since_entry(rho, v_rel, sp + sn, a.dt);
+    });
+    return;
   }
-  kappa.resize(pairs.size());
-  geometry.resize(pairs.size());
+  geometry.resize(n_pairs);
+  for_each_index(n_pairs, [&](std::size_t k) {
+    bool flip = false;
+    const PairInput in = pair_input(a, k, flip);
+    PairResult result;
+    overlap_fraction[k] =
+        trapezoid_springs(model, in, a.dt, old_state(k), state[k], result, geometry[k], entry_s[k]);
+    pair_sqrt_mu[k] = geometry[k].sqrt_mu;
+    since_entry[k] = entry_s[k] > 0.0 ? entry_s[k] : time_since_entry(in, a.dt);
+    store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
+  });
 }
 
-// Trapezoid pass 1: the springs (increments from the half-step velocities) and kappa.
-void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max_kappa) {
+// Trapezoid pass 2: the network factors (SSDEM.md sec. 5.3: kappa = sqrt(mu) (q_i/m_i +
+// q_j/m_j), q the particle's sum of sqrt(mu) over its contacts, the row-sum (Gershgorin)
+// bound of the contact-space stiffness, 1 for an isolated pair); the dashpots at the rates
+// predicted with the pass-1 springs (predict), sliders, entry/exit weights; then
+// the pairs ended ahead of their exit. Without friction only the normal rate is predicted.
+void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& max_kappa) {
   const bool friction = !model.frictionless();
   const Particles& p = a.p;
   const std::int64_t n_pairs_i = static_cast<std::int64_t>(pairs.size());
@@ -1264,51 +1366,51 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a, double& max
 #endif
   for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
-    bool flip = false;
-    const PairInput in = pair_input(a, k, flip);
-    PairState dummy;
-    PairResult result;
-    overlap_fraction[k] =
-        trapezoid_springs(model, in, a.dt, old_state(k), friction ? state[k] : dummy, result, geometry[k],
-                          entry_s[k]);
     const auto [i, j] = pairs[k];
-    kappa[k] = std::max(1.0, geometry[k].sqrt_mu * (sqrt_mu_sum[i] / p.mass_kg[i] + sqrt_mu_sum[j] / p.mass_kg[j]));
-    max_k = std::max(max_k, kappa[k]);
-    store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
-  }
-  max_kappa = max_k;
-}
-
-// Trapezoid pass 2: dashpots at the rates predicted with the pass-1 accelerations
-// (acc_springs), sliders, entry/exit weights; then the pairs ended ahead of their exit.
-void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a) {
-  const bool friction = !model.frictionless();
-  const Particles& p = a.p;
-  const double half_h = 0.5 * a.dt;
-  for_each_index(pairs.size(), [&](std::size_t k) {
-    bool flip = false;
-    PairInput half = pair_input(a, k, flip);
-    half.kappa = kappa[k];
-    const auto [i, j] = pairs[k];
+    const bool flip = (flags[k] & 2) != 0;
     const std::uint32_t u = flip ? j : i, v = flip ? i : j;
-    PairInput pred = half;
-    pred.vp += half_h * acc_springs[u];
-    pred.vn += half_h * acc_springs[v];
-    pred.wp += half_h * ang_acc_springs[u];
-    pred.wn += half_h * ang_acc_springs[v];
-    PairState dummy;
-    PairResult result;
-    bool sliding = false, ahead = false;
+    const PredictedRate &rp = predicted_rate[u], &rn = predicted_rate[v];
+    const double kappa = std::max(1.0, pair_sqrt_mu[k] * (rp.q_over_m + rn.q_over_m));
+    max_k = std::max(max_k, kappa);
     const bool accounted =
         !ended_ahead.empty() &&
         std::binary_search(ended_ahead.begin(), ended_ahead.end(),
                            std::pair(std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])));
     const bool on_path = entry_s[k] > 0.0;  // moved onto the oscillator's path (prepare_step)
-    trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k),
-                       friction ? state[k] : dummy, result, sliding, ahead, energy[k],
-                       on_path ? entry_s[k] : time_since_entry(half, a.dt), on_path);
+    PairResult result;
+    bool sliding = false, ahead = false;
+    if (!friction) {
+      const NormalGeometry& ng = normal_geometry[k];
+      PairGeometry g;
+      g.nhat = ng.nhat;
+      g.x = ng.x;
+      g.u_n = ng.u_n;
+      g.mu = ng.mu;
+      g.sqrt_mu = pair_sqrt_mu[k];
+      NormalImpulse ni;
+      trapezoid_normal(model, g, (rn.v_pred - rp.v_pred).dot(g.nhat), a.dt, kappa, accounted, since_entry[k],
+                       on_path, ni, result, ahead, energy[k]);
+    } else {
+      // What trapezoid_dashpots reads of the half-step and predicted rates.
+      const PredictedSpin &sp = predicted_spin[u], &sn = predicted_spin[v];
+      PairInput half, pred;
+      half.wp = sp.w_half;
+      half.wn = sn.w_half;
+      half.sp = sp.radius_m;
+      half.sn = sn.radius_m;
+      half.mp = sp.mass_kg;
+      half.mn = sn.mass_kg;
+      half.kappa = kappa;
+      pred.vp = rp.v_pred;
+      pred.vn = rn.v_pred;
+      pred.wp = sp.w_pred;
+      pred.wn = sn.w_pred;
+      trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k), state[k], result, sliding,
+                         ahead, energy[k], since_entry[k], on_path);
+    }
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));
-  });
+  }
+  max_kappa = max_k;
   ended_ahead.clear();
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (flags[k] & 4) {
@@ -1388,13 +1490,10 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   if (s.model.scheme == ContactScheme::pkdgrav) {
     s.pkdgrav_pass(arrays);
   } else {
-    s.network_factors(p);
-    s.trapezoid_spring_pass(arrays, max_kappa);
-    // Accelerations from every non-dashpot force (the incoming acc holds gravity and tides).
-    s.acc_springs.assign(acc.begin(), acc.end());
-    s.ang_acc_springs.assign(ang_acc.begin(), ang_acc.end());
-    s.accumulate(p, friction, s.acc_springs, s.ang_acc_springs);
-    s.trapezoid_dashpot_pass(arrays);
+    s.trapezoid_spring_pass(arrays);
+    // The rates predicted with every non-dashpot force (the incoming acc holds gravity and tides).
+    s.predict(arrays, acc, ang_acc);
+    s.trapezoid_dashpot_pass(arrays, max_kappa);
   }
   stats = ContactStepStats{};
   stats.n_contacts = s.pairs.size();

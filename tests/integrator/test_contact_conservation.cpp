@@ -296,24 +296,30 @@ TEST(ContactRestart, HistoryIsKeyedByIdNotIndex) {
   EXPECT_LT(worst, 1e-9 * scale);  // summation order differs: round-off grows, stays tiny
 }
 
-// Forces bit-identical for 1 and 2 threads (parallel paths on: N above the thresholds).
+// Forces bit-identical for 1 and 2 threads (parallel paths on: N above the thresholds),
+// with friction and without (the trapezoid scheme's frictionless passes are their own code).
 TEST(ContactThreads, ForcesBitIdenticalForOneAndTwoThreads) {
 #ifdef _OPENMP
-  const ContactModel model = all_friction_model();
   const Particles p = lattice_clump(17, 1.0, 0.03, 0.02, 0.05, 13, 0.2);
-  auto run = [&](int threads) {
-    omp_set_num_threads(threads);
-    KdkLoop loop(p, model, lattice_step(model, 0.8));
-    loop.initial_forces();
-    for (int s = 0; s < 5; ++s) loop.advance();
-    return std::pair(loop.acc, loop.ang_acc);
-  };
-  const int saved = omp_get_max_threads();
-  const auto one = run(1);
-  const auto two = run(2);
-  omp_set_num_threads(saved);
-  EXPECT_EQ(one.first, two.first);
-  EXPECT_EQ(one.second, two.second);
+  ContactModel frictionless = all_friction_model();
+  frictionless.mu_s = frictionless.mu_r = frictionless.mu_t = 0.0;
+  ASSERT_TRUE(frictionless.frictionless());
+  for (const ContactModel& model : {all_friction_model(), frictionless}) {
+    auto run = [&](int threads) {
+      omp_set_num_threads(threads);
+      KdkLoop loop(p, model, lattice_step(model, 0.8));
+      loop.initial_forces();
+      for (int s = 0; s < 5; ++s) loop.advance();
+      EXPECT_GT(loop.stats.n_contacts, 2048u);  // above kParallelMinItems: the threaded paths
+      return std::pair(loop.acc, loop.ang_acc);
+    };
+    const int saved = omp_get_max_threads();
+    const auto one = run(1);
+    const auto two = run(2);
+    omp_set_num_threads(saved);
+    EXPECT_EQ(one.first, two.first) << "frictionless " << model.frictionless();
+    EXPECT_EQ(one.second, two.second) << "frictionless " << model.frictionless();
+  }
 #else
   GTEST_SKIP() << "built without OpenMP";
 #endif
