@@ -66,12 +66,21 @@ inline Vec3 rotate(const Vec3& v, const Vec3& a, double c, double s) {
 }
 
 // cos and sin; below 1e-3 rad (every step of a resolved contact) by their Taylor
-// series, whose first omitted terms are < 1e-24: exact in double precision.
+// series, whose first omitted terms are < 1e-24: exact in double precision. kPkdgravBits:
+// the series as the pkdgrav scheme has always evaluated it (by divisions, kept bit for
+// bit); else by multiplications with the reciprocals (the trapezoid scheme: round-off apart
+// the same, and a division costs several multiplications).
+template <bool kPkdgravBits>
 inline void small_angle_cos_sin(double a, double& c, double& s) {
   if (std::abs(a) < 1e-3) {
     const double a2 = a * a;
-    s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0));
-    c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0));
+    if constexpr (kPkdgravBits) {
+      s = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0));
+      c = 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0));
+    } else {
+      s = a * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * (1.0 / 20.0)));
+      c = 1.0 - a2 * 0.5 * (1.0 - a2 * (1.0 / 12.0) * (1.0 - a2 * (1.0 / 30.0)));
+    }
   } else {
     c = std::cos(a);
     s = std::sin(a);
@@ -84,6 +93,8 @@ struct PairInput {
   // Network factor of this contact (trapezoid scheme; SSDEM.md sec. 5.3): the row sum
   // bound kappa >= 1 of the contact-space stiffness; 1 for an isolated pair.
   double kappa = 1.0;
+  // Inverse moments of inertia 1/I_p and 1/I_n (trapezoid pass 2: from predict).
+  double inv_ip = 0, inv_in = 0;
 };
 
 // Geometry and relative velocity of one pair (SSDEM.md sec. 1).
@@ -130,18 +141,20 @@ inline double normal_force_pkdgrav(const ContactModel& m, const PairGeometry& g)
 }
 
 // Carries the stored springs with the contact frame (SSDEM.md sec. 3): twist about the
-// mid-step normal by the mean half-step spin, then the rotation n_old -> n.
+// mid-step normal by the mean half-step spin, then the rotation n_old -> n. kPkdgravBits as
+// for small_angle_cos_sin (the unit axes by division, or by one reciprocal).
+template <bool kPkdgravBits>
 inline void transport_springs(const PairState& old, const PairInput& in, const Vec3& nhat,
                               double h, Vec3& shear, Vec3& roll) {
   const Vec3& n_old = old.normal_prev;
   Vec3 axis = n_old + nhat;
   const double axis_norm = axis.norm();
   if (axis_norm > 0.0) {
-    axis /= axis_norm;
+    if constexpr (kPkdgravBits) axis /= axis_norm; else axis *= 1.0 / axis_norm;
     const double angle = h * 0.5 * (in.whp + in.whn).dot(axis);
     if (angle != 0.0) {
       double c, s;
-      small_angle_cos_sin(angle, c, s);
+      small_angle_cos_sin<kPkdgravBits>(angle, c, s);
       shear = rotate(shear, axis, c, s);
       roll = rotate(roll, axis, c, s);
     }
@@ -149,7 +162,7 @@ inline void transport_springs(const PairState& old, const PairInput& in, const V
   Vec3 tilt = n_old.cross(nhat);
   const double sin_tilt = tilt.norm();
   if (sin_tilt > 0.0) {
-    tilt /= sin_tilt;
+    if constexpr (kPkdgravBits) tilt /= sin_tilt; else tilt *= 1.0 / sin_tilt;
     const double cos_tilt = n_old.dot(nhat);
     shear = rotate(shear, tilt, cos_tilt, sin_tilt);
     roll = rotate(roll, tilt, cos_tilt, sin_tilt);
@@ -295,7 +308,7 @@ inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, doubl
     shear = old->shear;
     roll = old->roll;
     twist = old->twist;
-    transport_springs(*old, in, g.nhat, h, shear, roll);
+    transport_springs<true>(*old, in, g.nhat, h, shear, roll);
   }
   state.normal_prev = g.nhat;
   if (m.mu_s > 0.0) {
@@ -344,11 +357,6 @@ inline Vec3 onto_tangent_plane(const Vec3& v, const Vec3& n) {
 // An isolated pair (kappa = 1) then follows the central-difference recurrence.
 inline double dashpot_gain(double c, double w, double h, double kappa) {
   return c / (1.0 + 0.5 * kappa * h * c * w);
-}
-
-// Mean lever-arm inertia terms of a pair (SSDEM.md sec. 7): 1/I_p + 1/I_n.
-inline double inverse_inertia_sum(const PairInput& in) {
-  return 1.0 / sphere_inertia_kg_m2(in.mp, in.sp) + 1.0 / sphere_inertia_kg_m2(in.mn, in.sn);
 }
 
 // The time since the contact began on the last drift, 0 when the pair already overlapped
@@ -417,7 +425,7 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
     shear = old->shear;
     roll = old->roll;
     twist = old->twist;
-    transport_springs(*old, in, g.nhat, h, shear, roll);
+    transport_springs<false>(*old, in, g.nhat, h, shear, roll);
     // S.n = 0 and Theta_r.n = 0 to round-off (the rotations keep it only to second order).
     shear = onto_tangent_plane(shear, g.nhat);
     roll = onto_tangent_plane(roll, g.nhat);
@@ -810,12 +818,11 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   // at x = 0); a binding cap is mu N itself, already continuous.
   const FrictionContext f{gp,         h,    half.kappa,          ni.phi, std::abs(f_n), ni.t_first,
                           ni.t_last,  &g,   half.wn - half.wp,   on_path};
-  const double inv_i = inverse_inertia_sum(half);
+  const double inv_i = half.inv_ip + half.inv_in;
   OwnKick own;
   own.springs = state;
   own.w_r = inv_i;
-  own.w_t = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(half.mp, half.sp) +
-            g.ln * g.ln / sphere_inertia_kg_m2(half.mn, half.sn);
+  own.w_t = 1.0 / g.mu + g.lp * g.lp * half.inv_ip + g.ln * g.ln * half.inv_in;
   const double lever = m.beta * (half.sp * half.sn / (half.sp + half.sn));
   if (m.mu_s > 0.0) {
     const Vec3 f_t = tangential_force_trapezoid(m, f, own.w_t, state.shear, sliding);
@@ -863,14 +870,14 @@ struct StepArrays {
 // each array: the rate at the force time predicted with every non-dashpot force, v_half +
 // h/2 a (gravity, tides and the pass-1 springs), and the sum of sqrt(mu) over the
 // particle's contacts over its mass (for the network factor kappa); with friction also
-// the predicted spin w_half + h/2 alpha, the half-step spin, the mass and the radius.
+// the predicted spin w_half + h/2 alpha, the half-step spin, 1/I and the radius.
 struct PredictedRate {
   Vec3 v_pred;
   double q_over_m = 0;
 };
 struct PredictedSpin {
   Vec3 w_pred, w_half;
-  double mass_kg = 0, radius_m = 0;
+  double inv_inertia = 0, radius_m = 0;  // 1/I, kg^-1 m^-2
 };
 
 // Energy the springs of contacts that ended since the last step held (dissipated).
@@ -1036,9 +1043,9 @@ void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc
     const double m = p.mass_kg[i];
     predicted_rate[i] = PredictedRate{a.v_pred[i] + half_h * (acc[i] + f / m), q_sum / m};
     if (friction) {
-      const double r = p.radius_m[i];
-      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[i] + t / sphere_inertia_kg_m2(m, r)),
-                                        a.w_half[i], m, r};
+      const double r = p.radius_m[i], inv_inertia = 1.0 / sphere_inertia_kg_m2(m, r);
+      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[i] + t * inv_inertia), a.w_half[i],
+                                        inv_inertia, r};
     }
   }
 }
@@ -1398,8 +1405,8 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       half.wn = sn.w_half;
       half.sp = sp.radius_m;
       half.sn = sn.radius_m;
-      half.mp = sp.mass_kg;
-      half.mn = sn.mass_kg;
+      half.inv_ip = sp.inv_inertia;
+      half.inv_in = sn.inv_inertia;
       half.kappa = kappa;
       pred.vp = rp.v_pred;
       pred.vn = rn.v_pred;
