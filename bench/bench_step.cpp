@@ -13,6 +13,8 @@
 //                   [--every K]...   (multi-rate: gravity every K steps, [gravity] every_steps)
 //                   [--scheme trapezoid|pkdgrav]...  (contact scheme, default the scene's;
 //                   both: the same states, step and particles, for the cost per step of each)
+//                   [--mu MU]   (mu_s = mu_r = mu_t = MU: the paper's Suite 2 has 0.5 on all three;
+//                   default the scene's, frictionless in data/scenes/paper.toml)
 // The contact search is the Verlet list (integrator/contact_search.hpp), amortised over
 // the timed steps; "fresh" is one fresh cell-grid search at the final positions, timed
 // in the same run (the search of every step before the list, the baseline).
@@ -99,7 +101,7 @@ struct Options {
   std::string scene_path = "data/scenes/paper.toml";
   long long n_override = -1;
   int steps = 5;
-  double theta = -1.0, fmm_theta = -1.0;
+  double theta = -1.0, fmm_theta = -1.0, mu = -1.0;
   std::vector<std::string> states, methods, schemes;
   std::vector<int> threads, everys;
 };
@@ -120,6 +122,7 @@ Options parse_options(int argc, char** argv) {
     else if (arg == "--threads") o.threads.push_back(std::atoi(next()));
     else if (arg == "--every") o.everys.push_back(std::atoi(next()));
     else if (arg == "--scheme") o.schemes.push_back(next());
+    else if (arg == "--mu") o.mu = std::atof(next());
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
       std::exit(2);
@@ -236,6 +239,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_step: %s needs [cloud], [gravity] and [contacts]\n", o.scene_path.c_str());
     return 1;
   }
+  if (o.mu >= 0.0) scene.contacts->mu_s = scene.contacts->mu_r = scene.contacts->mu_t = o.mu;
   cairn::CloudParams cloud = *scene.cloud;
   if (o.n_override > 0) cloud.n_particles = static_cast<std::uint64_t>(o.n_override);
   const cairn::CloudSetup setup = cairn::make_cloud(cloud, scene.run.seed, cairn::units::G_SI);
@@ -245,8 +249,10 @@ int main(int argc, char** argv) {
   const std::string tmp_dir = (std::filesystem::temp_directory_path() / "cairn_bench_step").string();
   std::filesystem::create_directories(tmp_dir);
 
-  std::printf("# bench_step: scene=%s N=%zu steps=%d (after one warm-up step) tree theta=%.2f fmm theta=%.2f\n",
-              o.scene_path.c_str(), setup.particles.size(), o.steps, tree_theta, fmm_th);
+  std::printf("# bench_step: scene=%s N=%zu steps=%d (after one warm-up step) tree theta=%.2f fmm theta=%.2f "
+              "mu_s=%g mu_r=%g mu_t=%g\n",
+              o.scene_path.c_str(), setup.particles.size(), o.steps, tree_theta, fmm_th, scene.contacts->mu_s,
+              scene.contacts->mu_r, scene.contacts->mu_t);
   std::printf("# seconds per step; output = one snapshot / output interval + one diagnostics row / "
               "diagnostics interval; cpu = process CPU time (all threads)\n");
   std::printf("%-9s %-5s %-9s %3s %3s %9s %9s %8s %8s %8s %8s %8s %8s %9s %8s %8s\n", "state", "grav", "scheme", "k", "thr", "wall_s",

@@ -190,7 +190,10 @@ ContactModel make_contact_model(const ContactParams& params, const Particles& pa
 }
 
 double steps_for_peak_overlap_within_one_percent(double eps_n) {
-  return eps_n >= 0.05 ? 10.0 : 14.0;
+  if (eps_n >= 0.2) return 5.0;
+  if (eps_n >= 0.1) return 6.0;
+  if (eps_n >= 0.05) return 7.0;
+  return eps_n >= 0.01 ? 8.0 : 9.0;
 }
 
 double choose_timestep_s(const ContactParams& params, const ContactModel& model,

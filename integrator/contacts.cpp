@@ -490,35 +490,84 @@ struct NormalImpulse {
   double dissipated_J = 0;       // f_damp h (u^- + u^+) / 2: the dashpot's work in the kick
   bool accounted_ahead = false;  // the impulse until the exit includes the next step's
 };
-// The amplitude corrector's factor c (SSDEM.md sec. 5.4, 4.): entered at a force time at
-// speed v0, the scheme's first drift has u^+ = v0 / (1 + g) and its overlaps then follow
-// (1 + g) y_{n+2} - (2 - W^2) y_{n+1} + (1 - g) y_n = 0 from y_0 = 0 (g = gamma h, W =
-// omega_0 h); c scales the rate so that their peak is the oscillator's, (v0 / omega_0)
-// e^{-gamma t*}. Closed forms through the roots z of (1 + g) z^2 - (2 - W^2) z + (1 - g):
-// complex z = rho e^{+-i theta}, peak at s* = atan2(theta, -ln rho) / theta; real z_1 > z_2,
-// at s* = ln(ln z_2 / ln z_1) / ln(z_1 / z_2); double, at s* = -1 / ln z. At g = 0 it is
-// cos(theta / 2) = sqrt(1 - W^2 / 4). Lengths in units of v0 / omega_0 (h v0 = W).
-inline double amplitude_factor(double g, double w) {
-  if (g <= 0.0) return std::sqrt(1.0 - 0.25 * w * w);
+// The interior overlaps of a contact follow (1 + g) y_{n+2} - (2 - W^2) y_{n+1} + (1 - g) y_n
+// = 0 (g = gamma h, W = omega_0 h; SSDEM.md sec. 5.2), continued to real s through the
+// roots z of (1 + g) z^2 - (2 - W^2) z + (1 - g). RecurrencePeak: the first maximum over s > 0
+// of the solution through y_0, y_1, and its derivative in y_1 (by the envelope theorem the
+// solution through 0, 1 at s*). Closed forms: complex z = rho e^{+-i theta}, y(s) = rho^s R
+// sin(theta s + phi) / sin(theta) with R cos(phi) = y_1 / rho - y_0 cos(theta), R sin(phi) =
+// y_0 sin(theta), maximal at theta s* + phi = atan2(theta, -ln rho); real z_1 > z_2, y(s) =
+// A z_1^s + B z_2^s, maximal at (z_1 / z_2)^s* = -B ln z_2 / (A ln z_1); double z, y(s) =
+// (y_0 + (y_1 / z - y_0) s) z^s, at s* = -1 / ln z - y_0 / (y_1 / z - y_0).
+struct RecurrencePeak {
+  double peak = 0, d_peak_d_y1 = 0;
+};
+inline bool recurrence_peak(double g, double w, double y0, double y1, RecurrencePeak& out) {
   const double a = 1.0 + g, b = 2.0 - w * w, c = 1.0 - g;
-  const double y1 = w / a;  // the first sample, h u^+
   const double disc = b * b - 4.0 * a * c;
-  double peak = 0.0;
-  if (disc < 0.0) {
+  double s = 0.0;
+  if (disc < 0.0 || g <= 0.0) {
     const double rho = std::sqrt(c / a), theta = std::acos(std::clamp(b / (2.0 * std::sqrt(a * c)), -1.0, 1.0));
-    const double sigma = std::log(rho), s = std::atan2(theta, -sigma) / theta;
-    peak = y1 * std::exp(sigma * (s - 1.0)) * std::sin(theta * s) / std::sin(theta);
+    const double sigma = std::log(rho), sin_theta = std::sin(theta);
+    const double ra = y1 / rho - y0 * std::cos(theta), rb = y0 * sin_theta;
+    const double psi = std::atan2(theta, -sigma), phi = std::atan2(rb, ra);
+    s = (psi - phi) / theta;
+    out.peak = std::exp(sigma * s) * std::hypot(ra, rb) * std::sin(psi) / sin_theta;
+    out.d_peak_d_y1 = std::exp(sigma * (s - 1.0)) * std::sin(theta * s) / sin_theta;
   } else if (disc > 1e-14 * b * b) {
     const double q = std::sqrt(disc), z1 = (b + q) / (2.0 * a), z2 = (b - q) / (2.0 * a);
-    const double s = std::log(std::log(z2) / std::log(z1)) / std::log(z1 / z2);
-    peak = y1 * (std::pow(z1, s) - std::pow(z2, s)) / (z1 - z2);
+    const double big = (y1 - y0 * z2) / (z1 - z2), small = (y0 * z1 - y1) / (z1 - z2);
+    const double ratio = -small * std::log(z2) / (big * std::log(z1));
+    if (!(big > 0.0) || !(ratio > 0.0)) return false;
+    s = std::log(ratio) / std::log(z1 / z2);
+    out.peak = big * std::pow(z1, s) + small * std::pow(z2, s);
+    out.d_peak_d_y1 = (std::pow(z1, s) - std::pow(z2, s)) / (z1 - z2);
   } else {
-    const double z = b / (2.0 * a), s = -1.0 / std::log(z);
-    peak = y1 * s * std::pow(z, s - 1.0);
+    const double z = b / (2.0 * a), slope = y1 / z - y0;
+    if (!(slope > 0.0)) return false;
+    s = -1.0 / std::log(z) - y0 / slope;
+    out.peak = (y0 + slope * s) * std::pow(z, s);
+    out.d_peak_d_y1 = s * std::pow(z, s - 1.0);
   }
+  return s > 0.0 && std::isfinite(out.peak) && out.d_peak_d_y1 > 0.0;
+}
+
+// The oscillator's peak overlap in units of v0 / omega_0: e^{-gamma t*} at the first
+// turning point t* (zeta = g / W <= 1; e^-1 at critical damping).
+inline double oscillator_peak(double g, double w) {
   const double zeta = std::min(g / w, 1.0), r = std::sqrt(1.0 - zeta * zeta);
-  const double x_peak = zeta < 1.0 ? std::exp(-zeta / r * std::atan2(r, zeta)) : std::exp(-1.0);
-  return x_peak / peak;
+  return zeta < 1.0 ? std::exp(-zeta / r * std::atan2(r, zeta)) : std::exp(-1.0);
+}
+
+// The amplitude corrector's factor c (SSDEM.md sec. 5.4, 4.): entered at a force time at
+// speed v0, the scheme's first drift has u^+ = v0 / (1 + g) and its overlaps then follow the
+// recurrence from y_0 = 0; c scales the rate so that their peak is the oscillator's. At
+// g = 0 it is cos(theta / 2) = sqrt(1 - W^2 / 4). Lengths in units of v0 / omega_0 (h v0 = W).
+inline double amplitude_factor(double g, double w) {
+  if (g <= 0.0) return std::sqrt(1.0 - 0.25 * w * w);
+  RecurrencePeak rp;
+  if (!recurrence_peak(g, w, 0.0, w / (1.0 + g), rp)) return 1.0;
+  return oscillator_peak(g, w) / rp.peak;
+}
+
+// The corrector's factor for a contact moved onto the oscillator's path (prepare_step): its
+// first sample is the path's overlap y0 (units of v0 / omega_0) and the kick gives the
+// rate u^+ = -un v0; c scales u^+ so that the recurrence through y0 and y0 + c W un peaks at
+// the oscillator's peak (Newton in y_1 from the force-time factor, to which it reduces at
+// y0 = 0). Falls back to the force-time factor where the path is already at its peak.
+inline double path_entry_factor(double g, double w, double y0, double un) {
+  const double c0 = amplitude_factor(g, w), target = oscillator_peak(g, w);
+  if (!(un > 0.0) || !(y0 > 0.0) || !(y0 < target)) return c0;
+  double y1 = y0 + c0 * w * un;
+  for (int it = 0; it < 8; ++it) {
+    RecurrencePeak rp;
+    if (!recurrence_peak(g, w, y0, y1, rp)) return c0;
+    const double miss = rp.peak - target;
+    y1 -= miss / rp.d_peak_d_y1;
+    if (std::abs(miss) < 1e-13 * target) break;
+  }
+  const double c = (y1 - y0) / (w * un);
+  return c > 0.5 && c < 1.5 ? c : c0;
 }
 
 // since_entry: the time since the contact began on the last drift (0 < since_entry <= h),
@@ -575,8 +624,18 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
     r.dissipated_J = f_cont * h * 0.5 * (u_half + u0 - (h / g.mu) * f_cont);
     r.f_spring = -k * (area_first + 0.5 * h * x) / h - g.mu * entry_kick / h;
     if (new_contact) {  // the corrector's entry: u^+ -> c_amp u^+
-      const double c_amp = c_amp_at_end();
       const double u_plus = u0 - b * f_cont;
+      double c_amp = c_amp_at_end();
+      const double w2h2 = k * h * h / g.mu;
+      if (on_path && w2h2 < 1.0 && u_half < 0.0) {
+        // The first sample is the path's overlap: the factor that gives the isolated pair
+        // (its own spring the only force, kappa = 1) the oscillator's peak, applied to the
+        // rate the other forces give too (as the force-time factor is).
+        const double v0 = -u_half, w0 = std::sqrt(w2h2) / h, b1 = h / g.mu;
+        const double u0_pair = u_half + (k / g.mu) * (area_first + 0.5 * h * x);
+        const double u_plus_pair = u0_pair - b1 * (c / h) * (0.5 * h * u0_pair - x) / (1.0 + 0.5 * c * b1);
+        c_amp = path_entry_factor(gamma_n * h, std::sqrt(w2h2), x * w0 / v0, -u_plus_pair / v0);
+      }
       r.f_spring += (g.mu / h) * (1.0 - c_amp) * u_plus;
       r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
     }

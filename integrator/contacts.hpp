@@ -76,8 +76,9 @@ double choose_timestep_s(const ContactParams& params, const ContactModel& model,
 // Steps per resolution time (collision_time_s / dt) from which the trapezoid scheme keeps
 // the peak overlap of a collision within 1 % of the oscillator's for this eps_n, measured
 // over every entry phase (SSDEM.md sec. 5.4, ContactStiffAccuracy.PeakOverlapWithinOne-
-// PercentAtTenSteps): 10 for eps_n >= 0.05, 14 below. A run with
-// fewer is told so at its start (the dt check's floor stays min_steps_per_collision).
+// PercentAtTenSteps): 5 for eps_n >= 0.2, 6 from 0.1, 7 from 0.05, 8 from 0.01, 9 below;
+// all below the dt check's default floor (min_steps_per_collision = 10). A run with fewer
+// is told so at its start.
 double steps_for_peak_overlap_within_one_percent(double eps_n);
 
 // Throws cairn::Error naming the first overlapping pair (by id, in (i, j)

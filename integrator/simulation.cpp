@@ -229,9 +229,8 @@ void announce_run(const RunState& state, const RunPlan& plan, std::ostream& log)
     std::ostringstream w;
     w << "warning: [contacts] eps_n = " << so.contacts->eps_n << " at tau/dt = " << std::setprecision(3) << steps;
     if (steps < needed)
-      log << w.str() << ": the peak overlap of a collision can exceed the oscillator's by more than 1 % (2.3 % at "
-             "eps_n = 0.01, 2.9 % at 0, at tau/dt = 10; "
-             "integrator/SSDEM.md sec. 5.4); tau/dt >= " << needed << " keeps it within 1 %\n";
+      log << w.str() << ": the peak overlap of a collision can exceed the oscillator's by more than 1 % "
+             "(integrator/SSDEM.md sec. 5.4); tau/dt >= " << needed << " keeps it within 1 %\n";
   }
 }
 

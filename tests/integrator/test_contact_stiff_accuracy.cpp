@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <vector>
+#include <algorithm>
 
 #include "contact_testing.hpp"
 #include "core/error.hpp"
@@ -22,7 +24,7 @@ namespace {
 
 struct Collision {
   double restitution = 0.0;  // separating normal speed after / approach speed
-  double max_overlap = 0.0;  // peak of the parabola through the three largest samples, m
+  double max_overlap = 0.0;  // peak of the cubic through four samples around the largest, m
   double tangential = 0.0;   // contact-point tangential velocity after / before
   bool separated = false;
 };
@@ -33,6 +35,45 @@ double contact_point_vt(const Particles& p) {
   const Vec3 u = p.velocity_m_s[1] - p.velocity_m_s[0] + p.radius_m[1] * n.cross(p.spin_rad_s[1]) +
                  p.radius_m[0] * n.cross(p.spin_rad_s[0]);
   return u.y();
+}
+
+// The largest value of the cubic through y[0..3] at s = 0, 1, 2, 3 over 0 <= s <= 3 (Newton's
+// forward differences; its derivative b + 2 c s + 3 d s^2 is zero at the interior extrema).
+double cubic_peak(const double* y) {
+  const double d1 = y[1] - y[0], d2 = y[2] - 2.0 * y[1] + y[0], d3 = y[3] - 3.0 * y[2] + 3.0 * y[1] - y[0];
+  const double b = d1 - 0.5 * d2 + d3 / 3.0, c = 0.5 * (d2 - d3), d = d3 / 6.0;
+  const auto p = [&](double s) { return y[0] + s * (b + s * (c + s * d)); };
+  double best = std::max(y[0], y[3]);
+  const auto consider = [&](double s) {
+    if (s > 0.0 && s < 3.0) best = std::max(best, p(s));
+  };
+  if (std::abs(d) < 1e-14 * (std::abs(b) + std::abs(c))) {
+    if (c != 0.0) consider(-b / (2.0 * c));
+  } else {
+    const double disc = c * c - 3.0 * b * d;
+    if (disc >= 0.0) {
+      consider((-c + std::sqrt(disc)) / (3.0 * d));
+      consider((-c - std::sqrt(disc)) / (3.0 * d));
+    }
+  }
+  return best;
+}
+
+// The peak overlap from the samples of one contact (overlaps > 0 at consecutive steps): the
+// cubic through the largest sample, its two neighbours and the next one on the side of the
+// larger neighbour, kept inside the contact. A cubic, not a parabola: through exact samples
+// of the critically damped overlap t e^-t at 10 steps per collision the parabola through
+// the three largest is off by up to 1.5 % (the curve is skewed about its peak), this cubic
+// by at most 0.3 % (measured over 16 entry phases).
+double sampled_peak(const std::vector<double>& x) {
+  if (x.empty()) return 0.0;
+  const std::size_t n = x.size();
+  const std::size_t top = static_cast<std::size_t>(std::max_element(x.begin(), x.end()) - x.begin());
+  if (n < 4) return x[top];
+  std::size_t first = top >= 1 ? top - 1 : 0;
+  if (top >= 2 && top + 1 < n && x[top - 1] > x[top + 1]) first = top - 2;
+  first = std::min(first, n - 4);
+  return cubic_peak(&x[first]);
 }
 
 // One collision of two spheres (masses m1, m2, radii r1, r2) at approach speed v0 with a
@@ -49,19 +90,13 @@ Collision collide(const ContactModel& model, double m1, double m2, double r1, do
   loop.initial_forces();
   Collision out;
   bool touched = false;
-  double x1 = 0.0, x2 = 0.0;  // the last two sampled overlaps
+  std::vector<double> overlaps;  // the samples of the contact
   const double tau = contact_time(mm.k_n, m1 * m2 / (m1 + m2), std::max(mm.eps_n, 1e-3));
   const int max_steps = static_cast<int>(20.0 * tau / h) + 100;
   for (int s = 0; s < max_steps; ++s) {
     loop.advance();
     const double gap = (loop.p.position_m[1] - loop.p.position_m[0]).norm() - (r1 + r2);
-    const double x = -gap;
-    if (x2 > x && x2 >= x1 && x2 > 0.0 && out.max_overlap == 0.0) {
-      const double curv = x1 - 2.0 * x2 + x;  // parabola through (x1, x2, x)
-      out.max_overlap = curv < 0.0 ? x2 - 0.125 * (x - x1) * (x - x1) / curv : x2;
-    }
-    x1 = x2;
-    x2 = x;
+    if (gap < 0.0) overlaps.push_back(-gap);
     touched = touched || loop.stats.n_contacts > 0;
     if (touched && loop.stats.n_contacts == 0 && gap > 0.0) {
       loop.advance();
@@ -69,6 +104,7 @@ Collision collide(const ContactModel& model, double m1, double m2, double r1, do
       break;
     }
   }
+  out.max_overlap = sampled_peak(overlaps);
   const Vec3 n = (loop.p.position_m[1] - loop.p.position_m[0]).normalized();
   out.restitution = (loop.p.velocity_m_s[1] - loop.p.velocity_m_s[0]).dot(n) / v0;
   if (vt != 0.0) out.tangential = contact_point_vt(loop.p) / vt0;
@@ -172,20 +208,20 @@ TEST(ContactStiffAccuracy, RestitutionWithinOnePercentUnequalAndOblique) {
   }
 }
 
-// Peak overlap (the parabola through the three largest samples) against the closed form,
-// every phase, at the steps the dt check accepts: h = tau_res / steps, with tau_res the
-// collision time at max(eps_n, e^-pi), the dt check's resolution time (SSDEM.md sec. 6).
-// Within 1 % at 10 steps for eps_n >= 0.05 (the damped amplitude corrector and the entry
-// moved onto the oscillator's path, SSDEM.md sec. 5.4), and from 14 steps for every eps_n
-// down to 0: the thresholds of steps_for_peak_overlap_within_one_percent. Below 0.05 at
-// 10 steps (measured 2026-12-15): 2.3 % at 0.01, 2.9 % at 0, of which the estimator itself
-// accounts for up to 1.0-1.3 % (the parabola through exact samples at the same times). With
-// the undamped corrector: 0.73 % at 0.2, 1.4 % at 0.1, 2.1 % at 0.05, 3.7 % at 0; before the
-// entry was moved onto the path: 0.97 %, 1.4 %, 3.4 % and 27 %.
+// Peak overlap (sampled_peak) against the closed form, every phase, at the steps the dt
+// check accepts: h = tau_res / steps, with tau_res the collision time at max(eps_n, e^-pi),
+// the dt check's resolution time (SSDEM.md sec. 6). Within 1 % at 10 steps for every eps_n
+// down to 0, and from the fewer steps steps_for_peak_overlap_within_one_percent names (the
+// amplitude corrector with the entry on the oscillator's path, SSDEM.md sec. 5.4 item 4).
+// Measured 2026-12-15 at 10 steps: 0.37 % at eps_n = 0, 0.19 % at 0.01, <= 0.08 % from 0.05;
+// at 9 steps 0.62 % at 0; at 5 steps 7.2 % at 0, 3.0 % at 0.1, <= 0.4 % from 0.2. Before the entry factor took the
+// path's first sample into account (the force-time factor for every phase): 1.7 % at 0 and
+// 1.4 % at 0.01 with this estimator (2.9 % and 2.3 % with the parabola); with the undamped
+// factor 3.7 % at 0; before the entry was moved onto the path 27 %.
 TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5, w0 = std::sqrt(k / mu);
-  for (double steps : {10.0, 14.0, 20.0})
-    for (double eps : {0.0, 0.01, 0.05, 0.1, 0.2, 0.5, 0.9, 1.0}) {
+  for (double steps : {5.0, 6.0, 7.0, 8.0, 9.0, 9.5, 9.9, 10.0, 14.0, 20.0})
+    for (double eps : {0.0, 0.01, 0.03, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.9, 1.0}) {
       const double h = contact_time(k, mu, std::max(eps, std::exp(-kPi))) / steps;
       // The oscillator's peak, x'' = -w0^2 x - 2 zeta w0 x' from x = 0, x' = v0: the
       // under-damped closed form, or v0 / (w0 e) at critical damping (eps_n = 0).
@@ -196,12 +232,13 @@ TEST(ContactStiffAccuracy, PeakOverlapWithinOnePercentAtTenSteps) {
             collide(simple_model(k, eps), m, m, r, r, v0, 0.0, h, (q + 0.5) / 16, ContactScheme::trapezoid);
         worst = std::max(worst, std::abs(c.max_overlap / x_peak - 1.0));
       }
-      std::printf("%.0f steps, eps_n %.2f: worst peak overlap error %.4f\n", steps, eps, worst);
-      // 1 % from the steps the run-start warning names (contacts.hpp); above, what was measured.
-      const double tol = steps >= steps_for_peak_overlap_within_one_percent(eps) ? 0.01
-                         : eps > 0.0                                           ? 0.03
-                                                                               : 0.035;
-      EXPECT_LE(worst, tol) << eps << " " << steps;
+      std::printf("%.1f steps, eps_n %.2f: worst peak overlap error %.4f\n", steps, eps, worst);
+      if (steps >= 10.0) {
+        EXPECT_LE(worst, 0.01) << eps << " " << steps;
+      }
+      if (steps >= steps_for_peak_overlap_within_one_percent(eps)) {
+        EXPECT_LE(worst, 0.01) << eps << " " << steps << " (the threshold the run-start warning names)";
+      }
     }
 }
 

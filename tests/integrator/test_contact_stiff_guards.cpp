@@ -284,24 +284,26 @@ TEST(ContactStiffGuards, StepCountOverflowIsRefused) {
   }
 }
 
-// Strongly damped contacts at the step floor: the run says at its start that the peak
-// overlap is not within 1 % (SSDEM.md sec. 5.4), and says nothing where it is.
+// Strongly damped contacts below their accuracy step: the run says at its start that the
+// peak overlap is not within 1 % (SSDEM.md sec. 5.4), and says nothing where it is.
 TEST(ContactStiffGuards, StronglyDampedContactsBelowTheirAccuracyStepAreWarnedAtTheStart) {
   TempDir tmp("damped_warning");
   write_paper_pair(tmp.file("pair.h5"), 3.0e3, 1.0);
   auto log_of = [&](double eps_n, double steps, const std::string& name) {
     const std::string text = "initial = \"" + tmp.file("pair.h5") + "\"\n[run]\nt_end_s = 1000.0\n" +
                              "dt_s = \"auto\"\noutput_every_s = 1.0e9\nseed = 1\n[contacts]\nk_n = 1.0e11\n" +
-                             "eps_n = " + std::to_string(eps_n) + "\nsteps_per_collision = " + std::to_string(steps) + "\n";
+                             "eps_n = " + std::to_string(eps_n) + "\nsteps_per_collision = " + std::to_string(steps) +
+                             "\nmin_steps_per_collision = 5.0\n";
     std::ostringstream log;
     run_simulation(parse_scene_text(text, name + ".toml"), tmp.file(name), quiet(log));
     return log.str();
   };
-  const std::string warned = log_of(0.02, 10.0, "a");
-  EXPECT_NE(warned.find("warning: [contacts] eps_n = 0.02 at tau/dt = 10: the peak overlap"), std::string::npos)
+  // Critical damping at 8 steps (the stability bound's floor there is 7.7): 1.1 % measured.
+  const std::string warned = log_of(0.0, 8.0, "a");
+  EXPECT_NE(warned.find("warning: [contacts] eps_n = 0 at tau/dt = 8: the peak overlap"), std::string::npos)
       << warned;
-  EXPECT_NE(warned.find("tau/dt >= 14 keeps it within 1 %"), std::string::npos) << warned;
-  EXPECT_EQ(log_of(0.02, 14.0, "b").find("peak overlap"), std::string::npos);
-  EXPECT_EQ(log_of(0.5, 10.0, "c").find("peak overlap"), std::string::npos);
-  EXPECT_EQ(log_of(0.15, 10.0, "d").find("peak overlap"), std::string::npos);
+  EXPECT_NE(warned.find("tau/dt >= 9 keeps it within 1 %"), std::string::npos) << warned;
+  EXPECT_EQ(log_of(0.0, 9.0, "b").find("peak overlap"), std::string::npos);
+  EXPECT_EQ(log_of(0.02, 8.0, "c").find("peak overlap"), std::string::npos);
+  EXPECT_EQ(log_of(0.5, 10.0, "d").find("peak overlap"), std::string::npos);
 }
