@@ -13,6 +13,7 @@
 
 #include "core/astro.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
 
@@ -26,6 +27,7 @@ namespace {
 
 // Loops shorter than this run on one thread (waking the team costs more).
 constexpr std::int64_t kParallelMinItems = 2048;
+constexpr double kPi = units::pi;
 
 // body(k) for k = 0 .. n-1, threaded when n is large; each k writes only its own slots, so
 // the result does not depend on the thread count.
@@ -532,6 +534,55 @@ inline bool recurrence_peak(double g, double w, double y0, double y1, Recurrence
   return s > 0.0 && std::isfinite(out.peak) && out.d_peak_d_y1 > 0.0;
 }
 
+// The restitution of the interior recurrence (1 + g) y_{n+2} - (2 - W^2) y_{n+1} + (1 - g)
+// y_n = 0: its solution continued to real s is rho^s sin(theta s) / sin(theta) from an entry
+// at s = 0, so the rate at the exit s = pi / theta over the rate at the entry is
+// rho^{pi / theta}, rho = sqrt((1 - g) / (1 + g)) = e^{-atanh g}, cos(theta) = (1 - W^2 / 2) /
+// sqrt(1 - g^2). 0 where the roots are real (no exit).
+inline double recurrence_restitution(double g, double w) {
+  const double q = (1.0 - 0.5 * w * w) / std::sqrt(1.0 - g * g);
+  if (!(q < 1.0)) return 0.0;
+  return std::exp(-std::atanh(g) * kPi / std::acos(q));
+}
+
+// The restitution-fitted normal dashpot (SSDEM.md sec. 5.4, 5.): the trapezoidal rule damps
+// the recurrence a little more per contact than the oscillator (rho^{pi/theta} against
+// eps_n = e^{-pi zeta / sqrt(1 - zeta^2)}; -5 % relative at eps_n = 0.05 and 10 steps, the
+// same for every phase), so the impulses use C' = r C with r(W) the ratio for which the
+// recurrence's restitution is eps_n, solved once per model over W^2 in [0, 1) and
+// interpolated (linear in W^2: r = 1 + O(W^2), so the table's error is O(1e-6 W^4)).
+// r = 1 without damping, at critical damping (no exit to fit) and for W >= 1 (unresolved).
+class DampingFit {
+ public:
+  DampingFit() = default;
+  explicit DampingFit(double zeta) {
+    if (!(zeta > 0.0 && zeta < 1.0)) return;
+    const double target = std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
+    ratio_.assign(kIntervals + 1, 1.0);
+    for (int q = 1; q <= kIntervals; ++q) {
+      const double w = std::sqrt(std::min(static_cast<double>(q) / kIntervals, 1.0 - 1e-9)), g = zeta * w;
+      // recurrence_restitution falls with g; it is 0 from the discrete critical damping on.
+      double lo = 0.5 * g, hi = std::min(1.5 * g, w * std::sqrt(1.0 - 0.25 * w * w));
+      for (int it = 0; it < 64; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (recurrence_restitution(mid, w) > target ? lo : hi) = mid;
+      }
+      ratio_[static_cast<std::size_t>(q)] = 0.5 * (lo + hi) / g;
+    }
+  }
+  // C' / C at W^2 = (omega_0 h)^2.
+  double ratio(double w2) const {
+    if (ratio_.empty() || !(w2 < 1.0) || !(w2 > 0.0)) return 1.0;
+    const double t = w2 * kIntervals;
+    const auto q = static_cast<std::size_t>(t);
+    return ratio_[q] + (t - static_cast<double>(q)) * (ratio_[q + 1] - ratio_[q]);
+  }
+
+ private:
+  static constexpr int kIntervals = 256;
+  std::vector<double> ratio_;  // at W^2 = q / kIntervals
+};
+
 // The oscillator's peak overlap in units of v0 / omega_0: e^{-gamma t*} at the first
 // turning point t* (zeta = g / W <= 1; e^-1 at critical damping).
 inline double oscillator_peak(double g, double w) {
@@ -543,11 +594,11 @@ inline double oscillator_peak(double g, double w) {
 // speed v0, the scheme's first drift has u^+ = v0 / (1 + g) and its overlaps then follow the
 // recurrence from y_0 = 0; c scales the rate so that their peak is the oscillator's. At
 // g = 0 it is cos(theta / 2) = sqrt(1 - W^2 / 4). Lengths in units of v0 / omega_0 (h v0 = W).
-inline double amplitude_factor(double g, double w) {
+inline double amplitude_factor(double g, double g_true, double w) {
   if (g <= 0.0) return std::sqrt(1.0 - 0.25 * w * w);
   RecurrencePeak rp;
   if (!recurrence_peak(g, w, 0.0, w / (1.0 + g), rp)) return 1.0;
-  return oscillator_peak(g, w) / rp.peak;
+  return oscillator_peak(g_true, w) / rp.peak;
 }
 
 // The corrector's factor for a contact moved onto the oscillator's path (prepare_step): its
@@ -555,8 +606,8 @@ inline double amplitude_factor(double g, double w) {
 // rate u^+ = -un v0; c scales u^+ so that the recurrence through y0 and y0 + c W un peaks at
 // the oscillator's peak (Newton in y_1 from the force-time factor, to which it reduces at
 // y0 = 0). Falls back to the force-time factor where the path is already at its peak.
-inline double path_entry_factor(double g, double w, double y0, double un) {
-  const double c0 = amplitude_factor(g, w), target = oscillator_peak(g, w);
+inline double path_entry_factor(double g, double g_true, double w, double y0, double un) {
+  const double c0 = amplitude_factor(g, g_true, w), target = oscillator_peak(g_true, w);
   if (!(un > 0.0) || !(y0 > 0.0) || !(y0 < target)) return c0;
   double y1 = y0 + c0 * w * un;
   for (int it = 0; it < 8; ++it) {
@@ -574,14 +625,19 @@ inline double path_entry_factor(double g, double w, double y0, double un) {
 // or 0 when the pair already overlapped one step back.
 // on_path: the pair was moved onto the oscillator's path at this step (prepare_step), so x is
 // the path's overlap since_entry after the entry and the first part's area is the path's.
+// damping_ratio: C' / C of DampingFit (1: the plain trapezoidal dashpot).
 inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, double u_full,
-                                    double h, double kappa, double since_entry, bool on_path) {
+                                    double h, double kappa, double since_entry, bool on_path,
+                                    double damping_ratio) {
   const double x = g.x, u_half = g.u_n, b = kappa * h / g.mu;  // d u^+ / d f_damp = -b
   const bool new_contact = since_entry > 0.0;
   // Start of the contact in the interval: overlap and the area/time of the first half.
   const double x_start = new_contact ? 0.0 : x + 0.5 * h * u_half;
   const double t_first = new_contact ? since_entry : 0.5 * h;
   const double gamma_n = 0.5 * c / g.mu, w2_n = k / g.mu;
+  // The dashpot of the impulses, C' = r C (DampingFit), and its recurrence's g; the
+  // oscillator's own gamma stays in the path, the end series and the corrector's target.
+  const double c_d = c * damping_ratio, g_rec = 0.5 * c_d * h / g.mu;
   const double area_first = !new_contact ? 0.5 * h * x
                             : on_path    ? oscillator_path(w2_n, gamma_n, -u_half, t_first).area
                                          : 0.5 * x * t_first;
@@ -613,9 +669,9 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // The factor is needed at a contact's two ends only (it costs a few transcendentals).
   const auto c_amp_at_end = [&] {
     const double w2h2 = k * h * h / g.mu;
-    return w2h2 < 1.0 ? amplitude_factor(gamma_n * h, std::sqrt(w2h2)) : 1.0;
+    return w2h2 < 1.0 ? amplitude_factor(g_rec, gamma_n * h, std::sqrt(w2h2)) : 1.0;
   };
-  const double f_cont = (c / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c * b);
+  const double f_cont = (c_d / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c_d * b);
   if (x - h * (u0 - b * f_cont) > 0.0) {
     r.f_damp = f_cont;
     // The kick's work: f h times the mean of the rates before and after it.
@@ -633,8 +689,8 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
         // rate the other forces give too (as the force-time factor is).
         const double v0 = -u_half, w0 = std::sqrt(w2h2) / h, b1 = h / g.mu;
         const double u0_pair = u_half + (k / g.mu) * (area_first + 0.5 * h * x);
-        const double u_plus_pair = u0_pair - b1 * (c / h) * (0.5 * h * u0_pair - x) / (1.0 + 0.5 * c * b1);
-        c_amp = path_entry_factor(gamma_n * h, std::sqrt(w2h2), x * w0 / v0, -u_plus_pair / v0);
+        const double u_plus_pair = u0_pair - b1 * (c_d / h) * (0.5 * h * u0_pair - x) / (1.0 + 0.5 * c_d * b1);
+        c_amp = path_entry_factor(g_rec, gamma_n * h, std::sqrt(w2h2), x * w0 / v0, -u_plus_pair / v0);
       }
       r.f_spring += (g.mu / h) * (1.0 - c_amp) * u_plus;
       r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
@@ -647,17 +703,25 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // It ends before the next force time: end at x = 0. Second half: the area until the
   // exit. The chord at the after-kick speed gives x^2 / (2 u^+); the oscillator,
   // decelerated by its dashpot on the way out (x'' = 2 gamma u at the exit), reaches x = 0
-  // with the smaller area A2(u^+) = x^2 / (2 u^+) - (2/3) gamma u^+ t^3, t = x / u^+ (the
-  // time reverse of the entry's correction; SSDEM.md sec. 5.4). u^+ depends on A2 through
-  // the spring impulse: u^+ = u_e + omega^2 A2(u^+), a contraction (omega^2 t^2 / 2 < 1).
+  // with the smaller area A2(u^+) (= x^2 / (2 u^+) - (2/3) gamma u^+ t^3 + O(t^4), t = x /
+  // u^+): the area of the oscillator's path that leaves at the rate u^+, which run backward
+  // from the exit is the path from x = 0 at rate u^+ with the dashpot's sign flipped, up to
+  // the time tau at which it has the overlap x (Newton from the chord's x / u^+; SSDEM.md
+  // sec. 5.4). u^+ depends on A2 through the spring impulse: u^+ = u_e + omega^2 A2(u^+), a
+  // contraction (omega^2 t^2 / 2 < 1).
   const double gamma = 0.5 * c / g.mu, w2 = k / g.mu;
   const auto area2 = [&](double u) {
-    const double t = x / u;
-    return 0.5 * x * t + u * t * t * t *
-                             (-(2.0 / 3.0) * gamma + (gamma * gamma + 0.125 * w2) * t -
-                              (1.6 * gamma * gamma * gamma + (8.0 / 15.0) * gamma * w2) * t * t);
+    double tau = x / u;
+    for (int it = 0; it < 8; ++it) {
+      const OscillatorPath back = oscillator_path(w2, -gamma, u, tau);
+      const double rate = u - w2 * back.area + 2.0 * gamma * back.x;  // its first integral
+      const double step = (back.x - x) / rate;
+      tau -= step;
+      if (!(std::abs(step) > 1e-13 * tau)) break;
+    }
+    return oscillator_path(w2, -gamma, u, tau).area;
   };
-  const double f_exit = (c / h) * x_start;
+  const double f_exit = (c_d / h) * x_start;
   const double u_e = u0 - b * f_exit - 0.5 * w2 * h * x;  // the midpoint credit taken out
   double u_plus = u0 - b * f_exit;
   for (int it = 0; it < 4 && u_plus > 0.0; ++it) u_plus = u_e + w2 * area2(u_plus);
@@ -829,9 +893,10 @@ inline double twisting_moment_trapezoid(const ContactModel& m, const FrictionCon
 // kick predicted with every non-dashpot force, u^- + h (du/dt)_springs = 2 u_n_pred - u^-
 // (u_n_pred: the normal rate at the force time from the predicted velocities). Returns false
 // when the pair was ended ahead at the last step and is on its way out (no force).
-inline bool trapezoid_normal(const ContactModel& m, const PairGeometry& g, double u_n_pred, double h,
-                             double kappa, bool accounted, double since_entry, bool on_path,
-                             NormalImpulse& ni, PairResult& out, bool& ahead, PairEnergy& energy) {
+inline bool trapezoid_normal(const ContactModel& m, const DampingFit& fit, const PairGeometry& g,
+                             double u_n_pred, double h, double kappa, bool accounted, double since_entry,
+                             bool on_path, NormalImpulse& ni, PairResult& out, bool& ahead,
+                             PairEnergy& energy) {
   ahead = false;
   energy = PairEnergy{};
   energy.elastic = 0.5 * m.k_n * g.x * g.x;
@@ -840,7 +905,8 @@ inline bool trapezoid_normal(const ContactModel& m, const PairGeometry& g, doubl
     return false;
   }
   const double c_n = m.damping_n_per_sqrt_kg * g.sqrt_mu;
-  ni = normal_impulse(m.k_n, c_n, g, 2.0 * u_n_pred - g.u_n, h, kappa, since_entry, on_path);
+  ni = normal_impulse(m.k_n, c_n, g, 2.0 * u_n_pred - g.u_n, h, kappa, since_entry, on_path,
+                      fit.ratio(m.k_n * h * h / g.mu));
   // S12 eq. 16 over the kick interval, not clipped (SSDEM.md sec. 2).
   ahead = ni.accounted_ahead;
   energy.d_n = ni.dissipated_J;
@@ -853,7 +919,8 @@ inline bool trapezoid_normal(const ContactModel& m, const PairGeometry& g, doubl
 // sliders (a binding cap sets the stored spring to the cap along the force: it never
 // holds more than it can give back), and the entry/exit weight. `half` carries the
 // half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
-inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, const PairInput& pred,
+inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, const PairInput& half,
+                               const PairInput& pred,
                                const PairGeometry& g, double h, bool accounted,
                                const PairState* old, PairState& state, PairResult& out,
                                bool& sliding, bool& ahead, PairEnergy& energy, double since_entry,
@@ -867,7 +934,8 @@ inline void trapezoid_dashpots(const ContactModel& m, const PairInput& half, con
   gp.u_n = gp.u.dot(g.nhat);
   gp.u_t = gp.u - gp.u_n * g.nhat;
   NormalImpulse ni;
-  if (!trapezoid_normal(m, g, gp.u_n, h, half.kappa, accounted, since_entry, on_path, ni, out, ahead, energy)) {
+  if (!trapezoid_normal(m, fit, g, gp.u_n, h, half.kappa, accounted, since_entry, on_path, ni, out, ahead,
+                        energy)) {
     release_ended_ahead(m, half, old, state, out, energy);
     return;
   }
@@ -969,6 +1037,7 @@ void tunnelling_fraction(const StepArrays& a, ContactStepStats& stats) {
 
 struct ContactSolver::Impl {
   ContactModel model;
+  DampingFit normal_fit;  // trapezoid: the restitution-fitted normal dashpot
   ContactSearchBuffers search;
   std::vector<IndexPair> pairs, prev_pairs;
   std::vector<PairState> state, prev_state;
@@ -1230,6 +1299,9 @@ void ContactSolver::Impl::bind_history(const ContactHistory& h, const Particles&
 
 ContactSolver::ContactSolver(const ContactModel& model) : impl_(std::make_unique<Impl>()) {
   impl_->model = model;
+  // zeta = gamma / omega_0 = damping_n_per_sqrt_kg / (2 sqrt(k_n)), the same for every pair.
+  if (model.scheme == ContactScheme::trapezoid && model.k_n > 0.0)
+    impl_->normal_fit = DampingFit(model.damping_n_per_sqrt_kg / (2.0 * std::sqrt(model.k_n)));
 }
 ContactSolver::~ContactSolver() = default;
 ContactSolver::ContactSolver(ContactSolver&&) noexcept = default;
@@ -1454,7 +1526,8 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       g.mu = ng.mu;
       g.sqrt_mu = pair_sqrt_mu[k];
       NormalImpulse ni;
-      trapezoid_normal(model, g, (rn.v_pred - rp.v_pred).dot(g.nhat), a.dt, kappa, accounted, since_entry[k],
+      trapezoid_normal(model, normal_fit, g, (rn.v_pred - rp.v_pred).dot(g.nhat), a.dt, kappa, accounted,
+                       since_entry[k],
                        on_path, ni, result, ahead, energy[k]);
     } else {
       // What trapezoid_dashpots reads of the half-step and predicted rates.
@@ -1471,7 +1544,7 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       pred.vn = rn.v_pred;
       pred.wp = sp.w_pred;
       pred.wn = sn.w_pred;
-      trapezoid_dashpots(model, half, pred, geometry[k], a.dt, accounted, old_state(k), state[k], result, sliding,
+      trapezoid_dashpots(model, normal_fit, half, pred, geometry[k], a.dt, accounted, old_state(k), state[k], result, sliding,
                          ahead, energy[k], since_entry[k], on_path);
     }
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));

@@ -1,9 +1,9 @@
 // Second-order collision observables of the default "trapezoid" contact scheme (issue 11;
-// ctest label "stiff"): the normal restitution within 0.01 absolute for every eps_n and
-// 1 % relative for eps_n >= 0.2, at 10 steps per collision and every exit phase, over the
-// eps_n, k_t and dt range the dt check accepts; the peak overlap within 1 % at 10 steps for
-// eps_n >= 0.2 (with the leapfrog's amplitude error corrected at the contact's ends); the no-slip
-// tangential restitution within 1.5 % of the closed form at 20 steps. Targets: the
+// ctest label "stiff"): the normal restitution within 1 % relative for every eps_n > 0, at
+// 10 steps per collision and every exit phase, over the eps_n, k_t and dt range the dt check
+// accepts; the peak overlap within 1 % at 10 steps for every eps_n (with the leapfrog's
+// amplitude error corrected at the contact's ends); the no-slip tangential restitution
+// within 1 % of the closed form at 20 steps for eps_t >= 0.5. Targets: the
 // damped-oscillator closed forms (integrator/SSDEM.md sec. 2, 7), written independently in
 // contact_testing.hpp. Derivation of the scheme and what is guaranteed: SSDEM.md sec. 5.4.
 #include <gtest/gtest.h>
@@ -142,23 +142,25 @@ double worst_restitution_error(const ContactModel& model, double m1, double m2, 
 }  // namespace
 
 // Head-on, equal spheres, eps_n over [0, 1], steps per collision 10 (the floor the dt check
-// accepts), the paper's 10.37 and 20 and 33, 32 entry phases each. What is guaranteed
-// (SSDEM.md sec. 5.4): |eps error| <= 0.01 absolute for every eps_n, and 1 % relative for
-// eps_n >= 0.2. Below 0.2 the relative error is ill-conditioned (the interior's
-// second-order error ~ (omega h)^2, the same for every phase, over eps_n -> 0). The
-// "pkdgrav" scheme misses it (up to ~10 %), so the test fails on the pre-issue code.
+// accepts), the paper's 10.37 and 20 and 33, 32 entry phases each: within 1 % relative for
+// every eps_n > 0 and every phase, 0.01 absolute at 0 (SSDEM.md sec. 5.4). Measured
+// 2026-12-15 at 10 steps: 0.89 % at eps_n = 0.001, 0.47 % at 0.05, 0.28 % at 0.1, <= 0.14 %
+// from 0.2. Without the restitution-fitted dashpot and the exact exit area (item 5) it was
+// 8.9 % at 0.05 and 2.0 % at 0.1 (the trapezoidal rule's extra damping per contact, and the
+// exit series where the contact leaves just after the next force time). The "pkdgrav"
+// scheme misses it (up to ~10 % at 0.5), so the test fails on the pre-issue code.
 TEST(ContactStiffAccuracy, RestitutionWithinOnePercentForEveryExitPhase) {
   const double m = 1.0, r = 1.0, k = 1.0e4, v0 = 0.1, mu = 0.5;
-  for (double eps : {0.0, 0.05, 0.1, 0.2, 0.5, 0.8, 0.95, 1.0}) {
+  for (double eps : {0.0, 0.001, 0.01, 0.05, 0.1, 0.2, 0.5, 0.8, 0.95, 1.0}) {
     const ContactModel model = simple_model(k, eps);
     for (double steps : {10.0, 10.37, 20.0, 33.3}) {
       const double h = contact_time(k, mu, std::max(eps, std::exp(-kPi))) / steps;
       const RestitutionError worst =
           worst_restitution_errors(model, m, m, r, r, v0, 0.0, h, 32, ContactScheme::trapezoid);
-      std::printf("eps_n %.2f, %.2f steps per collision: worst |eps error| %.4f absolute, %.4f relative\n",
+      std::printf("eps_n %.3f, %.2f steps per collision: worst |eps error| %.5f absolute, %.4f relative\n",
                   eps, steps, worst.absolute, worst.relative);
       EXPECT_LE(worst.absolute, 0.01) << "eps_n " << eps << " steps " << steps;
-      if (eps >= 0.2) {
+      if (eps > 0.0) {
         EXPECT_LE(worst.relative, 0.01) << "eps_n " << eps << " steps " << steps;
       }
     }
