@@ -1,8 +1,9 @@
 // Accuracy against cost of the two contact integration schemes ([contacts] scheme =
 // "trapezoid", the default, and "pkdgrav"): head-on restitution (at entry phase 0.5 and
-// the worst over 16 entry phases), contact time and peak overlap (parabolic peak of the
-// sampled overlaps), no-slip tangential restitution, and the kinetic energy left in a
-// self-gravitating frictional 27-sphere pile after 40 collision times, against steps per
+// the worst over 16 entry phases), contact time and peak overlap (the cubic through four
+// samples around the largest, sampled_peak), no-slip tangential restitution, and the
+// kinetic energy left in a self-gravitating frictional 27-sphere pile after 40 collision
+// times, against steps per
 // collision (5, 10, 20, 50, and the paper's dt = 4.7 s with k_n = 1e11 kg/s^2,
 // m = 4.19e13 kg, r = 2.15 km); then the cost per step of each scheme on a 1000-sphere
 // frictional clump. Targets: damped-oscillator closed forms (integrator/SSDEM.md).
@@ -50,20 +51,14 @@ Result collide(ContactScheme scheme, double m, double r, double k, double eps_n,
   loop.initial_forces();
   auto gap = [&] { return (loop.p.position_m[1] - loop.p.position_m[0]).norm() - 2.0 * r; };
   double t = 0, g_prev = gap(), t_in = -1, t_out = -1;
-  double x_prev2 = 0, x_prev = 0;  // the last two sampled overlaps
+  std::vector<double> overlaps;  // the samples of the contact
   Result out;
   for (int s = 0; s < 100000; ++s) {
     loop.advance();
     ++out.steps_taken;
     t += h;
     const double g = gap(), x = -g;
-    // Peak of the parabola through three samples around the largest one.
-    if (x_prev > x && x_prev >= x_prev2 && x_prev > 0 && out.max_overlap == 0) {
-      const double curv = x_prev2 - 2 * x_prev + x;
-      out.max_overlap = curv < 0 ? x_prev - 0.125 * (x - x_prev2) * (x - x_prev2) / curv : x_prev;
-    }
-    x_prev2 = x_prev;
-    x_prev = x;
+    if (x > 0) overlaps.push_back(x);
     if (g_prev >= 0 && g < 0 && t_in < 0) t_in = t - h * g / (g - g_prev);
     if (g_prev < 0 && g >= 0 && t_in >= 0) {
       t_out = t - h * g / (g - g_prev);
@@ -72,6 +67,7 @@ Result collide(ContactScheme scheme, double m, double r, double k, double eps_n,
     }
     g_prev = g;
   }
+  out.max_overlap = sampled_peak(overlaps);  // the cubic through four samples (contact_testing.hpp)
   const Vec3 n = (loop.p.position_m[1] - loop.p.position_m[0]).normalized();
   out.restitution = (loop.p.velocity_m_s[1] - loop.p.velocity_m_s[0]).dot(n) / v_n;  // separating
   out.contact_time = t_out - t_in;
@@ -230,7 +226,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("\nerrors: relative for eps_n, tau, x_max (parabolic peak of the samples); absolute "
+  std::printf("\nerrors: relative for eps_n, tau, x_max (cubic through four samples around the largest); absolute "
               "for the tangential restitution (target Schwartz et al. 2012 eq. 35). Row: entry "
               "phase 0.5; worst|err|: largest |eps_n error| over 16 entry phases. pile_KE: kinetic "
               "energy / peak of a self-gravitating 27-sphere pile (mu_s = 0.5, eps_t = eps_n) after "

@@ -2,6 +2,7 @@
 // Test helpers for the contact solver: a minimal KDK loop following the shared
 // step sequence (spec ssdem.md B1) and closed forms of the damped oscillator,
 // written here independently of integrator/contact_model.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -172,6 +173,45 @@ inline Particles lattice_clump(int n_side, double r, double overlap, double spee
         p.push_back(id >> 20, 1000.0 * ri * ri * ri, ri, x, v, w);
       }
   return p;
+}
+
+// The largest value of the cubic through y[0..3] at s = 0, 1, 2, 3 over 0 <= s <= 3 (Newton's
+// forward differences; its derivative b + 2 c s + 3 d s^2 is zero at the interior extrema).
+inline double cubic_peak(const double* y) {
+  const double d1 = y[1] - y[0], d2 = y[2] - 2.0 * y[1] + y[0], d3 = y[3] - 3.0 * y[2] + 3.0 * y[1] - y[0];
+  const double b = d1 - 0.5 * d2 + d3 / 3.0, c = 0.5 * (d2 - d3), d = d3 / 6.0;
+  const auto p = [&](double s) { return y[0] + s * (b + s * (c + s * d)); };
+  double best = std::max(y[0], y[3]);
+  const auto consider = [&](double s) {
+    if (s > 0.0 && s < 3.0) best = std::max(best, p(s));
+  };
+  if (std::abs(d) < 1e-14 * (std::abs(b) + std::abs(c))) {
+    if (c != 0.0) consider(-b / (2.0 * c));
+  } else {
+    const double disc = c * c - 3.0 * b * d;
+    if (disc >= 0.0) {
+      consider((-c + std::sqrt(disc)) / (3.0 * d));
+      consider((-c - std::sqrt(disc)) / (3.0 * d));
+    }
+  }
+  return best;
+}
+
+// The peak overlap from the samples of one contact (overlaps > 0 at consecutive steps): the
+// cubic through the largest sample, its two neighbours and the next one on the side of the
+// larger neighbour, kept inside the contact. A cubic, not a parabola: through exact samples
+// of the critically damped overlap t e^-t at 10 steps per collision the parabola through
+// the three largest is off by up to 1.5 % (the curve is skewed about its peak), this cubic
+// by at most 0.3 % (measured over 16 entry phases).
+inline double sampled_peak(const std::vector<double>& x) {
+  if (x.empty()) return 0.0;
+  const std::size_t n = x.size();
+  const std::size_t top = static_cast<std::size_t>(std::max_element(x.begin(), x.end()) - x.begin());
+  if (n < 4) return x[top];
+  std::size_t first = top >= 1 ? top - 1 : 0;
+  if (top >= 2 && top + 1 < n && x[top - 1] > x[top + 1]) first = top - 2;
+  first = std::min(first, n - 4);
+  return cubic_peak(&x[first]);
 }
 
 }  // namespace cairn::testing
