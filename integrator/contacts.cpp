@@ -1071,6 +1071,13 @@ struct ContactSolver::Impl {
   void bind_history(const ContactHistory& h, const Particles& p);
   void build_index(std::size_t n);
   void sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t, double* q_sum = nullptr) const;
+  // body(i) for every particle with a contact (threaded; each i writes only its own slots).
+  template <class Body>
+  void for_each_particle_in_contact(std::size_t n, Body&& body) const {
+    for_each_index(n, [&](std::size_t i) {
+      if (first_start[i] != first_start[i + 1] || second_start[i] != second_start[i + 1]) body(i);
+    });
+  }
   void accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
                   std::span<Vec3> ang_acc) const;
   void predict(const StepArrays& a, std::span<const Vec3> acc, std::span<const Vec3> ang_acc);
@@ -1134,18 +1141,12 @@ void ContactSolver::Impl::sum_pair_terms(std::size_t i, bool friction, Vec3& f, 
 // Adds force/m and torque/I of every particle's contacts to acc and ang_acc.
 void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
                                      std::span<Vec3> ang_acc) const {
-  const std::int64_t n_i = static_cast<std::int64_t>(p.size());
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
-#endif
-  for (std::int64_t ii = 0; ii < n_i; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1]) continue;
+  for_each_particle_in_contact(p.size(), [&](std::size_t i) {
     Vec3 f, t;
     sum_pair_terms(i, friction, f, t);
     acc[i] += f / p.mass_kg[i];
     if (friction) ang_acc[i] += t / sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
-  }
+  });
 }
 
 // Trapezoid, after pass 1: each particle's predicted rates (PredictedRate, PredictedSpin)
@@ -1158,13 +1159,7 @@ void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc
   const double half_h = 0.5 * a.dt;
   predicted_rate.resize(p.size());
   if (friction) predicted_spin.resize(p.size());
-  const std::int64_t n_i = static_cast<std::int64_t>(p.size());
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (n_i >= kParallelMinItems)
-#endif
-  for (std::int64_t ii = 0; ii < n_i; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    if (first_start[i] == first_start[i + 1] && second_start[i] == second_start[i + 1]) continue;
+  for_each_particle_in_contact(p.size(), [&](std::size_t i) {
     Vec3 f, t;
     double q_sum = 0.0;
     sum_pair_terms(i, friction, f, t, &q_sum);
@@ -1175,7 +1170,7 @@ void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc
       predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[i] + t * inv_inertia), a.w_half[i],
                                         inv_inertia, r};
     }
-  }
+  });
 }
 
 void ContactSolver::prepare_step(Particles& p, double dt) {
