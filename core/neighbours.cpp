@@ -143,8 +143,12 @@ void search_grid(std::span<const Vec3> x, std::span<const double> r, double fact
     return;
   }
   const double inv_cell = 1.0 / cell;
+  // A cell index along one axis, clamped to [0, 2^40] before the cast: positions that blew up
+  // (1e30 m) or are not finite must not overflow the integer; past the clamp they share the
+  // last cell, which only adds candidates that the overlap test rejects.
   auto cell_coord = [&](double v, double origin) {
-    return static_cast<std::int64_t>(std::floor((v - origin) * inv_cell));
+    const double c = std::floor((v - origin) * inv_cell);
+    return c >= 0.0 ? static_cast<std::int64_t>(std::min(c, 0x1.0p40)) : std::int64_t{0};
   };
   const std::int64_t nx = cell_coord(hi.x(), lo.x()) + 1, ny = cell_coord(hi.y(), lo.y()) + 1,
                      nz = cell_coord(hi.z(), lo.z()) + 1;

@@ -379,21 +379,36 @@ inline double time_since_entry(const PairInput& half, double h) {
 }
 
 // The damped oscillator mu x'' = -k x - C x' (S12 eq. 16) from x = 0, x' = v0: its overlap
-// and spring area A = int_0^t x at time t, for damping up to critical (eps_n >= 0); the
-// area from the first integral x' = v0 - omega^2 A - 2 gamma x (SSDEM.md sec. 5.4).
+// and spring area A = int_0^t x at time t, under-, critically or over-damped (the normal
+// mode is at most critical, eps_n >= 0; a tangential mode can be over-damped); the area from
+// the first integral x' = v0 - omega^2 A - 2 gamma x (SSDEM.md sec. 5.4). x = v0 e^{-gamma t}
+// s(t) with s = sin(omega_1 t) / omega_1, t, or sinh(kappa t) / kappa, kappa^2 = gamma^2 -
+// omega^2, and s' = cos(omega_1 t), 1 or cosh(kappa t).
 struct OscillatorPath {
   double x = 0, area = 0;
 };
 inline OscillatorPath oscillator_path(double w2, double gamma, double v0, double t) {
-  const double wd = std::sqrt(std::max(w2 - gamma * gamma, 0.0)), th = wd * t;
-  const double sin_over_wd = th < 1e-4 ? t * (1.0 - th * th / 6.0) : std::sin(th) / wd;
+  const double d2 = w2 - gamma * gamma, th2 = std::abs(d2) * t * t;
+  double s = 0.0, ds = 1.0;
+  if (th2 < 1e-8) {  // |omega_1 t| < 1e-4: the series (d2 > 0 under-, < 0 over-damped)
+    s = t * (1.0 - d2 * t * t / 6.0);
+    ds = 1.0 - 0.5 * d2 * t * t;
+  } else if (d2 > 0.0) {
+    const double wd = std::sqrt(d2);
+    s = std::sin(wd * t) / wd;
+    ds = std::cos(wd * t);
+  } else {
+    const double kd = std::sqrt(-d2);
+    s = std::sinh(kd * t) / kd;
+    ds = std::cosh(kd * t);
+  }
   const double decay = std::exp(-gamma * t);
   OscillatorPath o;
-  o.x = v0 * decay * sin_over_wd;
+  o.x = v0 * decay * s;
   if (w2 * t * t < 1e-6) {  // the first integral cancels here; its series to O(t^3)
     o.area = v0 * t * t * (0.5 - gamma * t / 3.0);
   } else {
-    const double rate = v0 * decay * (std::cos(th) - gamma * sin_over_wd);
+    const double rate = v0 * decay * (ds - gamma * s);
     o.area = (v0 - rate - 2.0 * gamma * o.x) / w2;
   }
   return o;

@@ -1,4 +1,6 @@
 // Cell-grid contact search against the O(N^2) oracle.
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -82,4 +84,24 @@ TEST(Neighbours, DenseClumpWithFarEscapersMatchesTheOracle) {
   find_pairs_within(x, r, PairReach::overlap, 0.0, buffers, overlap);
   EXPECT_EQ(overlap, find_pairs_within_brute(x, r, PairReach::overlap, 0.0));
   EXPECT_FALSE(overlap.empty());
+}
+
+// A run that blew up: positions of 1e30 m and beyond (and one not finite) beside a compact
+// set. The search must neither overflow its cell indices (it did: a cell count past
+// max_size) nor lose the compact set's pairs.
+TEST(Neighbours, AbsurdAndNonFinitePositionsDoNotBreakTheSearch) {
+  std::vector<Vec3> x = {Vec3(0, 0, 0), Vec3(1.5, 0, 0), Vec3(10, 0, 0), Vec3(11.9, 0, 0),
+                         Vec3(1e30, -1e30, 3e29), Vec3(1e30 + 1.0, -1e30, 3e29), Vec3(-1e300, 0, 0)};
+  std::vector<double> r(x.size(), 1.0);
+  const auto brute = find_touching_pairs_brute(x, r, 0.0);
+  EXPECT_EQ(find_touching_pairs(x, r, 0.0), brute);
+  EXPECT_NE(std::find(brute.begin(), brute.end(), IndexPair{0, 1}), brute.end());
+  EXPECT_NE(std::find(brute.begin(), brute.end(), IndexPair{2, 3}), brute.end());
+  x.push_back(Vec3(std::nan(""), 0, 0));
+  r.push_back(1.0);
+  std::vector<IndexPair> pairs;
+  NeighbourSearchBuffers buffers;
+  ASSERT_NO_THROW(find_pairs_within(x, r, PairReach::overlap, 0.0, buffers, pairs));
+  EXPECT_NE(std::find(pairs.begin(), pairs.end(), IndexPair{0, 1}), pairs.end());
+  EXPECT_NE(std::find(pairs.begin(), pairs.end(), IndexPair{2, 3}), pairs.end());
 }
