@@ -565,7 +565,8 @@ inline double recurrence_restitution(double g, double w) {
 // eps_n = e^{-pi zeta / sqrt(1 - zeta^2)}; -5 % relative at eps_n = 0.05 and 10 steps, the
 // same for every phase), so the impulses use C' = r C with r(W) the ratio for which the
 // recurrence's restitution is eps_n, solved once per model over W^2 in [0, 1) and
-// interpolated (linear in W^2: r = 1 + O(W^2), so the table's error is O(1e-6 W^4)).
+// interpolated linearly in W^2 (r = 1 + a W^2 + b W^4 + ...: the table's error is at most
+// 2^-16 b / 4, ~4e-6 b).
 // r = 1 without damping, at critical damping (no exit to fit) and for W >= 1 (unresolved).
 class DampingFit {
  public:
@@ -609,6 +610,7 @@ inline double oscillator_peak(double g, double w) {
 // speed v0, the scheme's first drift has u^+ = v0 / (1 + g) and its overlaps then follow the
 // recurrence from y_0 = 0; c scales the rate so that their peak is the oscillator's. At
 // g = 0 it is cos(theta / 2) = sqrt(1 - W^2 / 4). Lengths in units of v0 / omega_0 (h v0 = W).
+// g: the recurrence's (r gamma h with DampingFit's r), g_true: the oscillator's gamma h.
 inline double amplitude_factor(double g, double g_true, double w) {
   if (g <= 0.0) return std::sqrt(1.0 - 0.25 * w * w);
   RecurrencePeak rp;
