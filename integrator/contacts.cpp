@@ -684,11 +684,16 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
   // contact begins and by 1 / c_amp when it ends (the discrete rate is c_amp times the true
   // one); the kinetic energy this moves is tallied with the dashpot's.
   // The factor is needed at a contact's two ends only (it costs a few transcendentals).
+  const double w2h2 = w2_n * h * h;
   const auto c_amp_at_end = [&] {
-    const double w2h2 = k * h * h / g.mu;
     return w2h2 < 1.0 ? amplitude_factor(g_rec, gamma_n * h, std::sqrt(w2h2)) : 1.0;
   };
-  const double f_cont = (c_d / h) * (x_start - x + 0.5 * h * u0) / (1.0 + 0.5 * c_d * b);
+  // The dashpot's force of a contact that continues to the next force time, from the rate
+  // u_0 after the kick without it and d u^+ / d f_damp = -b (implicit).
+  const auto continuing_damp = [&](double u_0, double b_) {
+    return (c_d / h) * (x_start - x + 0.5 * h * u_0) / (1.0 + 0.5 * c_d * b_);
+  };
+  const double f_cont = continuing_damp(u0, b);
   if (x - h * (u0 - b * f_cont) > 0.0) {
     r.f_damp = f_cont;
     // The kick's work: f h times the mean of the rates before and after it.
@@ -698,16 +703,17 @@ inline NormalImpulse normal_impulse(double k, double c, const PairGeometry& g, d
     r.f_spring = -k * (area_first + 0.5 * h * x) / h - g.mu * entry_kick / h;
     if (new_contact) {  // the corrector's entry: u^+ -> c_amp u^+
       const double u_plus = u0 - b * f_cont;
-      double c_amp = c_amp_at_end();
-      const double w2h2 = k * h * h / g.mu;
+      double c_amp = 1.0;
       if (on_path && w2h2 < 1.0 && u_half < 0.0) {
         // The first sample is the path's overlap: the factor that gives the isolated pair
         // (its own spring the only force, kappa = 1) the oscillator's peak, applied to the
         // rate the other forces give too (as the force-time factor is).
         const double v0 = -u_half, w0 = std::sqrt(w2h2) / h, b1 = h / g.mu;
         const double u0_pair = u_half + (k / g.mu) * (area_first + 0.5 * h * x);
-        const double u_plus_pair = u0_pair - b1 * (c_d / h) * (0.5 * h * u0_pair - x) / (1.0 + 0.5 * c_d * b1);
+        const double u_plus_pair = u0_pair - b1 * continuing_damp(u0_pair, b1);
         c_amp = path_entry_factor(g_rec, gamma_n * h, std::sqrt(w2h2), x * w0 / v0, -u_plus_pair / v0);
+      } else {
+        c_amp = c_amp_at_end();
       }
       r.f_spring += (g.mu / h) * (1.0 - c_amp) * u_plus;
       r.dissipated_J += 0.5 * g.mu * (1.0 - c_amp * c_amp) * u_plus * u_plus;
