@@ -15,6 +15,10 @@
 //                   both: the same states, step and particles, for the cost per step of each)
 //                   [--mu MU]   (mu_s = mu_r = mu_t = MU: the paper's Suite 2 has 0.5 on all three;
 //                   default the scene's, frictionless in data/scenes/paper.toml)
+//                   [--shuffle]  (the collapsed state with the particles in a random index
+//                   order, as a real run has them: its aggregates gather particles from all
+//                   over the starting cloud; without it a ball's particles are consecutive
+//                   and in shells, so a contact's two particles are near in memory)
 // The contact search is the Verlet list (integrator/contact_search.hpp), amortised over
 // the timed steps; "fresh" is one fresh cell-grid search at the final positions, timed
 // in the same run (the search of every step before the list, the baseline).
@@ -92,6 +96,25 @@ void collapse(cairn::Particles& p, double r) {
     }
 }
 
+// The particles in a random index order (a fixed seed): ids, masses, radii and states move
+// together, so the physics is the same and only the memory order changes.
+void shuffle_order(cairn::Particles& p) {
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::mt19937_64 rng(7);
+  std::shuffle(order.begin(), order.end(), rng);
+  const cairn::Particles q = p;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const std::size_t k = order[i];
+    p.id[i] = q.id[k];
+    p.mass_kg[i] = q.mass_kg[k];
+    p.radius_m[i] = q.radius_m[k];
+    p.position_m[i] = q.position_m[k];
+    p.velocity_m_s[i] = q.velocity_m_s[k];
+    p.spin_rad_s[i] = q.spin_rad_s[k];
+  }
+}
+
 struct Row {
   double wall = 0, cpu = 0, gravity = 0, build = 0, search = 0, forces = 0, kick = 0, output = 0;
   double contacts_per_particle = 0;
@@ -102,6 +125,7 @@ struct Options {
   long long n_override = -1;
   int steps = 5;
   double theta = -1.0, fmm_theta = -1.0, mu = -1.0;
+  bool shuffle = false;
   std::vector<std::string> states, methods, schemes;
   std::vector<int> threads, everys;
 };
@@ -123,6 +147,7 @@ Options parse_options(int argc, char** argv) {
     else if (arg == "--every") o.everys.push_back(std::atoi(next()));
     else if (arg == "--scheme") o.schemes.push_back(next());
     else if (arg == "--mu") o.mu = std::atof(next());
+    else if (arg == "--shuffle") o.shuffle = true;
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
       std::exit(2);
@@ -260,7 +285,10 @@ int main(int argc, char** argv) {
 
   for (const std::string& state : o.states) {
     cairn::Particles start = setup.particles;
-    if (state == "collapsed") collapse(start, r);
+    if (state == "collapsed") {
+      collapse(start, r);
+      if (o.shuffle) shuffle_order(start);
+    }
     else if (state != "sparse") {
       std::fprintf(stderr, "bench_step: unknown state %s\n", state.c_str());
       return 2;

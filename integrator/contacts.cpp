@@ -16,6 +16,7 @@
 #include "core/units.hpp"
 #include "integrator/contact_search.hpp"
 #include "integrator/contacts.hpp"
+#include "integrator/gravity_cell.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -27,6 +28,11 @@ namespace {
 
 // Loops shorter than this run on one thread (waking the team costs more).
 constexpr std::int64_t kParallelMinItems = 2048;
+// Steps between two makings of the contact-local order (Impl::particle_of): its cost, a sort
+// and one rebuild of the search's list, is then ~1e-3 of the contact phase per step.
+constexpr std::uint64_t kOrderRefreshSteps = 500;
+// build_index sorts a particle's pairs in place up to this many (packed keys on the stack).
+constexpr std::size_t kSortedDegree = 32;
 constexpr double kPi = units::pi;
 
 // body(k) for k = 0 .. n-1, threaded when n is large; each k writes only its own slots, so
@@ -1010,10 +1016,13 @@ std::string fmt(double v) {
 
 // What one add_forces call reads: the positions in `p` (the force time) and the rates the
 // scheme takes (SSDEM.md sec. 5: the half-step ones for the trapezoid scheme).
+// What the passes read, in the contact-local order (Impl::particle_of): particle_of[a] is
+// the caller's index of slot a, for the caller's acc and ang_acc.
 struct StepArrays {
   const Particles& p;
   std::span<const Vec3> v_pred, w_pred, w_half;
   double dt = 0;
+  std::span<const std::uint32_t> particle_of;
 };
 
 // Per particle, what trapezoid pass 2 reads, packed so that a pair reads two records of
@@ -1074,8 +1083,23 @@ struct ContactSolver::Impl {
   std::vector<std::uint8_t> prev_matched;  // per previous contact: found again this step
   std::vector<double> since_entry;  // per pair (trapezoid): time since a contact began on the drift, else 0
   std::vector<std::uint8_t> flags;  // bit 0 sliding, bit 1 p is the pair's second index
-  // Per particle: its pairs as first index (contiguous in the sorted list) and as second.
-  std::vector<std::uint32_t> first_start, second_start, second_fill, second_pairs;
+  // Per slot: its pairs, particle_pairs[pair_start[a] .. pair_start[a + 1]), in the caller's
+  // index order (build_index).
+  std::vector<std::uint32_t> pair_start, pair_head, pair_fill, particle_pairs;
+  std::vector<IndexPair> indexed_pairs;  // the pairs the index was built for
+  bool index_valid = false;              // false once the slots change
+  // The contact-local order (SSDEM.md sec. 5.7): the solver works on copies of the caller's
+  // arrays in Morton order, slot a holding the caller's particle particle_of[a], so that a
+  // contact's two particles are near in memory. Made anew every kOrderRefreshSteps steps.
+  // Results do not depend on it: pairs are computed each on its own, and every sum over
+  // pairs, the tally and the moves of prepare_step run in the caller's index order.
+  std::vector<std::uint32_t> particle_of, slot_of;
+  std::uint64_t steps_in_order = 0, steps_to_refresh = 0;
+  bool caller_order = true;  // the slots are the caller's indices: no copies
+  Particles local;  // id, mass, radius, position; velocity in prepare_step
+  std::vector<Vec3> local_v_pred, local_w_pred, local_w_half;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> morton_keyed;
+  std::vector<PairEnergy> caller_energy;  // tally: per caller index, its pairs' energies
 
   std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2), with friction
   std::vector<NormalGeometry> normal_geometry;  // the same without friction
@@ -1092,17 +1116,25 @@ struct ContactSolver::Impl {
 
   ContactHistory id_history() const;
   void bind_history(const ContactHistory& h, const Particles& p);
+  void order_for_step(const Particles& p);
+  void gather(const Particles& p, bool with_velocity);
+  // The caller's index of the particle of slot a, and the canonical key of pair k
+  // (the caller's (i, j), i < j), by which sums and tallies are ordered.
+  std::uint32_t caller_index(std::uint32_t a) const { return particle_of[a]; }
+  std::uint64_t caller_key(const IndexPair& ab) const {
+    const std::uint64_t i = particle_of[ab.first], j = particle_of[ab.second];
+    return (std::min(i, j) << 32) | std::max(i, j);
+  }
   void build_index(std::size_t n);
   void sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t, double* q_sum = nullptr) const;
   // body(i) for every particle with a contact (threaded; each i writes only its own slots).
   template <class Body>
   void for_each_particle_in_contact(std::size_t n, Body&& body) const {
     for_each_index(n, [&](std::size_t i) {
-      if (first_start[i] != first_start[i + 1] || second_start[i] != second_start[i + 1]) body(i);
+      if (pair_start[i] != pair_start[i + 1]) body(i);
     });
   }
-  void accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
-                  std::span<Vec3> ang_acc) const;
+  void accumulate(const Particles& p, bool friction, std::span<Vec3> acc, std::span<Vec3> ang_acc);
   void predict(const StepArrays& a, std::span<const Vec3> acc, std::span<const Vec3> ang_acc);
 
   // Parts of add_forces.
@@ -1114,61 +1146,111 @@ struct ContactSolver::Impl {
   void pkdgrav_pass(const StepArrays& a);
   void trapezoid_spring_pass(const StepArrays& a);
   void trapezoid_dashpot_pass(const StepArrays& a, double& max_kappa);
-  void tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) const;
+  void tally(const Particles& p, std::uint64_t step, ContactStepStats& stats);
 };
 
-// Per particle: its pairs as first index (contiguous in the sorted list), by j, then as
-// second index, by i.
+// Per slot: its pairs in the caller's index order, the order the sums ran in before the
+// contact-local order: the pairs with a partner of higher caller index first (the head,
+// which ends at pair_head[a]), then those with a lower one, each by the partner's index. So
+// a sum over a particle's pairs does not depend on the slots (and the pkdgrav scheme's
+// results stay bit for bit). An entry is 2 k + 1 where the slot is pair k's first, else 2 k.
 void ContactSolver::Impl::build_index(std::size_t n) {
+  // Kept while the pairs and the slots are those it was built for (most steps of a pile).
+  if (index_valid && pair_start.size() == n + 1 && indexed_pairs == pairs) return;
   const std::size_t n_pairs = pairs.size();
-  first_start.assign(n + 1, 0);
-  second_start.assign(n + 1, 0);
-  for (const auto& [i, j] : pairs) {
-    ++first_start[i + 1];
-    ++second_start[j + 1];
+  if (n_pairs >= (std::size_t{1} << 31))  // an entry packs 2 k + 1 in 32 bits
+    throw Error("contacts: " + std::to_string(n_pairs) + " contacts, more than the 2^31 - 1 the solver indexes");
+  index_valid = true;
+  indexed_pairs = pairs;
+  pair_start.assign(n + 1, 0);
+  for (const auto& [a, b] : pairs) {
+    ++pair_start[a + 1];
+    ++pair_start[b + 1];
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    first_start[i + 1] += first_start[i];
-    second_start[i + 1] += second_start[i];
-  }
-  second_fill.assign(second_start.begin(), second_start.end() - 1);
-  second_pairs.resize(n_pairs);
+  for (std::size_t a = 0; a < n; ++a) pair_start[a + 1] += pair_start[a];
+  pair_fill.assign(pair_start.begin(), pair_start.end() - 1);
+  particle_pairs.resize(2 * n_pairs);
+  // The slot as first (partners ascending: the pairs are sorted), then as second: in the
+  // caller's order (slot = caller index) that is already the order above.
   for (std::size_t k = 0; k < n_pairs; ++k)
-    second_pairs[second_fill[pairs[k].second]++] = static_cast<std::uint32_t>(k);
-
+    particle_pairs[pair_fill[pairs[k].first]++] = static_cast<std::uint32_t>(2 * k + 1);
+  pair_head.assign(pair_fill.begin(), pair_fill.end());
+  for (std::size_t k = 0; k < n_pairs; ++k)
+    particle_pairs[pair_fill[pairs[k].second]++] = static_cast<std::uint32_t>(2 * k);
+  if (caller_order) return;
+  // Else each entry keyed (other < self, other) by the partner's caller index and sorted by
+  // insertion (a particle has a few contacts), the key packed above the entry.
+  for_each_index(n, [&](std::size_t a) {
+    const std::uint64_t self = particle_of[a];
+    std::uint32_t* list = particle_pairs.data() + pair_start[a];
+    const std::size_t len = pair_start[a + 1] - pair_start[a];
+    auto key = [&](std::uint32_t e) {
+      const IndexPair& ab = pairs[e >> 1];
+      const std::uint64_t other = particle_of[(e & 1) ? ab.second : ab.first];
+      return (static_cast<std::uint64_t>(other < self) << 63) | (other << 32) | e;
+    };
+    std::uint64_t keyed[kSortedDegree];
+    std::size_t head = 0;
+    if (len > kSortedDegree) {  // a rare crowd
+      std::sort(list, list + len, [&](std::uint32_t x, std::uint32_t y) { return key(x) < key(y); });
+      while (head < len && !(key(list[head]) >> 63)) ++head;
+    } else {
+      for (std::size_t q = 0; q < len; ++q) {
+        const std::uint64_t kk = key(list[q]);
+        head += !(kk >> 63);
+        std::size_t r = q;
+        for (; r > 0 && keyed[r - 1] > kk; --r) keyed[r] = keyed[r - 1];
+        keyed[r] = kk;
+      }
+      for (std::size_t q = 0; q < len; ++q) list[q] = static_cast<std::uint32_t>(keyed[q]);
+    }
+    pair_head[a] = pair_start[a] + static_cast<std::uint32_t>(head);
+  });
 }
 
-// Particle i's sum of its pair terms in the fixed order of build_index (independent of
-// the thread count): p of a pair gets +force and torque_p; n gets -force and torque_n.
-void ContactSolver::Impl::sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t,
+// Slot a's sum of its pair terms in build_index's order (independent of the thread count
+// and of the slots): p of a pair gets +force and torque_p; n gets -force and torque_n.
+void ContactSolver::Impl::sum_pair_terms(std::size_t a, bool friction, Vec3& f, Vec3& t,
                                          double* q_sum) const {
   f.setZero();
   t.setZero();
   double q = 0.0;
-  for (std::uint32_t k = first_start[i]; k < first_start[i + 1]; ++k) {
-    const bool i_is_p = !(flags[k] & 2);
-    if (i_is_p) f += force[k]; else f -= force[k];
-    if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
-    if (q_sum) q += pair_sqrt_mu[k];
-  }
-  for (std::uint32_t s = second_start[i]; s < second_start[i + 1]; ++s) {
-    const std::uint32_t k = second_pairs[s];
-    const bool i_is_p = (flags[k] & 2) != 0;
-    if (i_is_p) f += force[k]; else f -= force[k];
-    if (friction) t += i_is_p ? torque_p[k] : torque_n[k];
+  for (std::uint32_t s = pair_start[a]; s < pair_start[a + 1]; ++s) {
+    const std::uint32_t e = particle_pairs[s], k = e >> 1;
+    const bool a_is_p = (e & 1) != ((flags[k] & 2) != 0);
+    if (a_is_p) f += force[k]; else f -= force[k];
+    if (friction) t += a_is_p ? torque_p[k] : torque_n[k];
     if (q_sum) q += pair_sqrt_mu[k];
   }
   if (q_sum) *q_sum = q;
 }
 
-// Adds force/m and torque/I of every particle's contacts to acc and ang_acc.
+// Adds force/m and torque/I of every particle's contacts to the caller's acc and ang_acc
+// (p: the local copy; slot a is the caller's particle_of[a]).
+// In the contact-local order also each particle's share of the pairs' energies for tally,
+// in caller_energy.
 void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::span<Vec3> acc,
-                                     std::span<Vec3> ang_acc) const {
-  for_each_particle_in_contact(p.size(), [&](std::size_t i) {
+                                     std::span<Vec3> ang_acc) {
+  if (!caller_order) caller_energy.assign(p.size(), PairEnergy{});
+  for_each_particle_in_contact(p.size(), [&](std::size_t a) {
     Vec3 f, t;
-    sum_pair_terms(i, friction, f, t);
-    acc[i] += f / p.mass_kg[i];
-    if (friction) ang_acc[i] += t / sphere_inertia_kg_m2(p.mass_kg[i], p.radius_m[i]);
+    sum_pair_terms(a, friction, f, t);
+    const std::uint32_t i = particle_of[a];
+    acc[i] += f / p.mass_kg[a];
+    if (friction) ang_acc[i] += t / sphere_inertia_kg_m2(p.mass_kg[a], p.radius_m[a]);
+    if (caller_order) return;  // tally sums them in its pass over the pairs
+    // The energies of its pairs with a partner of higher caller index (the head of its
+    // build_index list): tally sums these over the caller's order, independent of the slots.
+    PairEnergy sum;
+    for (std::uint32_t q = pair_start[a]; q < pair_head[a]; ++q) {
+      const PairEnergy& e = energy[particle_pairs[q] >> 1];
+      sum.d_n += e.d_n;
+      sum.d_t += e.d_t;
+      sum.d_r += e.d_r;
+      sum.d_q += e.d_q;
+      sum.elastic += e.elastic;
+    }
+    caller_energy[i] = sum;
   });
 }
 
@@ -1187,20 +1269,98 @@ void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc
     double q_sum = 0.0;
     sum_pair_terms(i, friction, f, t, &q_sum);
     const double m = p.mass_kg[i];
-    predicted_rate[i] = PredictedRate{a.v_pred[i] + half_h * (acc[i] + f / m), q_sum / m};
+    const std::uint32_t caller = a.particle_of[i];  // acc and ang_acc are in the caller's order
+    predicted_rate[i] = PredictedRate{a.v_pred[i] + half_h * (acc[caller] + f / m), q_sum / m};
     if (friction) {
       const double r = p.radius_m[i], inv_inertia = 1.0 / sphere_inertia_kg_m2(m, r);
-      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[i] + t * inv_inertia), a.w_half[i],
-                                        inv_inertia, r};
+      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[caller] + t * inv_inertia),
+                                        a.w_half[i], inv_inertia, r};
     }
   });
 }
 
-void ContactSolver::prepare_step(Particles& p, double dt) {
+namespace {
+// The pairs of the last step whose two slots are more than `near` apart under slot_of_caller
+// (caller index -> slot): those whose two particles' records are unlikely to share the cache.
+std::size_t far_pairs(std::span<const IndexPair> last, std::span<const std::uint32_t> particle_of,
+                      std::span<const std::uint32_t> slot_of_caller, std::int64_t near) {
+  std::size_t far = 0;
+  for (const auto& [a, b] : last) {
+    const std::int64_t sa = slot_of_caller[particle_of[a]], sb = slot_of_caller[particle_of[b]];
+    far += static_cast<std::size_t>(std::abs(sa - sb) > near);
+  }
+  return far;
+}
+}  // namespace
+
+// Chooses the slots: the caller's own order (no copies) or the Morton order, whichever
+// leaves fewer of the last step's pairs far apart (by more than n / 8); first the caller's, judged again at the
+// next step (when the pairs are known), then every kOrderRefreshSteps steps. A run's index
+// order is random in space (its aggregates gather particles from all over the starting
+// cloud), a built pile's often is not. The caller's order while a position is not finite.
+void ContactSolver::Impl::order_for_step(const Particles& p) {
+  const std::size_t n = p.size();
+  if (particle_of.size() == n && ++steps_in_order < steps_to_refresh) return;
+  if (n >= (std::size_t{1} << 31))  // build_index packs a caller index in 31 bits
+    throw Error("contacts: " + std::to_string(n) + " particles, more than the 2^31 - 1 the solver indexes");
+  steps_in_order = 0;
+  std::vector<std::uint32_t> identity(n);
+  for (std::size_t a = 0; a < n; ++a) identity[a] = static_cast<std::uint32_t>(a);
+  std::vector<std::uint32_t> order = identity;
+  const bool finite = std::all_of(p.position_m.begin(), p.position_m.end(),
+                                  [](const Vec3& x) { return x.allFinite(); });
+  if (particle_of.size() != n) {
+    steps_to_refresh = 1;  // the pairs are not known yet
+  } else {
+    steps_to_refresh = kOrderRefreshSteps;
+    if (finite) {
+      gravity_cell::sort_keys_morton(p.position_m, morton_keyed);
+      std::vector<std::uint32_t> morton_slot_of(n);
+      for (std::size_t a = 0; a < n; ++a) morton_slot_of[morton_keyed[a].second] = static_cast<std::uint32_t>(a);
+      const std::span<const IndexPair> last = model.frictionless() ? pairs : prev_pairs;
+      const std::int64_t near = model.local_order_reach;
+      // Worth its copies (~ n scattered writes) only when it saves more scattered reads
+      // (~ 4 passes over the far pairs): not in a sparse cloud, where few particles touch.
+      const std::size_t far_morton = far_pairs(last, particle_of, morton_slot_of, near);
+      if (far_pairs(last, particle_of, identity, near) > far_morton + n / 8)
+        for (std::size_t a = 0; a < n; ++a) order[a] = morton_keyed[a].second;
+    }
+  }
+  caller_order = order == identity;
+  if (order == particle_of) return;
+  particle_of.swap(order);
+  index_valid = false;
+  slot_of.resize(n);
+  for (std::size_t a = 0; a < n; ++a) slot_of[particle_of[a]] = static_cast<std::uint32_t>(a);
+  search.reset();  // its list is over the old slots; the history follows by id (match_history)
+}
+
+// The caller's particles into their slots (a pass in the caller's order: reads in sequence).
+void ContactSolver::Impl::gather(const Particles& p, bool with_velocity) {
+  const std::size_t n = p.size();
+  local.id.resize(n);
+  local.mass_kg.resize(n);
+  local.radius_m.resize(n);
+  local.position_m.resize(n);
+  if (with_velocity) local.velocity_m_s.resize(n);
+  for_each_index(n, [&](std::size_t i) {
+    const std::uint32_t a = slot_of[i];
+    local.id[a] = p.id[i];
+    local.mass_kg[a] = p.mass_kg[i];
+    local.radius_m[a] = p.radius_m[i];
+    local.position_m[a] = p.position_m[i];
+    if (with_velocity) local.velocity_m_s[a] = p.velocity_m_s[i];
+  });
+}
+
+void ContactSolver::prepare_step(Particles& caller, double dt) {
   Impl& s = *impl_;
   s.prepared = false;
   if (s.model.scheme != ContactScheme::trapezoid) return;
   const auto t0 = std::chrono::steady_clock::now();
+  s.order_for_step(caller);
+  if (!s.caller_order) s.gather(caller, true);
+  Particles& p = s.caller_order ? caller : s.local;
   find_overlapping_pairs(p.position_m, p.radius_m, s.search, s.pairs);
   const std::size_t n_pairs = s.pairs.size();
   s.entry_s.assign(n_pairs, 0.0);
@@ -1208,7 +1368,8 @@ void ContactSolver::prepare_step(Particles& p, double dt) {
   // Each contact begun on the drift: its age d (the chord's root), and how far the chord
   // ran past the path, x - X(d) (>= 0: the contact force only slows the approach).
   for_each_index(n_pairs, [&](std::size_t k) {
-    const auto [i, j] = s.pairs[k];
+    auto [i, j] = s.pairs[k];
+    if (s.particle_of[i] > s.particle_of[j]) std::swap(i, j);  // the caller's (i, j)
     const Vec3 rho = p.position_m[j] - p.position_m[i], v_rel = p.velocity_m_s[j] - p.velocity_m_s[i];
     const double reach = p.radius_m[i] + p.radius_m[j];
     const double d = time_since_entry(rho, v_rel, reach, dt);  // 0 for most: overlapping one step back
@@ -1223,15 +1384,21 @@ void ContactSolver::prepare_step(Particles& p, double dt) {
     s.entry_s[k] = d;
     s.entry_shift_m[k] = x - path.x;
   });
-  // Move each such pair apart along its normal, about its centre of mass, in pair order
-  // (the same for any thread count); the relative tangential velocity is scaled by
-  // rho / (rho + shift), so the pair's orbital angular momentum mu rho x v_rel is kept.
-  bool moved = false;
-  for (std::size_t k = 0; k < n_pairs; ++k) {
+  // Move each such pair apart along its normal, about its centre of mass, in the order of
+  // the caller's (i, j) (the same for any thread count and slots); the relative tangential
+  // velocity is scaled by rho / (rho + shift), so the pair's orbital angular momentum
+  // mu rho x v_rel is kept. (The update is exactly antisymmetric in the pair's two ends.)
+  std::vector<std::uint32_t> to_move;
+  for (std::size_t k = 0; k < n_pairs; ++k)
+    if (s.entry_shift_m[k] > 0.0) to_move.push_back(static_cast<std::uint32_t>(k));
+  std::sort(to_move.begin(), to_move.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return s.caller_key(s.pairs[x]) < s.caller_key(s.pairs[y]);
+  });
+  const bool moved = !to_move.empty();
+  for (const std::uint32_t k : to_move) {
     const double shift = s.entry_shift_m[k];
-    if (!(shift > 0.0)) continue;
-    moved = true;
-    const auto [i, j] = s.pairs[k];
+    auto [i, j] = s.pairs[k];
+    if (s.particle_of[i] > s.particle_of[j]) std::swap(i, j);
     const Vec3 rho = p.position_m[j] - p.position_m[i];
     const double dist = rho.norm();
     const Vec3 n = rho / dist;
@@ -1243,6 +1410,12 @@ void ContactSolver::prepare_step(Particles& p, double dt) {
     p.velocity_m_s[i] -= (mj / m) * dv;
     p.velocity_m_s[j] += (mi / m) * dv;
   }
+  if (!s.caller_order)
+    for (const std::uint32_t k : to_move)  // back to the caller
+      for (const std::uint32_t a : {s.pairs[k].first, s.pairs[k].second}) {
+      caller.position_m[s.particle_of[a]] = p.position_m[a];
+      caller.velocity_m_s[s.particle_of[a]] = p.velocity_m_s[a];
+    }
   if (moved) {
     // A moved sphere may part from, or touch, a third: the pairs again (the list is
     // reused), each moved pair keeping its age (both lists are sorted by (i, j)).
@@ -1399,9 +1572,16 @@ EndedSprings ContactSolver::Impl::match_history(const Particles& p) {
   prev_matched.assign(n_prev, 0);
   for (std::size_t k = 0; k < n_pairs; ++k)
     if (match[k] >= 0) prev_matched[static_cast<std::size_t>(match[k])] = 1;
-  for (std::size_t q2 = 0; q2 < n_prev; ++q2) {
-    if (prev_matched[q2]) continue;
-    const auto [i, j] = prev_pairs[q2];
+  // In the caller's (i, j) order, each pair from its lower caller index (independent of the slots).
+  std::vector<std::uint32_t> gone;
+  for (std::size_t q2 = 0; q2 < n_prev; ++q2)
+    if (!prev_matched[q2]) gone.push_back(static_cast<std::uint32_t>(q2));
+  std::sort(gone.begin(), gone.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return caller_key(prev_pairs[x]) < caller_key(prev_pairs[y]);
+  });
+  for (const std::uint32_t q2 : gone) {
+    auto [i, j] = prev_pairs[q2];
+    if (particle_of[i] > particle_of[j]) std::swap(i, j);
     const double ri = p.radius_m[i], rj = p.radius_m[j];
     const double l2 = std::pow(model.beta * ri * rj / (ri + rj), 2);
     const PairState& st = prev_state[q2];
@@ -1579,25 +1759,57 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
 
 // Per-step diagnostics in pair order (deterministic): energies, the overlap histogram and
 // the largest overlap; throws when an overlap passes overlap_stop_fraction.
-void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) const {
+void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) {
   const ContactModel& m = model;
   const std::size_t n_pairs = pairs.size();
-  stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
-  std::int64_t worst = -1, stop = -1;
-  for (std::size_t k = 0; k < n_pairs; ++k) {
-    const PairEnergy& e = energy[k];
+  // The energies, per particle over its pairs with a partner of higher caller index (in
+  // the partners' order), then over the particles in the caller's order. In the caller's
+  // order those pairs are the run of pairs k with that first index: one pass in pair order.
+  // Else each particle's share is in caller_energy (accumulate, which runs first).
+  auto add = [&](const PairEnergy& e) {
     stats.dissipated_normal_J += e.d_n;
     stats.dissipated_tangential_J += e.d_t;
     stats.dissipated_rolling_J += e.d_r;
     stats.dissipated_twisting_J += e.d_q;
     stats.elastic_J += e.elastic;
+  };
+  if (caller_order) {
+    PairEnergy run;
+    for (std::size_t k = 0; k < n_pairs; ++k) {
+      if (k > 0 && pairs[k].first != pairs[k - 1].first) {
+        add(run);
+        run = PairEnergy{};
+      }
+      run.d_n += energy[k].d_n;
+      run.d_t += energy[k].d_t;
+      run.d_r += energy[k].d_r;
+      run.d_q += energy[k].d_q;
+      run.elastic += energy[k].elastic;
+    }
+    if (n_pairs > 0) add(run);
+  } else {
+    for (const PairEnergy& e : caller_energy) add(e);
+  }
+  // The counts, and the pairs named: the largest overlap and one past the stop, each the
+  // lowest caller (i, j) among equals.
+  stats.overlap_histogram.assign(kOverlapHistogramBins + 1, 0);
+  std::int64_t worst = -1, stop = -1;
+  auto lower = [&](std::size_t k, std::int64_t than) {
+    return caller_key(pairs[k]) < caller_key(pairs[static_cast<std::size_t>(than)]);
+  };
+  for (std::size_t k = 0; k < n_pairs; ++k) {
     const double f = overlap_fraction[k];
     const std::size_t bin = std::min<std::size_t>(static_cast<std::size_t>(f / 0.01), kOverlapHistogramBins);
     ++stats.overlap_histogram[bin];
     if (f > m.overlap_warn_fraction) ++stats.n_past_warn;
     if (flags[k] & 1) ++stats.n_sliding;
-    if (worst < 0 || f > overlap_fraction[static_cast<std::size_t>(worst)]) worst = static_cast<std::int64_t>(k);
-    if (stop < 0 && !(f <= m.overlap_stop_fraction)) stop = static_cast<std::int64_t>(k);
+    if (worst < 0) {
+      worst = static_cast<std::int64_t>(k);
+    } else {
+      const double fw = overlap_fraction[static_cast<std::size_t>(worst)];
+      if (f > fw || (f == fw && lower(k, worst))) worst = static_cast<std::int64_t>(k);
+    }
+    if (!(f <= m.overlap_stop_fraction) && (stop < 0 || lower(k, stop))) stop = static_cast<std::int64_t>(k);
   }
   if (worst >= 0) {
     const auto [i, j] = pairs[static_cast<std::size_t>(worst)];
@@ -1616,21 +1828,33 @@ void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactS
   }
 }
 
-void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
+void ContactSolver::add_forces(const Particles& caller, std::span<const Vec3> v_pred,
                                std::span<const Vec3> w_pred, std::span<const Vec3> w_half,
                                double dt, std::uint64_t step, std::span<Vec3> acc,
                                std::span<Vec3> ang_acc, ContactStepStats& stats) {
   Impl& s = *impl_;
-  const std::size_t n = p.size();
+  const std::size_t n = caller.size();
   if (v_pred.size() != n || w_pred.size() != n || w_half.size() != n || acc.size() != n ||
-      ang_acc.size() != n || p.position_m.size() != n || p.radius_m.size() != n ||
-      p.mass_kg.size() != n)
+      ang_acc.size() != n || caller.position_m.size() != n || caller.radius_m.size() != n ||
+      caller.mass_kg.size() != n)
     throw Error("ContactSolver::add_forces: array sizes differ from the particle count " +
                 std::to_string(n));
   const bool friction = !s.model.frictionless();
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double search_s = 0.0;
+  // The caller's arrays into the contact-local slots (prepare_step, when it ran, chose them).
+  if (!s.prepared) s.order_for_step(caller);
+  if (!s.caller_order) {
+    s.gather(caller, false);
+    for (auto [from, to] : {std::pair(v_pred, &s.local_v_pred), std::pair(w_pred, &s.local_w_pred),
+                            std::pair(w_half, &s.local_w_half)}) {
+      to->resize(n);
+      for_each_index(n, [&, from = from, to = to](std::size_t i) { (*to)[s.slot_of[i]] = from[i]; });
+    }
+  }
+  const Particles& p = s.caller_order ? caller : s.local;
+  const auto t_gathered = clock::now();
   if (s.prepared) {  // the pairs prepare_step found at these positions
     s.prepared = false;
     search_s = s.prepare_search_s;
@@ -1642,7 +1866,9 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   const EndedSprings ended = friction ? s.match_history(p) : EndedSprings{};
   s.resize_per_pair(friction);
   s.build_index(n);
-  const StepArrays arrays{p, v_pred, w_pred, w_half, dt};
+  const StepArrays arrays = s.caller_order
+                                ? StepArrays{p, v_pred, w_pred, w_half, dt, s.particle_of}
+                                : StepArrays{p, s.local_v_pred, s.local_w_pred, s.local_w_half, dt, s.particle_of};
   double max_kappa = 0.0;
   if (s.model.scheme == ContactScheme::pkdgrav) {
     s.pkdgrav_pass(arrays);
@@ -1655,12 +1881,13 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
   stats = ContactStepStats{};
   stats.n_contacts = s.pairs.size();
   stats.max_network_factor = max_kappa;
-  tunnelling_fraction(arrays, stats);
+  stats.local_order = !s.caller_order;
+  tunnelling_fraction(StepArrays{caller, v_pred, w_pred, w_half, dt, {}}, stats);
   stats.dissipated_tangential_J = ended.tangential_J;
   stats.dissipated_rolling_J = ended.rolling_J;
   stats.dissipated_twisting_J = ended.twisting_J;
-  s.tally(p, step, stats);
   s.accumulate(p, friction, acc, ang_acc);
+  s.tally(p, step, stats);
   if (friction) {
     std::swap(s.prev_pairs, s.pairs);
     std::swap(s.prev_state, s.state);
@@ -1668,8 +1895,8 @@ void ContactSolver::add_forces(const Particles& p, std::span<const Vec3> v_pred,
     s.have_prev = true;
   }
   const auto t2 = clock::now();
-  stats.search_s = search_s + std::chrono::duration<double>(t1 - t0).count();
-  stats.forces_s = std::chrono::duration<double>(t2 - t1).count();
+  stats.search_s = search_s + std::chrono::duration<double>(t1 - t_gathered).count();
+  stats.forces_s = std::chrono::duration<double>((t2 - t1) + (t_gathered - t0)).count();
 }
 
 }  // namespace cairn

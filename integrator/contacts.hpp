@@ -35,6 +35,10 @@ struct ContactModel {
   // Largest step the scheme's stability bound allows for the lightest pair in a network
   // of factor kAssumedNetworkFactor (SSDEM.md sec. 6; trapezoid scheme only, else inf).
   double stable_step_s = std::numeric_limits<double>::infinity();
+  // The contact-local order (SSDEM.md sec. 5.7): two slots more than this many apart count
+  // as far (records ~1 MB apart). Not a scene key: tests lower it so that small scenes take
+  // the Morton order too.
+  std::int64_t local_order_reach = 4096;
   // No history needed: no tangential (mu_s) and no rolling (mu_r) resistance; twisting
   // needs mu_s too (its cap is mu_t L mu_s N), so mu_t alone stores nothing.
   bool frictionless() const { return mu_s == 0.0 && mu_r == 0.0; }
@@ -106,6 +110,7 @@ struct ContactStepStats {
   std::uint64_t n_past_warn = 0;          // contacts past overlap_warn_fraction
   std::uint64_t n_sliding = 0;            // contacts whose tangential slider is active
   double max_network_factor = 0.0;        // largest kappa this step (trapezoid scheme; else 0)
+  bool local_order = false;               // worked on Morton-ordered copies (SSDEM.md sec. 5.7)
   // Energy (SSDEM.md sec. 8): dissipated this step by the dashpots and sliders of each kind
   // (with the springs of contacts that ended), and held by all springs after the step.
   double dissipated_normal_J = 0.0, dissipated_tangential_J = 0.0;

@@ -30,9 +30,13 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
-void sort_morton(std::span<const Vec3> position_m, std::span<const double> mass_kg,
-                 std::span<const double> radius_m, const MortonBuffers& out) {
+Vec3 sort_keys_morton(std::span<const Vec3> position_m,
+                      std::vector<std::pair<std::uint64_t, std::uint32_t>>& keyed) {
   const std::size_t n = position_m.size();
+  if (n == 0) {
+    keyed.clear();
+    return Vec3::Zero();
+  }
   // Root cube: centre of the bounding box, half-width slightly above the largest half-extent.
   Vec3 lo = position_m[0], hi = position_m[0];
   for (std::size_t i = 0; i < n; ++i) {
@@ -47,7 +51,6 @@ void sort_morton(std::span<const Vec3> position_m, std::span<const double> mass_
   const double scale = static_cast<double>(1u << kMortonBits) / (2.0 * half);
   const double top = static_cast<double>((1u << kMortonBits) - 1u);
 
-  auto& keyed = out.keyed;
   keyed.resize(n);
   auto key_of = [&](std::size_t i) {
     std::uint64_t key = 0;
@@ -71,7 +74,14 @@ void sort_morton(std::span<const Vec3> position_m, std::span<const double> mass_
     std::sort(keyed.begin() + static_cast<std::ptrdiff_t>(b), keyed.begin() + static_cast<std::ptrdiff_t>(e));
   }
   std::inplace_merge(keyed.begin(), keyed.begin() + static_cast<std::ptrdiff_t>(half_n), keyed.end());
+  return centre;
+}
 
+void sort_morton(std::span<const Vec3> position_m, std::span<const double> mass_kg,
+                 std::span<const double> radius_m, const MortonBuffers& out) {
+  const std::size_t n = position_m.size();
+  const Vec3 centre = sort_keys_morton(position_m, out.keyed);
+  const auto& keyed = out.keyed;
   for (std::vector<double>* v : {&out.x, &out.y, &out.z, &out.m, &out.r}) v->resize(n);
   out.original.resize(n);
   for (std::size_t k = 0; k < n; ++k) {

@@ -28,6 +28,13 @@ struct MortonBuffers {
   std::vector<double>& r;  // sorted radii, m
 };
 
+// The (Morton key, index) pairs of the particles along the Morton curve (kMortonBits per
+// axis) of the root cube, the box of the centres with its largest side slightly widened,
+// sorted; returns the cube's centre. Throws Error naming the first particle with a
+// non-finite position. The order does not depend on the thread count.
+Vec3 sort_keys_morton(std::span<const Vec3> position_m,
+                      std::vector<std::pair<std::uint64_t, std::uint32_t>>& keyed);
+
 // Sorts the particles along the Morton curve (kMortonBits per axis) of the root cube, the box
 // of the centres with its largest side slightly widened, and writes them in that order,
 // positions relative to the cube's centre (the tree frame). Throws Error naming the first
