@@ -118,7 +118,7 @@ struct NormalGeometry {
   double x = 0, u_n = 0, mu = 0;
 };
 
-inline PairGeometry pair_geometry(const PairInput& in) {
+[[gnu::always_inline]] inline PairGeometry pair_geometry(const PairInput& in) {
   PairGeometry g;
   const Vec3 rho = in.xn - in.xp;
   const double d2 = rho.squaredNorm();
