@@ -8,6 +8,7 @@
 #include <functional>
 #include <random>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -80,6 +81,35 @@ struct KdkLoop {
     }
   }
 };
+
+// A restart of `a`: a fresh solver given a's contact history, at a's step and state.
+inline KdkLoop restarted(const KdkLoop& a) {
+  KdkLoop b(a.p, a.solver.model(), a.h, a.external);
+  b.step = a.step;
+  b.acc = a.acc;
+  b.ang_acc = a.ang_acc;
+  b.solver.set_history(a.solver.history());
+  return b;
+}
+
+// What differs, to the bit, between two loops' states: positions, velocities, spins and
+// every stored spring; empty when nothing does (for the restart tests).
+inline std::string bit_differences(const KdkLoop& a, const KdkLoop& b) {
+  std::string out;
+  auto check = [&](bool same, const char* what) {
+    if (!same) out += std::string(out.empty() ? "" : ", ") + what;
+  };
+  check(a.p.position_m == b.p.position_m, "positions");
+  check(a.p.velocity_m_s == b.p.velocity_m_s, "velocities");
+  check(a.p.spin_rad_s == b.p.spin_rad_s, "spins");
+  const ContactHistory ha = a.solver.history(), hb = b.solver.history();
+  check(ha.id_a == hb.id_a && ha.id_b == hb.id_b, "contact pairs");
+  check(ha.shear_m == hb.shear_m, "tangential springs");
+  check(ha.roll_rad == hb.roll_rad, "rolling springs");
+  check(ha.twist_rad == hb.twist_rad, "twisting springs");
+  check(ha.normal_prev == hb.normal_prev, "normals");
+  return out;
+}
 
 // Damped linear oscillator (mass mu, spring k, restitution eps), independent forms.
 inline double zeta_of(double eps) {

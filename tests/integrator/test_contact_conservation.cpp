@@ -236,16 +236,7 @@ TEST(ContactRestart, FreshSolverWithHistoryContinuesBitIdentically) {
     a.advance();
     b.advance();
   }
-  EXPECT_EQ(a.p.position_m, b.p.position_m);
-  EXPECT_EQ(a.p.velocity_m_s, b.p.velocity_m_s);
-  EXPECT_EQ(a.p.spin_rad_s, b.p.spin_rad_s);
-  const ContactHistory ha = a.solver.history(), hb = b.solver.history();
-  EXPECT_EQ(ha.id_a, hb.id_a);
-  EXPECT_EQ(ha.id_b, hb.id_b);
-  EXPECT_EQ(ha.shear_m, hb.shear_m);
-  EXPECT_EQ(ha.roll_rad, hb.roll_rad);
-  EXPECT_EQ(ha.twist_rad, hb.twist_rad);
-  EXPECT_EQ(ha.normal_prev, hb.normal_prev);
+  EXPECT_EQ(bit_differences(a, b), "");
 
   // And without the history the continuation differs (the test can fail).
   KdkLoop c(b.p, model, b.h);

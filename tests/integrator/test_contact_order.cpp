@@ -57,11 +57,7 @@ TEST(ContactLocalOrder, OtherSlotsGiveBitIdenticalResults) {
       ASSERT_TRUE(a.stats.local_order);
       ASSERT_GT(a.stats.n_contacts, 1000u);
 
-      KdkLoop b(a.p, model, a.h);
-      b.step = a.step;
-      b.acc = a.acc;
-      b.ang_acc = a.ang_acc;
-      b.solver.set_history(a.solver.history());
+      KdkLoop b = restarted(a);
       for (int s = 0; s < 30; ++s) {
         a.advance();
         b.advance();
@@ -74,14 +70,7 @@ TEST(ContactLocalOrder, OtherSlotsGiveBitIdenticalResults) {
         ASSERT_EQ(a.stats.elastic_J, b.stats.elastic_J) << "step " << s;
         ASSERT_EQ(a.stats.max_overlap_id_a, b.stats.max_overlap_id_a) << "step " << s;
       }
-      EXPECT_EQ(a.p.position_m, b.p.position_m);
-      EXPECT_EQ(a.p.velocity_m_s, b.p.velocity_m_s);
-      EXPECT_EQ(a.p.spin_rad_s, b.p.spin_rad_s);
-      const ContactHistory ha = a.solver.history(), hb = b.solver.history();
-      EXPECT_EQ(ha.id_a, hb.id_a);
-      EXPECT_EQ(ha.shear_m, hb.shear_m);
-      EXPECT_EQ(ha.roll_rad, hb.roll_rad);
-      EXPECT_EQ(ha.twist_rad, hb.twist_rad);
+      EXPECT_EQ(bit_differences(a, b), "");
     }
 }
 
