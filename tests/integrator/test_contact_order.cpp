@@ -8,6 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "integrator/contacts.hpp"
 #include "contact_testing.hpp"
 
@@ -72,6 +76,31 @@ TEST(ContactLocalOrder, OtherSlotsGiveBitIdenticalResults) {
       }
       EXPECT_EQ(bit_differences(a, b), "");
     }
+}
+
+// In the Morton order the result does not depend on the thread count either: a 14^3 clump
+// (2744 spheres, ~7000 contacts: every particle and pair loop threaded) for 1 and 2 threads.
+TEST(ContactLocalOrder, ResultsDoNotDependOnTheThreadCount) {
+#ifdef _OPENMP
+  for (const ContactScheme scheme : {ContactScheme::trapezoid, ContactScheme::pkdgrav}) {
+    const ContactModel model = order_model(scheme, 0.5);
+    const Particles start = shuffled(lattice_clump(14, 1.0, 0.03, 0.02, 0.05, 21, 0.2), 9);
+    std::vector<KdkLoop> runs;
+    for (const int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      KdkLoop loop(start, model, clump_step(model));
+      loop.initial_forces();
+      for (int s = 0; s < 15; ++s) loop.advance();
+      EXPECT_TRUE(loop.stats.local_order);
+      runs.push_back(std::move(loop));
+    }
+    omp_set_num_threads(2);
+    EXPECT_EQ(bit_differences(runs[0], runs[1]), "");
+    EXPECT_EQ(runs[0].stats.dissipated_normal_J, runs[1].stats.dissipated_normal_J);
+  }
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
 }
 
 // The caller's order is kept where it already holds a contact's two particles near in
