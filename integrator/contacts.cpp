@@ -65,6 +65,14 @@ struct PairResult {
 // element dissipates (d_*) and the energy its springs hold afterwards (elastic).
 struct PairEnergy {
   double d_n = 0, d_t = 0, d_r = 0, d_q = 0, elastic = 0;
+  PairEnergy& operator+=(const PairEnergy& e) {
+    d_n += e.d_n;
+    d_t += e.d_t;
+    d_r += e.d_r;
+    d_q += e.d_q;
+    elastic += e.elastic;
+    return *this;
+  }
 };
 
 // Rodrigues: rotate v about the unit axis a by the angle with cosine c and sine s.
@@ -1015,9 +1023,9 @@ std::string fmt(double v) {
 // ---- One add_forces call, in parts (Impl methods below).
 
 // What one add_forces call reads: the positions in `p` (the force time) and the rates the
-// scheme takes (SSDEM.md sec. 5: the half-step ones for the trapezoid scheme).
-// What the passes read, in the contact-local order (Impl::particle_of): particle_of[a] is
-// the caller's index of slot a, for the caller's acc and ang_acc.
+// scheme takes (SSDEM.md sec. 5: the half-step ones for the trapezoid scheme), in the
+// contact-local order (sec. 5.7): particle_of[a] is the caller's index of slot a, for the
+// caller's acc and ang_acc.
 struct StepArrays {
   const Particles& p;
   std::span<const Vec3> v_pred, w_pred, w_half;
@@ -1118,9 +1126,8 @@ struct ContactSolver::Impl {
   void bind_history(const ContactHistory& h, const Particles& p);
   void order_for_step(const Particles& p);
   void gather(const Particles& p, bool with_velocity);
-  // The caller's index of the particle of slot a, and the canonical key of pair k
-  // (the caller's (i, j), i < j), by which sums and tallies are ordered.
-  std::uint32_t caller_index(std::uint32_t a) const { return particle_of[a]; }
+  // The canonical key of a pair of slots: the caller's (i, j), i < j, by which the moves
+  // and the pairs named are ordered.
   std::uint64_t caller_key(const IndexPair& ab) const {
     const std::uint64_t i = particle_of[ab.first], j = particle_of[ab.second];
     return (std::min(i, j) << 32) | std::max(i, j);
@@ -1242,14 +1249,7 @@ void ContactSolver::Impl::accumulate(const Particles& p, bool friction, std::spa
     // The energies of its pairs with a partner of higher caller index (the head of its
     // build_index list): tally sums these over the caller's order, independent of the slots.
     PairEnergy sum;
-    for (std::uint32_t q = pair_start[a]; q < pair_head[a]; ++q) {
-      const PairEnergy& e = energy[particle_pairs[q] >> 1];
-      sum.d_n += e.d_n;
-      sum.d_t += e.d_t;
-      sum.d_r += e.d_r;
-      sum.d_q += e.d_q;
-      sum.elastic += e.elastic;
-    }
+    for (std::uint32_t q = pair_start[a]; q < pair_head[a]; ++q) sum += energy[particle_pairs[q] >> 1];
     caller_energy[i] = sum;
   });
 }
@@ -1294,8 +1294,9 @@ std::size_t far_pairs(std::span<const IndexPair> last, std::span<const std::uint
 }  // namespace
 
 // Chooses the slots: the caller's own order (no copies) or the Morton order, whichever
-// leaves fewer of the last step's pairs far apart (by more than n / 8); first the caller's, judged again at the
-// next step (when the pairs are known), then every kOrderRefreshSteps steps. A run's index
+// leaves fewer of the last step's pairs far apart (by more than n / 8); first the caller's,
+// judged again at the next step (when the pairs are known), then every kOrderRefreshSteps
+// steps. A run's index
 // order is random in space (its aggregates gather particles from all over the starting
 // cloud), a built pile's often is not. The caller's order while a position is not finite.
 void ContactSolver::Impl::order_for_step(const Particles& p) {
@@ -1387,7 +1388,7 @@ void ContactSolver::prepare_step(Particles& caller, double dt) {
   // Move each such pair apart along its normal, about its centre of mass, in the order of
   // the caller's (i, j) (the same for any thread count and slots); the relative tangential
   // velocity is scaled by rho / (rho + shift), so the pair's orbital angular momentum
-  // mu rho x v_rel is kept. (The update is exactly antisymmetric in the pair's two ends.)
+  // mu rho x v_rel is kept.
   std::vector<std::uint32_t> to_move;
   for (std::size_t k = 0; k < n_pairs; ++k)
     if (s.entry_shift_m[k] > 0.0) to_move.push_back(static_cast<std::uint32_t>(k));
@@ -1757,8 +1758,9 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
   std::sort(ended_ahead.begin(), ended_ahead.end());
 }
 
-// Per-step diagnostics in pair order (deterministic): energies, the overlap histogram and
-// the largest overlap; throws when an overlap passes overlap_stop_fraction.
+// Per-step diagnostics, independent of the slots and the thread count: energies, the
+// overlap histogram and the largest overlap; throws when an overlap passes
+// overlap_stop_fraction.
 void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactStepStats& stats) {
   const ContactModel& m = model;
   const std::size_t n_pairs = pairs.size();
@@ -1766,6 +1768,8 @@ void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactS
   // the partners' order), then over the particles in the caller's order. In the caller's
   // order those pairs are the run of pairs k with that first index: one pass in pair order.
   // Else each particle's share is in caller_energy (accumulate, which runs first).
+  // Each particle's share onto stats in turn (which holds the springs of the contacts that
+  // ended).
   auto add = [&](const PairEnergy& e) {
     stats.dissipated_normal_J += e.d_n;
     stats.dissipated_tangential_J += e.d_t;
@@ -1780,11 +1784,7 @@ void ContactSolver::Impl::tally(const Particles& p, std::uint64_t step, ContactS
         add(run);
         run = PairEnergy{};
       }
-      run.d_n += energy[k].d_n;
-      run.d_t += energy[k].d_t;
-      run.d_r += energy[k].d_r;
-      run.d_q += energy[k].d_q;
-      run.elastic += energy[k].elastic;
+      run += energy[k];
     }
     if (n_pairs > 0) add(run);
   } else {
