@@ -49,6 +49,7 @@
 #include "integrator/initial_conditions.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
+#include "tests/integrator/contact_testing.hpp"
 
 namespace {
 
@@ -246,6 +247,12 @@ void bench_one(const Config& config, const cairn::Particles& start, const cairn:
               config.state.c_str(), config.method.c_str(), config.threads, snap_s,
               static_cast<unsigned long long>(output_every), diag_s,
               static_cast<unsigned long long>(scene.run.diagnostics_every_steps));
+  // What a change that should not move a bit can be checked by, against the binary before it.
+  const cairn::DissipatedEnergy lost = stepper.dissipated();
+  std::printf("# %s %s %s %d threads: state digest %016llx, dissipated %.17g %.17g %.17g %.17g J\n",
+              config.state.c_str(), config.method.c_str(), config.scheme.c_str(), config.threads,
+              static_cast<unsigned long long>(cairn::testing::state_hash(p)), lost.normal_J,
+              lost.tangential_J, lost.rolling_J, lost.twisting_J);
   std::fflush(stdout);
 }
 

@@ -54,6 +54,11 @@ struct PairState {
   double twist = 0.0;               // phi_t, rad
 };
 
+// Energy a contact's springs hold (the tangential, rolling and twisting elements).
+struct SpringEnergy {
+  double tangential_J = 0, rolling_J = 0, twisting_J = 0;
+};
+
 // Per-pair result of one step.
 struct PairResult {
   Vec3 force;      // on p (n gets -force), N
@@ -125,6 +130,21 @@ struct NormalGeometry {
   Vec3 nhat;
   double x = 0, u_n = 0, mu = 0;
 };
+// With friction, pass 2 reads also the lever arms; the half-step relative velocity it needs
+// only where the kick interval is cut, and then makes again (set_contact_velocity).
+struct SpringGeometry {
+  NormalGeometry normal;
+  double lp = 0, ln = 0;
+};
+
+// Relative velocity of n's material with respect to p's at the contact point (eq. 1.3), and
+// its normal and tangential parts, from g's normal and lever arms.
+inline void set_contact_velocity(PairGeometry& g, const Vec3& vp, const Vec3& vn, const Vec3& wp,
+                                 const Vec3& wn) {
+  g.u = (vn - vp) + g.ln * g.nhat.cross(wn) + g.lp * g.nhat.cross(wp);
+  g.u_n = g.u.dot(g.nhat);
+  g.u_t = g.u - g.u_n * g.nhat;
+}
 
 [[gnu::always_inline]] inline PairGeometry pair_geometry(const PairInput& in) {
   PairGeometry g;
@@ -139,10 +159,7 @@ struct NormalGeometry {
   g.ln = g.d - g.lp;
   g.mu = in.mp * in.mn / (in.mp + in.mn);
   g.sqrt_mu = std::sqrt(g.mu);
-  // Relative velocity of n's material with respect to p's at the contact point (eq. 1.3).
-  g.u = (in.vn - in.vp) + g.ln * g.nhat.cross(in.wn) + g.lp * g.nhat.cross(in.wp);
-  g.u_n = g.u.dot(g.nhat);
-  g.u_t = g.u - g.u_n * g.nhat;
+  set_contact_velocity(g, in.vp, in.vn, in.wp, in.wn);
   return g;
 }
 
@@ -263,7 +280,8 @@ inline double twisting_moment_pkdgrav(const ContactModel& m, const PairGeometry&
 // P h from the bodies (P = F_t.u_t, M_r.Omega_rel, M_t w_t at the force-time rates: the
 // contact's power out of the bodies, the torques of F_t included through u_t) and its spring
 // goes from U_prev to U = |spring|^2 k / 2; what is not stored is dissipated,
-// d = P h - (U - U_prev). `old` (null for a new contact) holds U_prev.
+// d = P h - (U - U_prev). `before` holds U_prev (spring_energy of the old state; zero for a
+// new contact).
 // With `own` (trapezoid), the rates are the predicted ones less half the kick of this
 // element's force beyond the spring already in the prediction (own->shear etc.: the pass-1
 // springs; inverse masses w_t, w_r): the mean of the rates before and after the kick.
@@ -271,9 +289,16 @@ struct OwnKick {
   PairState springs;  // as in the prediction (pass 1)
   double w_t = 0, w_r = 0;
 };
+inline SpringEnergy spring_energy(const ContactModel& m, const PairState* s, double lever) {
+  if (!s) return SpringEnergy{};
+  const double l2 = lever * lever;
+  const double k_r = m.k_n * l2, k_q = 2.0 * m.k_t * l2;
+  return SpringEnergy{0.5 * m.k_t * s->shear.squaredNorm(), 0.5 * k_r * s->roll.squaredNorm(),
+                      0.5 * k_q * s->twist * s->twist};
+}
 inline void friction_energy(const ContactModel& m, const PairGeometry& g, const Vec3& u_t_pred,
                             const Vec3& w_rel_pred, double lever, double h, const PairResult& out,
-                            const PairState* old, const PairState& now, PairEnergy& e,
+                            const SpringEnergy& before, const PairState& now, PairEnergy& e,
                             const OwnKick* own = nullptr) {
   const double l2 = lever * lever;
   const double k_r = m.k_n * l2, k_q = 2.0 * m.k_t * l2;
@@ -286,16 +311,12 @@ inline void friction_energy(const ContactModel& m, const PairGeometry& g, const 
     w_rel -= (0.5 * h * own->w_r) * (m_r - k_r * own->springs.roll +
                                      (m_t - k_q * own->springs.twist) * g.nhat);
   }
-  const double u_t_now = 0.5 * m.k_t * now.shear.squaredNorm();
-  const double u_r_now = 0.5 * k_r * now.roll.squaredNorm();
-  const double u_q_now = 0.5 * k_q * now.twist * now.twist;
-  const double u_t_old = old ? 0.5 * m.k_t * old->shear.squaredNorm() : 0.0;
-  const double u_r_old = old ? 0.5 * k_r * old->roll.squaredNorm() : 0.0;
-  const double u_q_old = old ? 0.5 * k_q * old->twist * old->twist : 0.0;
-  if (m.mu_s > 0.0) e.d_t = h * f_t.dot(u_t) - (u_t_now - u_t_old);
-  if (m.mu_r > 0.0) e.d_r = h * m_r.dot(w_rel) - (u_r_now - u_r_old);
-  if (m.mu_t > 0.0 && m.mu_s > 0.0) e.d_q = h * m_t * w_rel.dot(g.nhat) - (u_q_now - u_q_old);
-  e.elastic += u_t_now + u_r_now + u_q_now;
+  const SpringEnergy after = spring_energy(m, &now, lever);
+  if (m.mu_s > 0.0) e.d_t = h * f_t.dot(u_t) - (after.tangential_J - before.tangential_J);
+  if (m.mu_r > 0.0) e.d_r = h * m_r.dot(w_rel) - (after.rolling_J - before.rolling_J);
+  if (m.mu_t > 0.0 && m.mu_s > 0.0)
+    e.d_q = h * m_t * w_rel.dot(g.nhat) - (after.twisting_J - before.twisting_J);
+  e.elastic += after.tangential_J + after.rolling_J + after.twisting_J;
 }
 
 // The PKDGRAV per-contact law (SSDEM.md sec. 1-4). `old` is null on the first contact
@@ -350,7 +371,7 @@ inline double pair_law_pkdgrav(const ContactModel& m, const PairInput& in, doubl
   state.shear = shear;
   state.roll = roll;
   state.twist = twist;
-  friction_energy(m, g, g.u_t, w_rel, lever, h, out, old, state, energy);
+  friction_energy(m, g, g.u_t, w_rel, lever, h, out, spring_energy(m, old, lever), state, energy);
   return overlap_fraction;
 }
 
@@ -956,12 +977,16 @@ inline bool trapezoid_normal(const ContactModel& m, const DampingFit& fit, const
 // sliders (a binding cap sets the stored spring to the cap along the force: it never
 // holds more than it can give back), and the entry/exit weight. `half` carries the
 // half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
+// `g`: pass 1's geometry without the half-step relative velocity, which half_rates(g) sets
+// where the kick interval is cut. `energy` comes in with the springs' energies before the
+// step (spring_energy of the old state, put there by pass 1) in d_t, d_r and d_q.
+template <class HalfRates>
 inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, const PairInput& half,
-                               const PairInput& pred,
-                               const PairGeometry& g, double h, bool accounted,
-                               const PairState* old, PairState& state, PairResult& out,
-                               bool& sliding, bool& ahead, PairEnergy& energy, double since_entry,
-                               bool on_path) {
+                               const PairInput& pred, PairGeometry& g, HalfRates&& half_rates,
+                               double h, bool accounted, const PairState* old, PairState& state,
+                               PairResult& out, bool& sliding, bool& ahead, PairEnergy& energy,
+                               double since_entry, bool on_path) {
+  const SpringEnergy before{energy.d_t, energy.d_r, energy.d_q};
   sliding = false;
   out.torque_p.setZero();
   out.torque_n.setZero();
@@ -977,6 +1002,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
     return;
   }
   if (m.frictionless()) return;
+  if (ni.t_first != 0.5 * h || ni.t_last != 0.5 * h) half_rates(g);  // FrictionContext::cut
   const double f_n = ni.f_spring + ni.f_damp;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
@@ -1006,7 +1032,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
     out.torque_p += moment * g.nhat;
     out.torque_n -= moment * g.nhat;
   }
-  friction_energy(m, g, gp.u_t, w_rel, lever, h, out, old, state, energy, &own);
+  friction_energy(m, g, gp.u_t, w_rel, lever, h, out, before, state, energy, &own);
 }
 
 // (i, j) as one integer with the same order as the pair.
@@ -1045,11 +1071,6 @@ struct PredictedRate {
 struct PredictedSpin {
   Vec3 w_pred, w_half;
   double inv_inertia = 0, radius_m = 0;  // 1/I, kg^-1 m^-2
-};
-
-// Energy the springs of contacts that ended since the last step held (dissipated).
-struct EndedSprings {
-  double tangential_J = 0, rolling_J = 0, twisting_J = 0;
 };
 
 // Tunnelling guard (SSDEM.md sec. 9): the largest h |v - v_cm| / r over the particles and
@@ -1109,7 +1130,7 @@ struct ContactSolver::Impl {
   std::vector<std::pair<std::uint64_t, std::uint32_t>> morton_keyed;
   std::vector<PairEnergy> caller_energy;  // tally: per caller index, its pairs' energies
 
-  std::vector<PairGeometry> geometry;           // per pair (trapezoid pass 1 -> pass 2), with friction
+  std::vector<SpringGeometry> geometry;         // per pair (trapezoid pass 1 -> pass 2), with friction
   std::vector<NormalGeometry> normal_geometry;  // the same without friction
   std::vector<double> pair_sqrt_mu;             // per pair (trapezoid): sqrt(mu), for kappa
   std::vector<PredictedRate> predicted_rate;    // per particle (trapezoid pass 1 -> pass 2)
@@ -1145,7 +1166,7 @@ struct ContactSolver::Impl {
   void predict(const StepArrays& a, std::span<const Vec3> acc, std::span<const Vec3> ang_acc);
 
   // Parts of add_forces.
-  EndedSprings match_history(const Particles& p);
+  SpringEnergy match_history(const Particles& p);
   void resize_per_pair(bool friction);
   PairInput pair_input(const StepArrays& a, std::size_t k, bool& flip) const;
   const PairState* old_state(std::size_t k) const;
@@ -1336,7 +1357,8 @@ void ContactSolver::Impl::order_for_step(const Particles& p) {
   search.reset();  // its list is over the old slots; the history follows by id (match_history)
 }
 
-// The caller's particles into their slots (a pass in the caller's order: reads in sequence).
+// The caller's particles into their slots (a pass in the caller's order: reads in sequence,
+// measured faster here than writes in sequence).
 void ContactSolver::Impl::gather(const Particles& p, bool with_velocity) {
   const std::size_t n = p.size();
   local.id.resize(n);
@@ -1551,8 +1573,8 @@ void ContactSolver::set_history(const ContactHistory& h) {
 // Finds each pair's history: a linear merge of the sorted (i, j) lists when the particle
 // order is unchanged, else bind the id-keyed history first. Returns the springs of the
 // contacts that ended since the last step (they let go: dissipated).
-EndedSprings ContactSolver::Impl::match_history(const Particles& p) {
-  EndedSprings ended;
+SpringEnergy ContactSolver::Impl::match_history(const Particles& p) {
+  SpringEnergy ended;
   if (pending) {
     const ContactHistory h = *pending;
     pending.reset();
@@ -1680,9 +1702,14 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a) {
     bool flip = false;
     const PairInput in = pair_input(a, k, flip);
     PairResult result;
-    overlap_fraction[k] =
-        trapezoid_springs(model, in, a.dt, old_state(k), state[k], result, geometry[k], entry_s[k]);
-    pair_sqrt_mu[k] = geometry[k].sqrt_mu;
+    PairGeometry g;
+    const PairState* old = old_state(k);
+    overlap_fraction[k] = trapezoid_springs(model, in, a.dt, old, state[k], result, g, entry_s[k]);
+    geometry[k] = SpringGeometry{NormalGeometry{g.nhat, g.x, g.u_n, g.mu}, g.lp, g.ln};
+    pair_sqrt_mu[k] = g.sqrt_mu;
+    // The springs' energies before the step, for pass 2's friction energy (sec. 8).
+    const SpringEnergy before = spring_energy(model, old, model.beta * (in.sp * in.sn / (in.sp + in.sn)));
+    energy[k] = PairEnergy{0.0, before.tangential_J, before.rolling_J, before.twisting_J, 0.0};
     since_entry[k] = entry_s[k] > 0.0 ? entry_s[k] : time_since_entry(in, a.dt);
     store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
   });
@@ -1743,8 +1770,21 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       pred.vn = rn.v_pred;
       pred.wp = sp.w_pred;
       pred.wn = sn.w_pred;
-      trapezoid_dashpots(model, normal_fit, half, pred, geometry[k], a.dt, accounted, old_state(k), state[k], result, sliding,
-                         ahead, energy[k], since_entry[k], on_path);
+      const SpringGeometry& sg = geometry[k];
+      PairGeometry g;
+      g.nhat = sg.normal.nhat;
+      g.x = sg.normal.x;
+      g.u_n = sg.normal.u_n;
+      g.mu = sg.normal.mu;
+      g.sqrt_mu = pair_sqrt_mu[k];
+      g.lp = sg.lp;
+      g.ln = sg.ln;
+      // The rates pass 1 had (pair_input), bit for bit.
+      auto half_rates = [&](PairGeometry& gh) {
+        set_contact_velocity(gh, a.v_pred[u], a.v_pred[v], a.w_pred[u], a.w_pred[v]);
+      };
+      trapezoid_dashpots(model, normal_fit, half, pred, g, half_rates, a.dt, accounted, old_state(k),
+                         state[k], result, sliding, ahead, energy[k], since_entry[k], on_path);
     }
     store(k, result, static_cast<std::uint8_t>((sliding ? 1 : 0) | (flip ? 2 : 0) | (ahead ? 4 : 0)));
   }
@@ -1843,19 +1883,30 @@ void ContactSolver::add_forces(const Particles& caller, std::span<const Vec3> v_
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   double search_s = 0.0;
-  // The caller's arrays into the contact-local slots (prepare_step, when it ran, chose them).
-  if (!s.prepared) s.order_for_step(caller);
+  // The caller's arrays into the contact-local slots (prepare_step, when it ran, chose them
+  // and gathered the positions at which it found the pairs, with the velocities). An array
+  // the caller passes twice (the trapezoid's w_pred = w_half) or that prepare_step gathered
+  // (its v_pred = the velocities) is not copied again.
+  const bool prepared = s.prepared;
+  if (!prepared) s.order_for_step(caller);
+  std::span<const Vec3> local_v_pred = s.local_v_pred, local_w_pred = s.local_w_pred,
+                        local_w_half = s.local_w_half;
   if (!s.caller_order) {
-    s.gather(caller, false);
-    for (auto [from, to] : {std::pair(v_pred, &s.local_v_pred), std::pair(w_pred, &s.local_w_pred),
-                            std::pair(w_half, &s.local_w_half)}) {
-      to->resize(n);
-      for_each_index(n, [&, from = from, to = to](std::size_t i) { (*to)[s.slot_of[i]] = from[i]; });
-    }
+    if (!prepared) s.gather(caller, false);
+    auto to_slots = [&](std::span<const Vec3> from, std::vector<Vec3>& to) {
+      to.resize(n);
+      for_each_index(n, [&](std::size_t i) { to[s.slot_of[i]] = from[i]; });
+      return std::span<const Vec3>(to);
+    };
+    local_w_half = to_slots(w_half, s.local_w_half);
+    local_w_pred = w_pred.data() == w_half.data() ? local_w_half : to_slots(w_pred, s.local_w_pred);
+    local_v_pred = prepared && v_pred.data() == caller.velocity_m_s.data()
+                       ? std::span<const Vec3>(s.local.velocity_m_s)
+                       : to_slots(v_pred, s.local_v_pred);
   }
   const Particles& p = s.caller_order ? caller : s.local;
   const auto t_gathered = clock::now();
-  if (s.prepared) {  // the pairs prepare_step found at these positions
+  if (prepared) {  // the pairs prepare_step found at these positions
     s.prepared = false;
     search_s = s.prepare_search_s;
   } else {
@@ -1863,12 +1914,12 @@ void ContactSolver::add_forces(const Particles& caller, std::span<const Vec3> v_
     s.entry_s.assign(s.pairs.size(), 0.0);
   }
   const auto t1 = clock::now();
-  const EndedSprings ended = friction ? s.match_history(p) : EndedSprings{};
+  const SpringEnergy ended = friction ? s.match_history(p) : SpringEnergy{};
   s.resize_per_pair(friction);
   s.build_index(n);
   const StepArrays arrays = s.caller_order
                                 ? StepArrays{p, v_pred, w_pred, w_half, dt, s.particle_of}
-                                : StepArrays{p, s.local_v_pred, s.local_w_pred, s.local_w_half, dt, s.particle_of};
+                                : StepArrays{p, local_v_pred, local_w_pred, local_w_half, dt, s.particle_of};
   double max_kappa = 0.0;
   if (s.model.scheme == ContactScheme::pkdgrav) {
     s.pkdgrav_pass(arrays);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <random>
 #include <span>
@@ -112,6 +113,24 @@ inline std::string bit_differences(const KdkLoop& a, const KdkLoop& b) {
 }
 
 // Damped linear oscillator (mass mu, spring k, restitution eps), independent forms.
+// FNV-1a over the bytes of positions, velocities and spins: equal states, equal digests.
+inline std::uint64_t state_hash(const Particles& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  const auto eat = [&](const std::vector<Vec3>& v) {
+    for (const Vec3& x : v)
+      for (int c = 0; c < 3; ++c) {
+        unsigned char b[8];
+        const double d = x[c];
+        std::memcpy(b, &d, 8);
+        for (unsigned char byte : b) h = (h ^ byte) * 1099511628211ULL;
+      }
+  };
+  eat(p.position_m);
+  eat(p.velocity_m_s);
+  eat(p.spin_rad_s);
+  return h;
+}
+
 inline double zeta_of(double eps) {
   if (eps <= 0.0) return 1.0;
   const double l = std::log(eps);

@@ -3,7 +3,6 @@
 // both slip rules is hashed, and the hashes were recorded from that code (commit
 // 913d95e, before the new default scheme).
 #include <cstdint>
-#include <cstring>
 
 #include <gtest/gtest.h>
 
@@ -14,24 +13,6 @@ namespace cairn {
 namespace {
 
 using namespace cairn::testing;
-
-// FNV-1a over the bytes of positions, velocities and spins.
-std::uint64_t state_hash(const Particles& p) {
-  std::uint64_t h = 1469598103934665603ULL;
-  const auto eat = [&](const std::vector<Vec3>& v) {
-    for (const Vec3& x : v)
-      for (int c = 0; c < 3; ++c) {
-        unsigned char b[8];
-        const double d = x[c];
-        std::memcpy(b, &d, 8);
-        for (unsigned char byte : b) h = (h ^ byte) * 1099511628211ULL;
-      }
-  };
-  eat(p.position_m);
-  eat(p.velocity_m_s);
-  eat(p.spin_rad_s);
-  return h;
-}
 
 std::uint64_t run_clump(SlipRule rule) {
   const double r = 1.0;

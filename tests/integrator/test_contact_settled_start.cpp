@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -86,8 +87,9 @@ struct Settled {
   double peak_J = 0.0, final_J = 0.0;
 };
 const Settled& settled() {
-  static Settled* s = [] {
-    auto* out = new Settled;
+  // Owned by a static so that its folder is removed at exit (a leaked pointer left it in /tmp).
+  static const std::unique_ptr<Settled> s = [] {
+    auto out = std::make_unique<Settled>();
     const std::string loose = write_loose_pile(out->tmp.file("loose.h5"));
     const RunResult run =
         run_simulation(parse_scene_text(pile_scene(loose, 3.0e4), "settle.toml"), out->tmp.file("a"), quiet());

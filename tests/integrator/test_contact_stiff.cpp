@@ -462,7 +462,11 @@ TEST(ContactStiffHistory, ShearStaysTangentOverFiveHundredTurns) {
     }
     std::printf("%s: max |S.n|/|S| over 500 turns = %.3g\n",
                 scheme == ContactScheme::pkdgrav ? "pkdgrav" : "trapezoid", worst);
-    if (scheme == ContactScheme::trapezoid) EXPECT_LE(worst, 1e-12);
-    if (scheme == ContactScheme::pkdgrav) EXPECT_GT(worst, 1e-3);  // the fault it fixes
+    if (scheme == ContactScheme::trapezoid) {
+      EXPECT_LE(worst, 1e-12);
+    }
+    if (scheme == ContactScheme::pkdgrav) {
+      EXPECT_GT(worst, 1e-3);  // the fault it fixes
+    }
   }
 }
