@@ -22,6 +22,9 @@
 // The contact search is the Verlet list (integrator/contact_search.hpp), amortised over
 // the timed steps; "fresh" is one fresh cell-grid search at the final positions, timed
 // in the same run (the search of every step before the list, the baseline).
+// Each row is followed by a comment line with the final state's digest (positions,
+// velocities and spins, FNV-1a) and the energy each contact element dissipated: a change
+// meant to move no bit is checked by running the binaries before and after it.
 // Results: bench/RESULTS.md ("Whole step").
 #include <algorithm>
 #include <chrono>

@@ -139,8 +139,8 @@ struct SpringGeometry {
 
 // Relative velocity of n's material with respect to p's at the contact point (eq. 1.3), and
 // its normal and tangential parts, from g's normal and lever arms.
-inline void set_contact_velocity(PairGeometry& g, const Vec3& vp, const Vec3& vn, const Vec3& wp,
-                                 const Vec3& wn) {
+[[gnu::always_inline]] inline void set_contact_velocity(PairGeometry& g, const Vec3& vp, const Vec3& vn,
+                                                        const Vec3& wp, const Vec3& wn) {
   g.u = (vn - vp) + g.ln * g.nhat.cross(wn) + g.lp * g.nhat.cross(wp);
   g.u_n = g.u.dot(g.nhat);
   g.u_t = g.u - g.u_n * g.nhat;
@@ -841,7 +841,8 @@ struct FrictionContext {
   const PairGeometry* g_half = nullptr;
   Vec3 w_rel_half = Vec3::Zero();  // relative spin at the half step, w_n - w_p
   bool on_path = false;            // a contact moved onto the oscillator's path (prepare_step)
-  bool cut() const { return t_first != 0.5 * h || t_last != 0.5 * h; }
+  bool cut_interval = false;       // t_first or t_last is not h/2: entry or exit in the interval
+  bool cut() const { return cut_interval; }
 };
 
 // A spring-dashpot element over a kick interval cut by the contact's entry or exit
@@ -1002,12 +1003,13 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
     return;
   }
   if (m.frictionless()) return;
-  if (ni.t_first != 0.5 * h || ni.t_last != 0.5 * h) half_rates(g);  // FrictionContext::cut
+  const bool cut = ni.t_first != 0.5 * h || ni.t_last != 0.5 * h;
+  if (cut) half_rates(g);
   const double f_n = ni.f_spring + ni.f_damp;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
-  const FrictionContext f{gp,         h,    half.kappa,          ni.phi, std::abs(f_n), ni.t_first,
-                          ni.t_last,  &g,   half.wn - half.wp,   on_path};
+  const FrictionContext f{gp,        h,  half.kappa,        ni.phi,  std::abs(f_n), ni.t_first,
+                          ni.t_last, &g, half.wn - half.wp, on_path, cut};
   const double inv_i = half.inv_ip + half.inv_in;
   OwnKick own;
   own.springs = state;
@@ -1034,6 +1036,9 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
   }
   friction_energy(m, g, gp.u_t, w_rel, lever, h, out, before, state, energy, &own);
 }
+
+// How many pairs ahead pass 2 asks for its particles' records.
+constexpr std::int64_t kPrefetchPairs = 8;
 
 // (i, j) as one integer with the same order as the pair.
 inline std::uint64_t pair_key(const IndexPair& ij) {
@@ -1154,7 +1159,8 @@ struct ContactSolver::Impl {
     return (std::min(i, j) << 32) | std::max(i, j);
   }
   void build_index(std::size_t n);
-  void sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t, double* q_sum = nullptr) const;
+  [[gnu::always_inline]] inline void sum_pair_terms(std::size_t i, bool friction, Vec3& f, Vec3& t,
+                                                     double* q_sum = nullptr) const;
   // body(i) for every particle with a contact (threaded; each i writes only its own slots).
   template <class Body>
   void for_each_particle_in_contact(std::size_t n, Body&& body) const {
@@ -1168,7 +1174,7 @@ struct ContactSolver::Impl {
   // Parts of add_forces.
   SpringEnergy match_history(const Particles& p);
   void resize_per_pair(bool friction);
-  PairInput pair_input(const StepArrays& a, std::size_t k, bool& flip) const;
+  [[gnu::always_inline]] inline PairInput pair_input(const StepArrays& a, std::size_t k, bool& flip) const;
   const PairState* old_state(std::size_t k) const;
   void store(std::size_t k, const PairResult& r, std::uint8_t pair_flags);
   void pkdgrav_pass(const StepArrays& a);
@@ -1238,10 +1244,10 @@ void ContactSolver::Impl::build_index(std::size_t n) {
 
 // Slot a's sum of its pair terms in build_index's order (independent of the thread count
 // and of the slots): p of a pair gets +force and torque_p; n gets -force and torque_n.
-void ContactSolver::Impl::sum_pair_terms(std::size_t a, bool friction, Vec3& f, Vec3& t,
-                                         double* q_sum) const {
-  f.setZero();
-  t.setZero();
+// (Sums in locals, stored once: through the references every += went to memory.)
+inline void ContactSolver::Impl::sum_pair_terms(std::size_t a, bool friction, Vec3& f_out, Vec3& t_out,
+                                                double* q_sum) const {
+  Vec3 f = Vec3::Zero(), t = Vec3::Zero();
   double q = 0.0;
   for (std::uint32_t s = pair_start[a]; s < pair_start[a + 1]; ++s) {
     const std::uint32_t e = particle_pairs[s], k = e >> 1;
@@ -1250,6 +1256,8 @@ void ContactSolver::Impl::sum_pair_terms(std::size_t a, bool friction, Vec3& f, 
     if (friction) t += a_is_p ? torque_p[k] : torque_n[k];
     if (q_sum) q += pair_sqrt_mu[k];
   }
+  f_out = f;
+  t_out = t;
   if (q_sum) *q_sum = q;
 }
 
@@ -1629,7 +1637,7 @@ void ContactSolver::Impl::resize_per_pair(bool friction) {
 }
 
 // Pair k oriented p = lower id (flip: p is the pair's second index).
-PairInput ContactSolver::Impl::pair_input(const StepArrays& a, std::size_t k, bool& flip) const {
+inline PairInput ContactSolver::Impl::pair_input(const StepArrays& a, std::size_t k, bool& flip) const {
   const auto [i, j] = pairs[k];
   flip = a.p.id[i] > a.p.id[j];
   const std::uint32_t u = flip ? j : i, v = flip ? i : j;
@@ -1730,6 +1738,15 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
 #endif
   for (std::int64_t kk = 0; kk < n_pairs_i; ++kk) {
     const std::size_t k = static_cast<std::size_t>(kk);
+    if (kPrefetchPairs > 0 && kk + kPrefetchPairs < n_pairs_i) {  // the records a few pairs ahead
+      const auto [i_ahead, j_ahead] = pairs[k + kPrefetchPairs];
+      __builtin_prefetch(&predicted_rate[i_ahead]);
+      __builtin_prefetch(&predicted_rate[j_ahead]);
+      if (friction) {
+        __builtin_prefetch(&predicted_spin[i_ahead]);
+        __builtin_prefetch(&predicted_spin[j_ahead]);
+      }
+    }
     const auto [i, j] = pairs[k];
     const bool flip = (flags[k] & 2) != 0;
     const std::uint32_t u = flip ? j : i, v = flip ? i : j;
