@@ -978,8 +978,8 @@ inline bool trapezoid_normal(const ContactModel& m, const DampingFit& fit, const
 // sliders (a binding cap sets the stored spring to the cap along the force: it never
 // holds more than it can give back), and the entry/exit weight. `half` carries the
 // half-step velocities; `state` holds the pass-1 springs and is updated by the sliders.
-// `g`: pass 1's geometry without the half-step relative velocity, which half_rates(g) sets
-// where the kick interval is cut. `energy` comes in with the springs' energies before the
+// `g`: pass 1's geometry without the half-step relative velocity, which half_rates(g,
+// w_rel_half) sets, with the half-step relative spin, where the kick interval is cut. `energy` comes in with the springs' energies before the
 // step (spring_energy of the old state, put there by pass 1) in d_t, d_r and d_q.
 template <class HalfRates>
 inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, const PairInput& half,
@@ -993,9 +993,7 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
   out.torque_n.setZero();
   // The pass-1 geometry with the relative velocity at the predicted rates (eq. 1.3).
   PairGeometry gp = g;
-  gp.u = (pred.vn - pred.vp) + g.ln * g.nhat.cross(pred.wn) + g.lp * g.nhat.cross(pred.wp);
-  gp.u_n = gp.u.dot(g.nhat);
-  gp.u_t = gp.u - gp.u_n * g.nhat;
+  set_contact_velocity(gp, pred.vp, pred.vn, pred.wp, pred.wn);
   NormalImpulse ni;
   if (!trapezoid_normal(m, fit, g, gp.u_n, h, half.kappa, accounted, since_entry, on_path, ni, out, ahead,
                         energy)) {
@@ -1004,12 +1002,13 @@ inline void trapezoid_dashpots(const ContactModel& m, const DampingFit& fit, con
   }
   if (m.frictionless()) return;
   const bool cut = ni.t_first != 0.5 * h || ni.t_last != 0.5 * h;
-  if (cut) half_rates(g);
+  Vec3 w_rel_half = Vec3::Zero();
+  if (cut) half_rates(g, w_rel_half);
   const double f_n = ni.f_spring + ni.f_damp;
   // The friction terms are weighted by phi while they stick (their springs do not vanish
   // at x = 0); a binding cap is mu N itself, already continuous.
   const FrictionContext f{gp,        h,  half.kappa,        ni.phi,  std::abs(f_n), ni.t_first,
-                          ni.t_last, &g, half.wn - half.wp, on_path, cut};
+                          ni.t_last, &g, w_rel_half,        on_path, cut};
   const double inv_i = half.inv_ip + half.inv_in;
   OwnKick own;
   own.springs = state;
@@ -1068,13 +1067,14 @@ struct StepArrays {
 // each array: the rate at the force time predicted with every non-dashpot force, v_half +
 // h/2 a (gravity, tides and the pass-1 springs), and the sum of sqrt(mu) over the
 // particle's contacts over its mass (for the network factor kappa); with friction also
-// the predicted spin w_half + h/2 alpha, the half-step spin, 1/I and the radius.
+// the predicted spin w_half + h/2 alpha, 1/I and the radius (the half-step spin only a cut
+// kick interval needs, and it is read there).
 struct PredictedRate {
   Vec3 v_pred;
   double q_over_m = 0;
 };
 struct PredictedSpin {
-  Vec3 w_pred, w_half;
+  Vec3 w_pred;
   double inv_inertia = 0, radius_m = 0;  // 1/I, kg^-1 m^-2
 };
 
@@ -1302,8 +1302,8 @@ void ContactSolver::Impl::predict(const StepArrays& a, std::span<const Vec3> acc
     predicted_rate[i] = PredictedRate{a.v_pred[i] + half_h * (acc[caller] + f / m), q_sum / m};
     if (friction) {
       const double r = p.radius_m[i], inv_inertia = 1.0 / sphere_inertia_kg_m2(m, r);
-      predicted_spin[i] = PredictedSpin{a.w_pred[i] + half_h * (ang_acc[caller] + t * inv_inertia),
-                                        a.w_half[i], inv_inertia, r};
+      predicted_spin[i] =
+          PredictedSpin{a.w_pred[i] + half_h * (ang_acc[caller] + t * inv_inertia), inv_inertia, r};
     }
   });
 }
@@ -1776,8 +1776,6 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       // What trapezoid_dashpots reads of the half-step and predicted rates.
       const PredictedSpin &sp = predicted_spin[u], &sn = predicted_spin[v];
       PairInput half, pred;
-      half.wp = sp.w_half;
-      half.wn = sn.w_half;
       half.sp = sp.radius_m;
       half.sn = sn.radius_m;
       half.inv_ip = sp.inv_inertia;
@@ -1796,9 +1794,10 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       g.sqrt_mu = pair_sqrt_mu[k];
       g.lp = sg.lp;
       g.ln = sg.ln;
-      // The rates pass 1 had (pair_input), bit for bit.
-      auto half_rates = [&](PairGeometry& gh) {
+      // The rates pass 1 had (pair_input), bit for bit, and the half-step relative spin.
+      auto half_rates = [&](PairGeometry& gh, Vec3& w_rel_half) {
         set_contact_velocity(gh, a.v_pred[u], a.v_pred[v], a.w_pred[u], a.w_pred[v]);
+        w_rel_half = a.w_half[v] - a.w_half[u];
       };
       trapezoid_dashpots(model, normal_fit, half, pred, g, half_rates, a.dt, accounted, old_state(k),
                          state[k], result, sliding, ahead, energy[k], since_entry[k], on_path);
