@@ -136,6 +136,16 @@ struct SpringGeometry {
   NormalGeometry normal;
   double lp = 0, ln = 0;
 };
+// Pass 2's PairGeometry from the stored normal part (no lever arms, no half-step velocity yet).
+inline PairGeometry stored_geometry(const NormalGeometry& n, double sqrt_mu) {
+  PairGeometry g;
+  g.nhat = n.nhat;
+  g.x = n.x;
+  g.u_n = n.u_n;
+  g.mu = n.mu;
+  g.sqrt_mu = sqrt_mu;
+  return g;
+}
 
 // Relative velocity of n's material with respect to p's at the contact point (eq. 1.3), and
 // its normal and tangential parts, from g's normal and lever arms.
@@ -458,10 +468,11 @@ inline OscillatorPath tangential_path(const ContactModel& m, double c_t, double 
 
 // Pass 1: springs only, with the increments from the half-step velocities in `in` (the
 // midpoint rule: the stored springs integrate the same velocities as the positions).
-// Fills `out` with the spring force and torques and `state` with the springs.
+// Fills `out` with the spring force and torques, `state` with the springs and `before` with
+// the old springs' energies (for pass 2's friction energy, sec. 8).
 inline double trapezoid_springs(const ContactModel& m, const PairInput& in, double h,
                                 const PairState* old, PairState& state, PairResult& out,
-                                PairGeometry& g, double entry_s) {
+                                PairGeometry& g, SpringEnergy& before, double entry_s) {
   g = pair_geometry(in);
   const double overlap_fraction = g.x / std::min(in.sp, in.sn);
   out.force = (-m.k_n * g.x) * g.nhat;
@@ -491,6 +502,7 @@ inline double trapezoid_springs(const ContactModel& m, const PairInput& in, doub
   const double w_twist = w_rel.dot(g.nhat);
   const double r_star = in.sp * in.sn / (in.sp + in.sn);
   const double lever = m.beta * r_star, l2 = lever * lever;
+  before = spring_energy(m, old, lever);
   if (m.mu_s > 0.0) {
     if (!old && entry_s > 0.0) {  // on the tangential oscillator's path since the entry
       const double w_t = 1.0 / g.mu + g.lp * g.lp / sphere_inertia_kg_m2(in.mp, in.sp) +
@@ -1711,12 +1723,11 @@ void ContactSolver::Impl::trapezoid_spring_pass(const StepArrays& a) {
     const PairInput in = pair_input(a, k, flip);
     PairResult result;
     PairGeometry g;
-    const PairState* old = old_state(k);
-    overlap_fraction[k] = trapezoid_springs(model, in, a.dt, old, state[k], result, g, entry_s[k]);
+    SpringEnergy before;
+    overlap_fraction[k] =
+        trapezoid_springs(model, in, a.dt, old_state(k), state[k], result, g, before, entry_s[k]);
     geometry[k] = SpringGeometry{NormalGeometry{g.nhat, g.x, g.u_n, g.mu}, g.lp, g.ln};
     pair_sqrt_mu[k] = g.sqrt_mu;
-    // The springs' energies before the step, for pass 2's friction energy (sec. 8).
-    const SpringEnergy before = spring_energy(model, old, model.beta * (in.sp * in.sn / (in.sp + in.sn)));
     energy[k] = PairEnergy{0.0, before.tangential_J, before.rolling_J, before.twisting_J, 0.0};
     since_entry[k] = entry_s[k] > 0.0 ? entry_s[k] : time_since_entry(in, a.dt);
     store(k, result, static_cast<std::uint8_t>(flip ? 2 : 0));
@@ -1761,13 +1772,7 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
     PairResult result;
     bool sliding = false, ahead = false;
     if (!friction) {
-      const NormalGeometry& ng = normal_geometry[k];
-      PairGeometry g;
-      g.nhat = ng.nhat;
-      g.x = ng.x;
-      g.u_n = ng.u_n;
-      g.mu = ng.mu;
-      g.sqrt_mu = pair_sqrt_mu[k];
+      const PairGeometry g = stored_geometry(normal_geometry[k], pair_sqrt_mu[k]);
       NormalImpulse ni;
       trapezoid_normal(model, normal_fit, g, (rn.v_pred - rp.v_pred).dot(g.nhat), a.dt, kappa, accounted,
                        since_entry[k],
@@ -1786,12 +1791,7 @@ void ContactSolver::Impl::trapezoid_dashpot_pass(const StepArrays& a, double& ma
       pred.wp = sp.w_pred;
       pred.wn = sn.w_pred;
       const SpringGeometry& sg = geometry[k];
-      PairGeometry g;
-      g.nhat = sg.normal.nhat;
-      g.x = sg.normal.x;
-      g.u_n = sg.normal.u_n;
-      g.mu = sg.normal.mu;
-      g.sqrt_mu = pair_sqrt_mu[k];
+      PairGeometry g = stored_geometry(sg.normal, pair_sqrt_mu[k]);
       g.lp = sg.lp;
       g.ln = sg.ln;
       // The rates pass 1 had (pair_input), bit for bit, and the half-step relative spin.
