@@ -11,9 +11,9 @@
 //    Otherwise the larger cell is split; two leaves become a near pair.
 // 3. Down: coefficients are shifted from parent to child centres (exact polynomial
 //    re-centring) and evaluated at the particles of each leaf.
-// 4. Near field: each leaf sums the particles of its near leaves with the tree's list
-//    kernels (spline softening while overlapping); both leaves of a pair see the pair,
-//    and the pair kernel is symmetric, so the near forces cancel to round-off.
+// 4. Near field: each walk task sums its near pairs mutually (each particle pair's
+//    kernel once, added to both particles with opposite signs; spline softening while
+//    overlapping), so the near forces cancel to round-off.
 // Derivation: integrator/GRAVITY.md section 7.
 #include "integrator/gravity_fmm.hpp"
 
@@ -39,8 +39,9 @@ namespace {
 constexpr std::size_t kMinParticlesForThreads = 20000;
 // A pair of cells that fails the acceptance test and has at most this many particle
 // pairs is summed exactly instead of being split further (a split costs opening tests
-// and expansions worth about as much as ~100 vectorised pair terms).
-constexpr std::uint64_t kDirectPairs = 256;
+// and expansions worth about as much as ~200 vectorised mutual pair terms; 512 measured
+// faster and more accurate than 256 or 1024 at theta = 0.5 and 0.6, N = 1e5, GRAVITY.md 7.6).
+constexpr std::uint64_t kDirectPairs = 512;
 
 // Packed symmetric tensors: rank 2 as xx xy xz yy yz zz, rank 3 as
 // xxx xxy xxz xyy xyz xzz yyy yyz yzz zzz.
@@ -87,20 +88,25 @@ struct FmmGravity::Impl {
   std::vector<double> x, y, z, m, r;
   std::vector<Cell> cells;
   std::vector<Taylor> taylor;
-  std::vector<std::uint32_t> leaves;                                   // leaf cell indices
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> near_pairs;     // (cell A, cell B), A <= B
-  std::vector<std::uint32_t> near_start, near_list, cursor;            // CSR by cell
-  std::vector<double> far_ax, far_ay, far_az, far_phi;                 // sorted order
-  std::vector<gravity_lists::ParticleList> lists;                      // per thread
+  std::vector<std::uint32_t> leaves;                 // leaf cell indices
+  std::vector<double> sum_ax, sum_ay, sum_az, sum_phi;  // near + far, unit-free, sorted order
+  // A thread's scratch for the near pairs of its tasks: the sources of one cell's pairs
+  // and their reactions.
+  struct NearScratch {
+    gravity_lists::ParticleList list;
+    gravity_lists::Reactions reactions;
+  };
+  std::vector<NearScratch> scratch;
   double theta2 = 0.0;
+  bool want_potential = false;
   // Output of one walk task: its near pairs, in the order found, and counts.
   struct WalkOut {
     std::vector<std::pair<std::uint32_t, std::uint32_t>> near;
-    std::uint64_t n_cc = 0, n_tested = 0;
+    std::uint64_t n_cc = 0, n_tested = 0, n_pp = 0;
   };
   std::vector<std::uint32_t> frontier;
   std::vector<WalkOut> tasks;
-  std::uint64_t n_cc = 0, n_tested = 0;
+  std::uint64_t n_cc = 0, n_tested = 0, n_pp = 0;
 
   void build(std::span<const Vec3> position_m, std::span<const double> mass_kg,
              std::span<const double> radius_m);
@@ -109,9 +115,9 @@ struct FmmGravity::Impl {
   void self(std::uint32_t a, WalkOut& out);
   void interact(std::uint32_t a, std::uint32_t b, WalkOut& out);
   void mutual(std::uint32_t a, std::uint32_t b);
+  void near_pairs(WalkOut& out, NearScratch& s);
   void walk();
-  void down_and_evaluate(bool want_potential);
-  void near_field(std::span<Vec3> acc_out, std::span<double> potential_out, std::uint64_t& n_pp);
+  void down_and_evaluate();
   std::size_t bytes() const;
 };
 
@@ -206,15 +212,15 @@ void FmmGravity::Impl::mutual(std::uint32_t ia, std::uint32_t ib) {
     const double qr[3] = {q[0] * R[0] + q[1] * R[1] + q[2] * R[2],
                           q[1] * R[0] + q[3] * R[1] + q[4] * R[2],
                           q[2] * R[0] + q[4] * R[1] + q[5] * R[2]};
-    const double rqr = R[0] * qr[0] + R[1] * qr[1] + R[2] * qr[2];
+    const double rqr = R[0] * qr[0] + R[1] * qr[1] + R[2] * qr[2], rqr_i9 = rqr * i9;
     p0 = 0.5 * rqr * i5;
     for (int a = 0; a < 3; ++a) g[a] = qr[a] * i5 - 2.5 * rqr * i7 * R[a];
     for (int a = 0; a < 3; ++a)
       for (int b = a; b < 3; ++b) {
         const int k = kIdx2[a][b];
-        h[k] = (105.0 * R[a] * R[b] * rqr * i9 -
-                15.0 * (2.0 * R[a] * qr[b] + 2.0 * R[b] * qr[a] + (a == b ? rqr : 0.0)) * i7 +
-                6.0 * q[k] * i5) / 6.0;
+        // the bracket above over 6, term by term (105/6 = 17.5, 30/6 = 5, 15/6 = 2.5)
+        h[k] = 17.5 * R[a] * R[b] * rqr_i9 - 5.0 * (R[a] * qr[b] + R[b] * qr[a]) * i7 -
+               (a == b ? 2.5 * rqr * i7 : 0.0) + q[k] * i5;
       }
   };
   double pb0, gb[3], hb[6], pa0, ga[3], ha[6];
@@ -271,14 +277,32 @@ void FmmGravity::Impl::walk() {
   tasks.resize(nf + rounds * per_round);
   for (WalkOut& t : tasks) {
     t.near.clear();
-    t.n_cc = t.n_tested = 0;
+    t.n_cc = t.n_tested = t.n_pp = 0;
   }
   const bool threaded = x.size() >= kMinParticlesForThreads;
   const long long n_self = static_cast<long long>(nf);
-#pragma omp parallel if (threaded)
+  int n_threads = 1;
+#ifdef _OPENMP
+  if (threaded) n_threads = omp_get_max_threads();
+#endif
+  if (scratch.size() < static_cast<std::size_t>(n_threads)) scratch.resize(static_cast<std::size_t>(n_threads));
+  // A task's near pairs are summed when its walk ends, by the thread that walked it: the
+  // tasks of one phase touch disjoint particles.
+  auto run = [&](auto&& task_walk, WalkOut& out) {
+    task_walk();
+    int thread = 0;
+#ifdef _OPENMP
+    thread = omp_get_thread_num();
+#endif
+    near_pairs(out, scratch[static_cast<std::size_t>(thread)]);
+  };
+#pragma omp parallel num_threads(n_threads)
   {
 #pragma omp for schedule(dynamic, 1)
-    for (long long f = 0; f < n_self; ++f) self(frontier[static_cast<std::size_t>(f)], tasks[static_cast<std::size_t>(f)]);
+    for (long long f = 0; f < n_self; ++f) {
+      WalkOut& out = tasks[static_cast<std::size_t>(f)];
+      run([&] { self(frontier[static_cast<std::size_t>(f)], out); }, out);
+    }
     // Circle method: slot 0 fixed, the others rotate; pair k of round q joins
     // slots (q + k) and (q - k) mod (slots - 1), with k = 0 pairing slot 0.
     for (std::size_t q = 0; q < rounds; ++q) {
@@ -294,17 +318,63 @@ void FmmGravity::Impl::walk() {
           b = 1 + (q + rounds - k) % rounds;
         }
         if (a >= nf || b >= nf) continue;  // the bye
-        interact(frontier[std::min(a, b)], frontier[std::max(a, b)], tasks[nf + q * per_round + k]);
+        WalkOut& out = tasks[nf + q * per_round + k];
+        run([&] { interact(frontier[std::min(a, b)], frontier[std::max(a, b)], out); }, out);
       }
     }
   }
-  near_pairs.clear();
-  n_cc = n_tested = 0;
+  n_cc = n_tested = n_pp = 0;
   for (const WalkOut& t : tasks) {
-    near_pairs.insert(near_pairs.end(), t.near.begin(), t.near.end());
     n_cc += t.n_cc;
     n_tested += t.n_tested;
+    n_pp += t.n_pp;
   }
+}
+
+// The near pairs of one task, mutually (GRAVITY.md 7.4), grouped by their first cell C in
+// the order found: the sources are C's own particles when (C, C) is among them (particle
+// a of C then meets only those after it), then the particles of every other D of C's
+// pairs. Each source's reaction is added to its sums once C's particles are done.
+void FmmGravity::Impl::near_pairs(WalkOut& out, NearScratch& s) {
+  std::stable_sort(out.near.begin(), out.near.end(),
+                   [](const auto& p, const auto& q) { return p.first < q.first; });
+  gravity_lists::ParticleList& list = s.list;
+  for (std::size_t g = 0; g < out.near.size();) {
+    const std::uint32_t ci = out.near[g].first;
+    std::size_t g_end = g;
+    bool with_self = false;
+    while (g_end < out.near.size() && out.near[g_end].first == ci) with_self |= out.near[g_end++].second == ci;
+    const Cell& c = cells[ci];
+    list.clear();
+    auto push_cell = [&](const Cell& d) {
+      for (std::uint32_t k = d.begin; k < d.end; ++k) list.push(x[k], y[k], z[k], m[k], r[k], k);
+    };
+    if (with_self) push_cell(c);
+    for (std::size_t q = g; q < g_end; ++q)
+      if (out.near[q].second != ci) push_cell(cells[out.near[q].second]);
+    s.reactions.zero(list.size());
+    for (std::uint32_t k = c.begin; k < c.end; ++k) {
+      const std::size_t begin = with_self ? k - c.begin + 1 : 0;
+      const gravity_lists::Target target{x[k], y[k], z[k], r[k], static_cast<std::int64_t>(k)};
+      const gravity_lists::Sums t =
+          avx512 ? gravity_lists::sum_particles_mutual_avx512(list, begin, target, m[k], s.reactions, want_potential)
+                 : gravity_lists::sum_particles_mutual_scalar(list, begin, target, m[k], s.reactions, want_potential);
+      sum_ax[k] += t.ax;
+      sum_ay[k] += t.ay;
+      sum_az[k] += t.az;
+      if (want_potential) sum_phi[k] += t.phi;
+      out.n_pp += list.size() - begin;
+    }
+    for (std::size_t q = 0; q < list.size(); ++q) {
+      const std::size_t k = static_cast<std::size_t>(list.index[q]);
+      sum_ax[k] += s.reactions.ax[q];
+      sum_ay[k] += s.reactions.ay[q];
+      sum_az[k] += s.reactions.az[q];
+      if (want_potential) sum_phi[k] += s.reactions.phi[q];
+    }
+    g = g_end;
+  }
+  out.near.clear();
 }
 
 void FmmGravity::Impl::self(std::uint32_t a, WalkOut& out) {
@@ -356,7 +426,7 @@ void FmmGravity::Impl::interact(std::uint32_t ia, std::uint32_t ib, WalkOut& out
 // Shifts every cell's expansion to its children's centres, parents first, and evaluates
 // the leaves' expansions at their particles: psi(s + u) re-expanded about the child
 // centre (s = z_child - z_parent) is a polynomial identity, exact to round-off.
-void FmmGravity::Impl::down_and_evaluate(bool want_potential) {
+void FmmGravity::Impl::down_and_evaluate() {
   for (std::uint32_t p = 0; p < cells.size(); ++p) {
     const Cell& c = cells[p];
     if (c.n_children == 0) continue;
@@ -414,72 +484,28 @@ void FmmGravity::Impl::down_and_evaluate(bool want_potential) {
         psi2 += v2 * u[a];
         psi3 += v3 * u[a];
       }
-      far_ax[k] = g[0];
-      far_ay[k] = g[1];
-      far_az[k] = g[2];
+      sum_ax[k] += g[0];
+      sum_ay[k] += g[1];
+      sum_az[k] += g[2];
       // psi(u) = c0 + c1.u + u.c2.u / 2 + c3[u,u,u] / 6
       if (want_potential)
-        far_phi[k] = t.c0 + t.c1[0] * u[0] + t.c1[1] * u[1] + t.c1[2] * u[2] + 0.5 * psi2 + psi3 / 6.0;
+        sum_phi[k] += t.c0 + t.c1[0] * u[0] + t.c1[1] * u[1] + t.c1[2] * u[2] + 0.5 * psi2 + psi3 / 6.0;
     }
   }
-}
-
-void FmmGravity::Impl::near_field(std::span<Vec3> acc_out, std::span<double> potential_out,
-                                  std::uint64_t& n_pp) {
-  int n_threads = 1;
-#ifdef _OPENMP
-  n_threads = omp_get_max_threads();
-#endif
-  if (x.size() < kMinParticlesForThreads) n_threads = 1;
-  if (static_cast<int>(lists.size()) < n_threads) lists.resize(static_cast<std::size_t>(n_threads));
-  const bool want_potential = !potential_out.empty();
-  const double G = options.G;
-  const long long n_leaves = static_cast<long long>(leaves.size());
-  std::uint64_t pp = 0;
-#pragma omp parallel num_threads(n_threads) reduction(+ : pp)
-  {
-    int thread = 0;
-#ifdef _OPENMP
-    thread = omp_get_thread_num();
-#endif
-    gravity_lists::ParticleList& list = lists[static_cast<std::size_t>(thread)];
-#pragma omp for schedule(dynamic, 4)
-    for (long long l = 0; l < n_leaves; ++l) {
-      const std::uint32_t ci = leaves[static_cast<std::size_t>(l)];
-      const Cell& c = cells[ci];
-      list.clear();
-      // Near pairs of the leaf and of all its ancestors (each particle pair is in one).
-      for (std::uint32_t anc = ci;; anc = cells[anc].parent) {
-        for (std::uint32_t e = near_start[anc]; e < near_start[anc + 1]; ++e) {
-          const Cell& s = cells[near_list[e]];
-          for (std::uint32_t k = s.begin; k < s.end; ++k) list.push(x[k], y[k], z[k], m[k], r[k], k);
-        }
-        if (anc == 0) break;
-      }
-      for (std::uint32_t k = c.begin; k < c.end; ++k) {
-        const gravity_lists::Target target{x[k], y[k], z[k], r[k], static_cast<std::int64_t>(k)};
-        const gravity_lists::Sums s = avx512 ? gravity_lists::sum_particles_avx512(list, target, want_potential)
-                                             : gravity_lists::sum_particles_scalar(list, target, want_potential);
-        const std::uint32_t i = original[k];
-        acc_out[i] = Vec3(G * (s.ax + far_ax[k]), G * (s.ay + far_ay[k]), G * (s.az + far_az[k]));
-        if (want_potential) potential_out[i] = -G * (s.phi + far_phi[k]);
-      }
-      pp += static_cast<std::uint64_t>(c.end - c.begin) * (list.size() - 1);
-    }
-  }
-  n_pp += pp;
 }
 
 std::size_t FmmGravity::Impl::bytes() const {
   std::size_t total = keyed.capacity() * sizeof(keyed[0]) + original.capacity() * sizeof(std::uint32_t) +
                       (x.capacity() + y.capacity() + z.capacity() + m.capacity() + r.capacity()) * sizeof(double) +
                       cells.capacity() * sizeof(Cell) + taylor.capacity() * sizeof(Taylor) +
-                      leaves.capacity() * sizeof(std::uint32_t) + near_pairs.capacity() * sizeof(near_pairs[0]) +
-                      frontier.capacity() * sizeof(std::uint32_t) +
-                      (near_start.capacity() + near_list.capacity() + cursor.capacity()) * sizeof(std::uint32_t) +
-                      (far_ax.capacity() + far_ay.capacity() + far_az.capacity() + far_phi.capacity()) *
+                      leaves.capacity() * sizeof(std::uint32_t) + frontier.capacity() * sizeof(std::uint32_t) +
+                      (sum_ax.capacity() + sum_ay.capacity() + sum_az.capacity() + sum_phi.capacity()) *
                           sizeof(double);
-  for (const auto& l : lists) total += l.bytes();
+  for (const NearScratch& sc : scratch) {
+    total += sc.list.bytes();
+    for (const auto* v : {&sc.reactions.ax, &sc.reactions.ay, &sc.reactions.az, &sc.reactions.phi})
+      total += v->capacity() * sizeof(double);
+  }
   for (const WalkOut& t : tasks) total += t.near.capacity() * sizeof(t.near[0]);
   return total;
 }
@@ -509,28 +535,23 @@ void FmmGravity::compute(std::span<const Vec3> position_m, std::span<const doubl
   // theta = 0 accepts nothing: every pair is a near pair (the exact sum).
   im.theta2 = im.options.theta * im.options.theta;
   im.taylor.assign(im.cells.size(), Taylor{});
-  im.walk();
-  // Near lists per leaf, in the order the walk found the pairs (deterministic).
-  im.near_start.assign(im.cells.size() + 1, 0);
-  for (const auto& [a, b] : im.near_pairs) {
-    ++im.near_start[a + 1];
-    if (a != b) ++im.near_start[b + 1];
+  im.want_potential = !potential_out.empty();
+  im.sum_ax.assign(n, 0.0);
+  im.sum_ay.assign(n, 0.0);
+  im.sum_az.assign(n, 0.0);
+  if (im.want_potential) im.sum_phi.assign(n, 0.0);
+  im.walk();  // the far field's coefficients; the near field summed into sum_*
+  im.down_and_evaluate();
+  const double G = im.options.G;
+  const long long n_all = static_cast<long long>(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParticlesForThreads)
+  for (long long kk = 0; kk < n_all; ++kk) {
+    const std::size_t k = static_cast<std::size_t>(kk);
+    const std::uint32_t i = im.original[k];
+    acc_out[i] = Vec3(G * im.sum_ax[k], G * im.sum_ay[k], G * im.sum_az[k]);
+    if (im.want_potential) potential_out[i] = -G * im.sum_phi[k];
   }
-  for (std::size_t c = 0; c < im.cells.size(); ++c) im.near_start[c + 1] += im.near_start[c];
-  im.near_list.resize(im.near_start.back());
-  im.cursor.assign(im.near_start.begin(), im.near_start.end() - 1);
-  for (const auto& [a, b] : im.near_pairs) {
-    im.near_list[im.cursor[a]++] = b;
-    if (a != b) im.near_list[im.cursor[b]++] = a;
-  }
-  const bool want_potential = !potential_out.empty();
-  im.far_ax.resize(n);
-  im.far_ay.resize(n);
-  im.far_az.resize(n);
-  if (want_potential) im.far_phi.resize(n);
-  im.down_and_evaluate(want_potential);
-  std::uint64_t n_pp = 0;
-  im.near_field(acc_out, potential_out, n_pp);
+  const std::uint64_t n_pp = im.n_pp;
   counters.walk_s += seconds_since(t1);
   counters.particle_interactions += n_pp;
   counters.cell_interactions += im.n_cc;

@@ -77,6 +77,41 @@ Sums sum_particles_scalar(const ParticleList& list, const Target& target, bool w
   return s;
 }
 
+void Reactions::zero(std::size_t n) {
+  for (std::vector<double>* v : {&ax, &ay, &az, &phi}) v->assign(n, 0.0);
+}
+
+Sums sum_particles_mutual_scalar(const ParticleList& list, std::size_t begin, const Target& target,
+                                 double target_mass_kg, Reactions& re, bool want_potential) {
+  Sums s;
+  const std::size_t n = list.size();
+  for (std::size_t j = begin; j < n; ++j) {
+    const auto [dx, dy, dz, r2] = separation(list, j, target);
+    const double h = target.radius_m + list.radius_m[j];
+    double g, phi;  // without either mass
+    if (r2 <= h * h) {
+      const gravity_kernel::PairTerms t = gravity_kernel::pair_terms(r2, h);
+      g = t.g_per_m3;
+      phi = t.phi_per_m;
+    } else {
+      phi = 1.0 / std::sqrt(r2);
+      g = phi * phi * phi;
+    }
+    const double g_target = list.mass_kg[j] * g, g_entry = target_mass_kg * g;
+    s.ax += g_target * dx;
+    s.ay += g_target * dy;
+    s.az += g_target * dz;
+    re.ax[j] -= g_entry * dx;
+    re.ay[j] -= g_entry * dy;
+    re.az[j] -= g_entry * dz;
+    if (want_potential) {
+      s.phi += list.mass_kg[j] * phi;
+      re.phi[j] += target_mass_kg * phi;
+    }
+  }
+  return s;
+}
+
 Sums sum_cells_scalar(const CellList& list, const Target& target, bool want_potential) {
   Sums s;
   const std::size_t n = list.size();
@@ -271,7 +306,69 @@ __attribute__((target("avx512f,fma"))) Sums cells_avx512(const CellList& list, c
   return lane_sums<kPotential>(ax, ay, az, phi_sum);
 }
 
+// The mutual form: the same pair terms as particles_avx512 without the masses, each
+// applied to the target (times the entry's mass) and to the entry (times the target's,
+// opposite sign), the entry's in its reaction columns (read, added, written back).
+template <bool kPotential>
+__attribute__((target("avx512f,fma"))) Sums particles_mutual_avx512(const ParticleList& list, std::size_t begin,
+                                                                const Target& target, double target_mass_kg,
+                                                                Reactions& re) {
+  const std::size_t n = list.size();
+  const __m512d xi = _mm512_set1_pd(target.x_m);
+  const __m512d yi = _mm512_set1_pd(target.y_m);
+  const __m512d zi = _mm512_set1_pd(target.z_m);
+  const __m512d ri = _mm512_set1_pd(target.radius_m);
+  const __m512d mi = _mm512_set1_pd(target_mass_kg);
+  __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
+  __m512d phi_sum = _mm512_setzero_pd();
+  alignas(64) double r2_lane[8], h_lane[8], g_lane[8], phi_lane[8];
+  for (std::size_t j = begin; j < n; j += 8) {
+    const __mmask8 active = tail_mask(n - j);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.x_m[j]), xi);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.y_m[j]), yi);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.z_m[j]), zi);
+    const __m512d mj = _mm512_maskz_loadu_pd(active, &list.mass_kg[j]);
+    const __m512d h = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(active, &list.radius_m[j]));
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __mmask8 special = _mm512_mask_cmp_pd_mask(active, r2, _mm512_mul_pd(h, h), _CMP_LE_OQ);
+    __m512d phi = rsqrt_newton2(r2);  // Newton: phi = 1 / r, g = 1 / r^3
+    __m512d g = _mm512_mul_pd(phi, _mm512_mul_pd(phi, phi));
+    if (special) {  // overlapping pairs: exact scalar spline, gravity_kernel.hpp
+      _mm512_store_pd(r2_lane, r2);
+      _mm512_store_pd(h_lane, h);
+      _mm512_store_pd(g_lane, g);
+      _mm512_store_pd(phi_lane, phi);
+      for (unsigned lane = 0; lane < 8; ++lane) {
+        if (!((special >> lane) & 1u)) continue;
+        const gravity_kernel::PairTerms t = gravity_kernel::pair_terms(r2_lane[lane], h_lane[lane]);
+        g_lane[lane] = t.g_per_m3;
+        phi_lane[lane] = t.phi_per_m;
+      }
+      g = _mm512_load_pd(g_lane);
+      phi = _mm512_load_pd(phi_lane);
+    }
+    const __m512d g_target = _mm512_mul_pd(mj, g), g_entry = _mm512_mul_pd(mi, g);
+    ax = _mm512_mask3_fmadd_pd(g_target, dx, ax, active);
+    ay = _mm512_mask3_fmadd_pd(g_target, dy, ay, active);
+    az = _mm512_mask3_fmadd_pd(g_target, dz, az, active);
+    _mm512_mask_storeu_pd(&re.ax[j], active, _mm512_fnmadd_pd(g_entry, dx, _mm512_maskz_loadu_pd(active, &re.ax[j])));
+    _mm512_mask_storeu_pd(&re.ay[j], active, _mm512_fnmadd_pd(g_entry, dy, _mm512_maskz_loadu_pd(active, &re.ay[j])));
+    _mm512_mask_storeu_pd(&re.az[j], active, _mm512_fnmadd_pd(g_entry, dz, _mm512_maskz_loadu_pd(active, &re.az[j])));
+    if constexpr (kPotential) {
+      phi_sum = _mm512_mask3_fmadd_pd(mj, phi, phi_sum, active);
+      _mm512_mask_storeu_pd(&re.phi[j], active, _mm512_fmadd_pd(mi, phi, _mm512_maskz_loadu_pd(active, &re.phi[j])));
+    }
+  }
+  return lane_sums<kPotential>(ax, ay, az, phi_sum);
+}
+
 }  // namespace
+
+Sums sum_particles_mutual_avx512(const ParticleList& list, std::size_t begin, const Target& target,
+                                 double target_mass_kg, Reactions& reactions, bool want_potential) {
+  return want_potential ? particles_mutual_avx512<true>(list, begin, target, target_mass_kg, reactions)
+                        : particles_mutual_avx512<false>(list, begin, target, target_mass_kg, reactions);
+}
 
 Sums sum_particles_avx512(const ParticleList& list, const Target& target, bool want_potential) {
   return want_potential ? particles_avx512<true>(list, target)
@@ -294,6 +391,11 @@ Sums sum_particles_avx512(const ParticleList& list, const Target& target, bool w
 
 Sums sum_cells_avx512(const CellList& list, const Target& target, bool want_potential) {
   return sum_cells_scalar(list, target, want_potential);
+}
+
+Sums sum_particles_mutual_avx512(const ParticleList& list, std::size_t begin, const Target& target,
+                                 double target_mass_kg, Reactions& reactions, bool want_potential) {
+  return sum_particles_mutual_scalar(list, begin, target, target_mass_kg, reactions, want_potential);
 }
 
 #endif

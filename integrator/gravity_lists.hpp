@@ -79,6 +79,19 @@ struct Target {
 
 // Particle sources: Newtonian beyond r_i + r_j, spline kernel inside (gravity_kernel.hpp).
 Sums sum_particles_scalar(const ParticleList& list, const Target& target, bool want_potential);
+
+// The list entries' own sums in the mutual form below, one per entry (unit-free, as Sums).
+struct Reactions {
+  std::vector<double> ax, ay, az, phi;
+  void zero(std::size_t n);  // n entries, all zero (capacity kept)
+};
+// Mutual form (the fmm's near field, GRAVITY.md 7.4): a target of mass target_mass_kg
+// against entries [begin, size()) of the list, each pair's kernel evaluated once. Returns
+// the target's sums (as sum_particles_scalar, no entry skipped) and adds each entry's
+// reaction, the same terms with the target's mass and the opposite separation, to
+// `reactions` (sized like the list). phi is summed only when want_potential.
+Sums sum_particles_mutual_scalar(const ParticleList& list, std::size_t begin, const Target& target,
+                                 double target_mass_kg, Reactions& reactions, bool want_potential);
 // Cell sources, quadrupole order: GRAVITY.md section 2.
 Sums sum_cells_scalar(const CellList& list, const Target& target, bool want_potential);
 
@@ -87,5 +100,7 @@ bool cpu_has_avx512();
 // Same contracts as the scalar forms; call only when cpu_has_avx512().
 Sums sum_particles_avx512(const ParticleList& list, const Target& target, bool want_potential);
 Sums sum_cells_avx512(const CellList& list, const Target& target, bool want_potential);
+Sums sum_particles_mutual_avx512(const ParticleList& list, std::size_t begin, const Target& target,
+                                 double target_mass_kg, Reactions& reactions, bool want_potential);
 
 }  // namespace cairn::gravity_lists

@@ -153,6 +153,60 @@ TEST(GravityLists, Avx512AgreesWithScalarOnParticles) {
   }
 }
 
+// The mutual form (the fmm's near field): the target's sums equal the one-sided kernel's
+// over the same entries, and each entry's reaction equals what the one-sided kernel gives
+// that entry from a list holding only the target (equal and opposite pair forces); scalar
+// and AVX-512 agree. Entries before `begin` are untouched.
+TEST(GravityLists, MutualFormGivesBothSidesOfEveryPair) {
+  std::mt19937_64 rng(11);
+  const double target_mass = 1.7;
+  for (std::size_t n : {1u, 7u, 8u, 9u, 100u, 1001u}) {
+    for (std::size_t begin : {std::size_t{0}, std::size_t{3}}) {
+      if (begin >= n) continue;
+      const gl::ParticleList list = random_list(rng, n, -1);
+      const gl::Target target{0.1, 0.2, 0.3, 0.05, -1};
+      gl::ParticleList tail;  // entries [begin, n) for the one-sided reference
+      for (std::size_t j = begin; j < n; ++j)
+        tail.push(list.x_m[j], list.y_m[j], list.z_m[j], list.mass_kg[j], list.radius_m[j], list.index[j]);
+      const gl::Sums ref = gl::sum_particles_scalar(tail, target, true);
+      gl::ParticleList only_target;
+      only_target.push(target.x_m, target.y_m, target.z_m, target_mass, target.radius_m, -1);
+      for (const bool simd : {false, true}) {
+        if (simd && !gl::cpu_has_avx512()) continue;
+        gl::Reactions re;
+        re.zero(n);
+        const gl::Sums s = simd ? gl::sum_particles_mutual_avx512(list, begin, target, target_mass, re, true)
+                                : gl::sum_particles_mutual_scalar(list, begin, target, target_mass, re, true);
+        const double scale = std::abs(ref.ax) + std::abs(ref.ay) + std::abs(ref.az) + 1e-300;
+        EXPECT_NEAR(s.ax, ref.ax, 1e-12 * scale) << n << " simd " << simd;
+        EXPECT_NEAR(s.ay, ref.ay, 1e-12 * scale) << n << " simd " << simd;
+        EXPECT_NEAR(s.az, ref.az, 1e-12 * scale) << n << " simd " << simd;
+        EXPECT_NEAR(s.phi, ref.phi, 1e-12 * std::abs(ref.phi)) << n << " simd " << simd;
+        double momentum[3] = {target_mass * s.ax, target_mass * s.ay, target_mass * s.az}, size = 0.0;
+        for (std::size_t j = 0; j < n; ++j) {
+          if (j < begin) {
+            EXPECT_EQ(re.ax[j], 0.0);
+            EXPECT_EQ(re.phi[j], 0.0);
+            continue;
+          }
+          const gl::Target entry{list.x_m[j], list.y_m[j], list.z_m[j], list.radius_m[j], -2};
+          const gl::Sums e = gl::sum_particles_scalar(only_target, entry, true);
+          const double mag = std::abs(e.ax) + std::abs(e.ay) + std::abs(e.az);
+          EXPECT_NEAR(re.ax[j], e.ax, 1e-13 * mag) << n << " entry " << j;
+          EXPECT_NEAR(re.ay[j], e.ay, 1e-13 * mag) << n << " entry " << j;
+          EXPECT_NEAR(re.az[j], e.az, 1e-13 * mag) << n << " entry " << j;
+          EXPECT_NEAR(re.phi[j], e.phi, 1e-13 * e.phi) << n << " entry " << j;
+          momentum[0] += list.mass_kg[j] * re.ax[j];
+          momentum[1] += list.mass_kg[j] * re.ay[j];
+          momentum[2] += list.mass_kg[j] * re.az[j];
+          size += list.mass_kg[j] * mag;
+        }
+        for (double p : momentum) EXPECT_NEAR(p, 0.0, 1e-13 * size) << n << " simd " << simd;
+      }
+    }
+  }
+}
+
 // Monopole and traceless quadrupole of a point set about its centre of mass.
 struct Multipole {
   double com[3] = {0, 0, 0}, mass = 0, q[6] = {0, 0, 0, 0, 0, 0};
