@@ -181,6 +181,50 @@ __attribute__((target("avx512f,fma"))) inline __mmask8 tail_mask(std::size_t rem
                         : static_cast<__mmask8>((1u << remaining) - 1u);
 }
 
+// Eight list entries [j, j + 8) (the active lanes) against a target: the separation, the
+// entries' masses, and the pair terms without either mass (Newton 1/r^3 and 1/r; the exact
+// scalar spline, gravity_kernel.hpp, where the spheres overlap). With kSkipSelf an entry
+// whose index is the target's gets zero terms.
+struct PairChunk {
+  __m512d dx, dy, dz, m, g, phi;
+};
+template <bool kSkipSelf>
+__attribute__((target("avx512f,fma"))) inline PairChunk pair_chunk(const ParticleList& list, std::size_t j,
+                                                                   __mmask8 active, __m512d xi, __m512d yi,
+                                                                   __m512d zi, __m512d ri, std::int64_t self) {
+  PairChunk c;
+  c.dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.x_m[j]), xi);
+  c.dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.y_m[j]), yi);
+  c.dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.z_m[j]), zi);
+  c.m = _mm512_maskz_loadu_pd(active, &list.mass_kg[j]);
+  const __m512d h = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(active, &list.radius_m[j]));
+  const __m512d r2 = _mm512_fmadd_pd(c.dz, c.dz, _mm512_fmadd_pd(c.dy, c.dy, _mm512_mul_pd(c.dx, c.dx)));
+  const __mmask8 special = _mm512_mask_cmp_pd_mask(active, r2, _mm512_mul_pd(h, h), _CMP_LE_OQ);
+  c.phi = rsqrt_newton2(r2);
+  c.g = _mm512_mul_pd(c.phi, _mm512_mul_pd(c.phi, c.phi));
+  if (special) {  // overlapping pairs (and the target itself)
+    alignas(64) double r2_lane[8], h_lane[8], g_lane[8], phi_lane[8];
+    _mm512_store_pd(r2_lane, r2);
+    _mm512_store_pd(h_lane, h);
+    _mm512_store_pd(g_lane, c.g);
+    _mm512_store_pd(phi_lane, c.phi);
+    for (unsigned lane = 0; lane < 8; ++lane) {
+      if (!((special >> lane) & 1u)) continue;
+      if (kSkipSelf && list.index[j + lane] == self) {
+        g_lane[lane] = 0.0;
+        phi_lane[lane] = 0.0;
+      } else {
+        const gravity_kernel::PairTerms t = gravity_kernel::pair_terms(r2_lane[lane], h_lane[lane]);
+        g_lane[lane] = t.g_per_m3;
+        phi_lane[lane] = t.phi_per_m;
+      }
+    }
+    c.g = _mm512_load_pd(g_lane);
+    c.phi = _mm512_load_pd(phi_lane);
+  }
+  return c;
+}
+
 template <bool kPotential>
 __attribute__((target("avx512f,fma"))) Sums particles_avx512(const ParticleList& list,
                                                          const Target& target) {
@@ -191,45 +235,14 @@ __attribute__((target("avx512f,fma"))) Sums particles_avx512(const ParticleList&
   const __m512d ri = _mm512_set1_pd(target.radius_m);
   __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
   __m512d phi_sum = _mm512_setzero_pd();
-  alignas(64) double r2_lane[8], h_lane[8], g_lane[8], phi_lane[8];
   for (std::size_t j = 0; j < n; j += 8) {
     const __mmask8 active = tail_mask(n - j);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.x_m[j]), xi);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.y_m[j]), yi);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.z_m[j]), zi);
-    const __m512d m = _mm512_maskz_loadu_pd(active, &list.mass_kg[j]);
-    const __m512d h = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(active, &list.radius_m[j]));
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __mmask8 special = _mm512_mask_cmp_pd_mask(active, r2, _mm512_mul_pd(h, h), _CMP_LE_OQ);
-    // Newton: phi = m / r, g = m / r^3.
-    const __m512d inv_r = rsqrt_newton2(r2);
-    __m512d phi = _mm512_mul_pd(m, inv_r);
-    __m512d g = _mm512_mul_pd(phi, _mm512_mul_pd(inv_r, inv_r));
-    if (special) {
-      // Overlapping pairs and the target itself: exact scalar spline, gravity_kernel.hpp.
-      _mm512_store_pd(r2_lane, r2);
-      _mm512_store_pd(h_lane, h);
-      _mm512_store_pd(g_lane, g);
-      _mm512_store_pd(phi_lane, phi);
-      for (unsigned lane = 0; lane < 8; ++lane) {
-        if (!((special >> lane) & 1u)) continue;
-        const std::size_t k = j + lane;
-        if (list.index[k] == target.index) {
-          g_lane[lane] = 0.0;
-          phi_lane[lane] = 0.0;
-        } else {
-          const gravity_kernel::PairTerms t = gravity_kernel::pair_terms(r2_lane[lane], h_lane[lane]);
-          g_lane[lane] = list.mass_kg[k] * t.g_per_m3;
-          phi_lane[lane] = list.mass_kg[k] * t.phi_per_m;
-        }
-      }
-      g = _mm512_load_pd(g_lane);
-      phi = _mm512_load_pd(phi_lane);
-    }
-    ax = _mm512_mask3_fmadd_pd(g, dx, ax, active);
-    ay = _mm512_mask3_fmadd_pd(g, dy, ay, active);
-    az = _mm512_mask3_fmadd_pd(g, dz, az, active);
-    if constexpr (kPotential) phi_sum = _mm512_mask_add_pd(phi_sum, active, phi_sum, phi);
+    const PairChunk c = pair_chunk<true>(list, j, active, xi, yi, zi, ri, target.index);
+    const __m512d g = _mm512_mul_pd(c.m, c.g);  // a += G m g s, Phi -= G m phi
+    ax = _mm512_mask3_fmadd_pd(g, c.dx, ax, active);
+    ay = _mm512_mask3_fmadd_pd(g, c.dy, ay, active);
+    az = _mm512_mask3_fmadd_pd(g, c.dz, az, active);
+    if constexpr (kPotential) phi_sum = _mm512_mask3_fmadd_pd(c.m, c.phi, phi_sum, active);
   }
   return lane_sums<kPotential>(ax, ay, az, phi_sum);
 }
@@ -306,9 +319,9 @@ __attribute__((target("avx512f,fma"))) Sums cells_avx512(const CellList& list, c
   return lane_sums<kPotential>(ax, ay, az, phi_sum);
 }
 
-// The mutual form: the same pair terms as particles_avx512 without the masses, each
-// applied to the target (times the entry's mass) and to the entry (times the target's,
-// opposite sign), the entry's in its reaction columns (read, added, written back).
+// The mutual form: the pair terms of pair_chunk applied to the target (times the entry's
+// mass) and to the entry (times the target's, opposite sign), the entry's in its reaction
+// columns (read, added, written back).
 template <bool kPotential>
 __attribute__((target("avx512f,fma"))) Sums particles_mutual_avx512(const ParticleList& list, std::size_t begin,
                                                                 const Target& target, double target_mass_kg,
@@ -321,42 +334,19 @@ __attribute__((target("avx512f,fma"))) Sums particles_mutual_avx512(const Partic
   const __m512d mi = _mm512_set1_pd(target_mass_kg);
   __m512d ax = _mm512_setzero_pd(), ay = _mm512_setzero_pd(), az = _mm512_setzero_pd();
   __m512d phi_sum = _mm512_setzero_pd();
-  alignas(64) double r2_lane[8], h_lane[8], g_lane[8], phi_lane[8];
   for (std::size_t j = begin; j < n; j += 8) {
     const __mmask8 active = tail_mask(n - j);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.x_m[j]), xi);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.y_m[j]), yi);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(active, &list.z_m[j]), zi);
-    const __m512d mj = _mm512_maskz_loadu_pd(active, &list.mass_kg[j]);
-    const __m512d h = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(active, &list.radius_m[j]));
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __mmask8 special = _mm512_mask_cmp_pd_mask(active, r2, _mm512_mul_pd(h, h), _CMP_LE_OQ);
-    __m512d phi = rsqrt_newton2(r2);  // Newton: phi = 1 / r, g = 1 / r^3
-    __m512d g = _mm512_mul_pd(phi, _mm512_mul_pd(phi, phi));
-    if (special) {  // overlapping pairs: exact scalar spline, gravity_kernel.hpp
-      _mm512_store_pd(r2_lane, r2);
-      _mm512_store_pd(h_lane, h);
-      _mm512_store_pd(g_lane, g);
-      _mm512_store_pd(phi_lane, phi);
-      for (unsigned lane = 0; lane < 8; ++lane) {
-        if (!((special >> lane) & 1u)) continue;
-        const gravity_kernel::PairTerms t = gravity_kernel::pair_terms(r2_lane[lane], h_lane[lane]);
-        g_lane[lane] = t.g_per_m3;
-        phi_lane[lane] = t.phi_per_m;
-      }
-      g = _mm512_load_pd(g_lane);
-      phi = _mm512_load_pd(phi_lane);
-    }
-    const __m512d g_target = _mm512_mul_pd(mj, g), g_entry = _mm512_mul_pd(mi, g);
-    ax = _mm512_mask3_fmadd_pd(g_target, dx, ax, active);
-    ay = _mm512_mask3_fmadd_pd(g_target, dy, ay, active);
-    az = _mm512_mask3_fmadd_pd(g_target, dz, az, active);
-    _mm512_mask_storeu_pd(&re.ax[j], active, _mm512_fnmadd_pd(g_entry, dx, _mm512_maskz_loadu_pd(active, &re.ax[j])));
-    _mm512_mask_storeu_pd(&re.ay[j], active, _mm512_fnmadd_pd(g_entry, dy, _mm512_maskz_loadu_pd(active, &re.ay[j])));
-    _mm512_mask_storeu_pd(&re.az[j], active, _mm512_fnmadd_pd(g_entry, dz, _mm512_maskz_loadu_pd(active, &re.az[j])));
+    const PairChunk c = pair_chunk<false>(list, j, active, xi, yi, zi, ri, 0);
+    const __m512d g_target = _mm512_mul_pd(c.m, c.g), g_entry = _mm512_mul_pd(mi, c.g);
+    ax = _mm512_mask3_fmadd_pd(g_target, c.dx, ax, active);
+    ay = _mm512_mask3_fmadd_pd(g_target, c.dy, ay, active);
+    az = _mm512_mask3_fmadd_pd(g_target, c.dz, az, active);
+    _mm512_mask_storeu_pd(&re.ax[j], active, _mm512_fnmadd_pd(g_entry, c.dx, _mm512_maskz_loadu_pd(active, &re.ax[j])));
+    _mm512_mask_storeu_pd(&re.ay[j], active, _mm512_fnmadd_pd(g_entry, c.dy, _mm512_maskz_loadu_pd(active, &re.ay[j])));
+    _mm512_mask_storeu_pd(&re.az[j], active, _mm512_fnmadd_pd(g_entry, c.dz, _mm512_maskz_loadu_pd(active, &re.az[j])));
     if constexpr (kPotential) {
-      phi_sum = _mm512_mask3_fmadd_pd(mj, phi, phi_sum, active);
-      _mm512_mask_storeu_pd(&re.phi[j], active, _mm512_fmadd_pd(mi, phi, _mm512_maskz_loadu_pd(active, &re.phi[j])));
+      phi_sum = _mm512_mask3_fmadd_pd(c.m, c.phi, phi_sum, active);
+      _mm512_mask_storeu_pd(&re.phi[j], active, _mm512_fmadd_pd(mi, c.phi, _mm512_maskz_loadu_pd(active, &re.phi[j])));
     }
   }
   return lane_sums<kPotential>(ax, ay, az, phi_sum);
