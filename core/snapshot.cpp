@@ -123,6 +123,7 @@ void fill_snapshot(hid_t root, const std::string& final_path, const Snapshot& s)
     h5::write_dataset(g.get(), "acceleration", is.acceleration_m_s2, "m/s^2", final_path);
     h5::write_dataset(g.get(), "angular_acceleration", is.angular_acceleration_rad_s2, "rad/s^2",
                       final_path);
+    if (is.every_steps > 0) h5::write_attr(g.get(), "every_steps", is.every_steps);
   }
   if (s.cloud) {
     h5::Handle g = h5::create_group(root, "cloud", final_path);
@@ -401,6 +402,10 @@ Snapshot read_snapshot(const std::string& path) {
                                                    "/integrator/angular_acceleration", n, "rad/s^2");
     check_finite3(is.acceleration_m_s2, path, "/integrator/acceleration");
     check_finite3(is.angular_acceleration_rad_s2, path, "/integrator/angular_acceleration");
+    if (const auto k = h5::read_attr_int(ig->get(), "every_steps")) {
+      if (*k < 1) throw FileError(path, "/integrator", "attribute every_steps = " + std::to_string(*k) + " must be >= 1");
+      is.every_steps = static_cast<std::uint64_t>(*k);
+    }
     s.integrator = std::move(is);
   }
   if (auto cg = h5::open_group_if_exists(root, "cloud")) s.cloud = read_cloud(cg->get(), path);

@@ -40,6 +40,9 @@ struct ContactHistory {
 struct IntegratorState {
   std::vector<Vec3> acceleration_m_s2;
   std::vector<Vec3> angular_acceleration_rad_s2;
+  // The multi-rate k ([gravity] every_steps) the run was stepping with; 0 = not recorded
+  // (no gravity, or a snapshot written before 2026-12-25, when the default k was 1).
+  std::uint64_t every_steps = 0;
 };
 
 struct CloudInfo {

@@ -113,11 +113,17 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   // compute_initial_accelerations or set_accelerations (which checks the size) came first.
   CAIRN_ASSERT(acc_.size() == p.size());
   const std::uint64_t k = multirate ? static_cast<std::uint64_t>(gravity_every_) : 1;
-  const bool opens = multirate && step % k == 0, closes = multirate && (step + 1) % k == 0;
+  const bool ends_run = multirate && options_.end_step > 0 && step + 1 == options_.end_step;
+  const bool opens = multirate && step % k == 0, closes = multirate && ((step + 1) % k == 0 || ends_run);
   if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, false);
   const double h = options_.dt_s;
   const double half_h = 0.5 * h;
-  const double half_K = 0.5 * h * static_cast<double>(k);
+  // The outer kicks are K/2 with K = k h_main (also in a stepper for a shortened last step);
+  // the run's last outer step closes with (T - K/2), T = its length: (steps before this
+  // one since it opened) h_main + h (leapfrog.hpp).
+  const double h_main = options_.main_dt_s > 0.0 ? options_.main_dt_s : h;
+  const double half_K = 0.5 * h_main * static_cast<double>(k);
+  const double close_K = ends_run ? static_cast<double>(step % k) * h_main + h - half_K : half_K;
   v_pred_.resize(p.size());
   w_pred_.resize(p.size());
   w_half_.resize(p.size());
@@ -176,7 +182,7 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
       Vec3& v = p.velocity_m_s[i];
       // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}) [+ K/2 a_slow], solved exactly (tides.hpp).
       Vec3 b = v + half_h * acc_[i];
-      if (closes) b += half_K * acc_slow_[i];
+      if (closes) b += close_K * acc_slow_[i];
       v = solve_coriolis_half_kick(omega, h, b);
       acc_[i] += hill_coriolis_acceleration(omega, v);  // a_{n+1} = F + C v_{n+1}
       p.spin_rad_s[i] += half_h * ang_acc_[i];
@@ -185,7 +191,7 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
       p.velocity_m_s[i] += half_h * acc_[i];
-      if (closes) p.velocity_m_s[i] += half_K * acc_slow_[i];
+      if (closes) p.velocity_m_s[i] += close_K * acc_slow_[i];
       p.spin_rad_s[i] += half_h * ang_acc_[i];
     }
   }
@@ -203,6 +209,7 @@ IntegratorState Stepper::integrator_state() const {
   IntegratorState s;
   s.acceleration_m_s2 = acc_;
   s.angular_acceleration_rad_s2 = ang_acc_;
+  if (gravity_) s.every_steps = static_cast<std::uint64_t>(gravity_every_);
   return s;
 }
 

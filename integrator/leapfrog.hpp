@@ -15,7 +15,10 @@
 // k inner steps above with the fast forces only, gravity at the new positions and a
 // closing kick k h/2 a_grav where (step + 1) % k == 0); the kept accelerations
 // (integrator_state) are then the fast ones, and a restart recomputes gravity from the
-// positions at an outer-step boundary. k = 1 is the scheme above, bit for bit.
+// positions at an outer-step boundary. k = 1 is the scheme above, bit for bit. A run whose
+// end (StepperOptions::end_step) is not on an outer boundary, or whose last step is
+// shortened, closes its last outer step at the end: opening kick K/2 a_slow(start), closing
+// kick (T - K/2) a_slow(end), T the outer step's actual length (GRAVITY.md sec. 8).
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -33,6 +36,12 @@ struct StepperOptions {
   std::optional<GravityOptions> gravity;          // absent: no self-gravity, no tree
   std::optional<ContactModel> contacts;           // absent: no contact search
   std::optional<double> hill_frequency_rad_s;     // absent: isolated cloud (no tides)
+  // Multi-rate: the step count at which the run ends (0: not known; outer steps then close
+  // only at multiples of k) and the run's step h (0: dt_s), which sets the outer kicks also
+  // in a stepper made for a shortened last step. The outer step that holds the run's last
+  // step closes there, with the kick that makes its gravity impulse span its actual length.
+  std::uint64_t end_step = 0;
+  double main_dt_s = 0.0;
 };
 
 // Accumulated wall time per phase (s).

@@ -188,6 +188,7 @@ RunPlan plan_run(const RunState& state) {
   std::optional<ContactModel> model;
   plan.dt_s = run_timestep_s(scene, state.particles, &model);
   plan.stepper_options.dt_s = plan.dt_s;
+  plan.stepper_options.main_dt_s = plan.dt_s;
   plan.stepper_options.contacts = std::move(model);
   if (scene.gravity) {
     GravityOptions g;
@@ -200,6 +201,7 @@ RunPlan plan_run(const RunState& state) {
   }
   plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
   plan.end_step = end_step_for(scene.run.t_end_s, plan.dt_s);
+  plan.stepper_options.end_step = plan.end_step;  // multi-rate: the last outer step closes there
   plan.t_end_s = scene.run.t_end_s;
   // Last step h' = t_end - (end_step - 1) h, in (0, h]; h itself when they agree to round-off.
   plan.last_dt_s = plan.t_end_s - static_cast<double>(plan.end_step - 1) * plan.dt_s;
@@ -835,6 +837,25 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
     log << "note: " << scene_path << " differs from the scene recorded in " << snap_path
         << "; continuing with " << scene_path << "\n";
 
+  // Multi-rate: the outer steps are fixed by the step number and k, so a run continues with
+  // the k it was stepping with. A scene that leaves every_steps to its default takes the
+  // snapshot's (a snapshot without the record was written when the default was 1); one that
+  // sets a different k is refused (leapfrog.hpp).
+  if (state.scene.gravity && snap->integrator) {
+    GravityParams& g = *state.scene.gravity;
+    const std::uint64_t recorded = snap->integrator->every_steps > 0 ? snap->integrator->every_steps : 1;
+    if (recorded != g.every_steps) {
+      if (g.every_steps_given)
+        throw Error(scene_path + ": [gravity] every_steps = " + std::to_string(g.every_steps) + ", but " + snap_path +
+                    " was stepped with every_steps = " + std::to_string(recorded) +
+                    "; a run must continue with its k: set every_steps = " + std::to_string(recorded) +
+                    " to resume, or start a new run from this snapshot with initial = \"" + snap_path + "\"");
+      log << "note: continuing with [gravity] every_steps = " << recorded << ", the k " << snap_path
+          << (snap->integrator->every_steps > 0 ? " was stepped with" : " was stepped with (written when the default was 1)")
+          << " (the scene's default is now " << g.every_steps << ")\n";
+      g.every_steps = recorded;
+    }
+  }
   state.particles = std::move(snap->particles);
   state.cloud = snap->cloud;
   state.step = snap->step;

@@ -25,6 +25,7 @@
 #include "run_testing.hpp"
 #include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
+#include "testing/text_file.hpp"
 
 namespace cairn {
 namespace {
@@ -76,6 +77,68 @@ TEST(MultiRate, WithoutFastForcesItIsTheLeapfrogOfTheOuterStep) {
       EXPECT_LT((a.velocity_m_s[i] - b.velocity_m_s[i]).norm() / b.velocity_m_s[i].norm(), 1e-9) << k;
     }
     EXPECT_EQ(inner.gravity()->counters().evaluations, 1u + 800u) << "one evaluation per outer step";
+  }
+}
+
+double kepler_energy(const Particles& p) {
+  const Vec3 d = p.position_m[1] - p.position_m[0];
+  return 0.5 * p.mass_kg[0] * p.velocity_m_s[0].squaredNorm() + 0.5 * p.mass_kg[1] * p.velocity_m_s[1].squaredNorm() -
+         G * p.mass_kg[0] * p.mass_kg[1] / d.norm();
+}
+
+// A run that ends inside an outer step, with a shortened last step as run_simulation takes
+// it (a second stepper of step h' from the first's accelerations), closes that outer step at
+// its end: the gravity impulse spans the outer step's actual length. Without the closing the
+// velocities keep the opening kick K/2 a_slow (an energy error of ~ K n, 1e-2 here; and
+// run_simulation's last row and snapshot carried it).
+TEST(MultiRate, TheRunsLastOuterStepClosesAtTheEnd) {
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+  const double period = 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
+  const double h = period / 2000.0;
+  // The velocity error against the single-rate leapfrog of step h after ~2 orbits: the
+  // leapfrog of step K's phase error where the run ends on an outer boundary (5.6e-4 at
+  // k = 2, 4.5e-3 at k = 5); the same wherever the run ends once its last outer step is
+  // closed (an unclosed one left 2.3e-3 and 6.9e-3).
+  auto velocity_error = [&](int k, std::uint64_t end_step, double last_fraction, double& energy_err) {
+    Particles p = kepler_pair(), ref = kepler_pair();
+    const double e0 = kepler_energy(p);
+    StepperOptions o = gravity_only(h, k);
+    o.end_step = end_step;
+    o.main_dt_s = h;
+    Stepper s(o), single(gravity_only(h, 1));
+    s.compute_initial_accelerations(p, 0, false);
+    single.compute_initial_accelerations(ref, 0, false);
+    for (std::uint64_t n = 0; n + 1 < end_step; ++n) {
+      s.advance(p, n, false);
+      single.advance(ref, n, false);
+    }
+    StepperOptions lo = o;
+    lo.dt_s = h * last_fraction;
+    Stepper last(lo), last_ref(gravity_only(h * last_fraction, 1));
+    last.set_accelerations(s.integrator_state(), p.size());
+    last_ref.set_accelerations(single.integrator_state(), ref.size());
+    last.advance(p, end_step - 1, false);
+    last_ref.advance(ref, end_step - 1, false);
+    energy_err = std::abs(kepler_energy(p) / e0 - 1.0);
+    double err = 0.0;
+    for (int i = 0; i < 2; ++i)
+      err = std::max(err, (p.velocity_m_s[i] - ref.velocity_m_s[i]).norm() / ref.velocity_m_s[i].norm());
+    return err;
+  };
+  for (const int k : {2, 5}) {
+    double energy_err = 0.0;
+    const double on_boundary = velocity_error(k, 4000, 1.0, energy_err);
+    for (const std::uint64_t end_step : {std::uint64_t{4000}, std::uint64_t{4001}, std::uint64_t{4003}}) {
+      for (const double last_fraction : {1.0, 0.4}) {
+        const double err = velocity_error(k, end_step, last_fraction, energy_err);
+        const std::string what = "k " + std::to_string(k) + " end " + std::to_string(end_step) + " last " +
+                                 std::to_string(last_fraction);
+        EXPECT_LT(err, 1.02 * on_boundary) << what;
+        EXPECT_LT(energy_err, 4e-4 * k * k / 25.0 + 1e-5) << what;  // leapfrog of step K, two orbits
+      }
+    }
   }
 }
 
@@ -274,6 +337,58 @@ TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
   }
 }
 
+// A resume keeps the k the run was stepped with (the outer steps are fixed by the step number
+// and k): a run made at k = 1 whose scene.toml no longer says so (the default with these
+// trapezoid contacts is now 2), from a snapshot that records k and from one written before
+// snapshots recorded it, continues at k = 1 bit for bit; a scene that sets another k is refused.
+TEST(MultiRate, AResumeKeepsTheKTheRunWasSteppedWith) {
+  TempDir tmp("multirate_resume_k");
+  const std::string ics = write_clump(tmp.file("clump.h5"));
+  const std::string text = clump_scene(ics, 1);
+  const Scene scene = parse_scene_text(text, "k1.toml");
+  run_simulation(scene, tmp.file("full"), quiet());
+  ASSERT_TRUE(snap_at(tmp.file("full"), 50).integrator.has_value());
+  EXPECT_EQ(snap_at(tmp.file("full"), 50).integrator->every_steps, 1u);
+  std::string defaulted = text;
+  defaulted.erase(defaulted.find("every_steps = 1\n"), std::string("every_steps = 1\n").size());
+  ASSERT_EQ(parse_scene_text(defaulted, "d.toml").gravity->every_steps, 2u);
+  for (const bool old_snapshot : {false, true}) {
+    const std::string dir = tmp.file(old_snapshot ? "split_old" : "split");
+    RunOptions stop = quiet();
+    stop.should_stop = [](std::uint64_t step) { return step == 37; };
+    ASSERT_TRUE(run_simulation(scene, dir, stop).interrupted);
+    const std::string stop_path = (fs::path(dir) / snapshot_file_name(37)).string();
+    if (old_snapshot) {  // as written before the record: no every_steps attribute
+      Snapshot s = read_snapshot(stop_path);
+      s.integrator->every_steps = 0;
+      write_snapshot(stop_path, s);
+      ASSERT_EQ(read_snapshot(stop_path).integrator->every_steps, 0u);
+    }
+    testing::write_text(fs::path(dir) / "scene.toml", defaulted);
+    std::ostringstream log;
+    RunOptions logged = quiet();
+    logged.log = &log;
+    resume_simulation(dir, logged);
+    EXPECT_NE(log.str().find("continuing with [gravity] every_steps = 1"), std::string::npos) << log.str();
+    for (std::uint64_t at : {50u, 100u}) {
+      SCOPED_TRACE("old snapshot " + std::to_string(old_snapshot) + ", compared at " + std::to_string(at));
+      expect_same_state(snap_at(tmp.file("full"), at), snap_at(dir, at), true);
+    }
+  }
+  // A scene that sets another k: refused, naming the key and the k to use.
+  const std::string dir = tmp.file("split_k3");
+  RunOptions stop = quiet();
+  stop.should_stop = [](std::uint64_t step) { return step == 37; };
+  ASSERT_TRUE(run_simulation(scene, dir, stop).interrupted);
+  testing::write_text(fs::path(dir) / "scene.toml", clump_scene(ics, 3));
+  try {
+    resume_simulation(dir, quiet());
+    ADD_FAILURE() << "a resume with another k went ahead";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("every_steps = 1 to resume"), std::string::npos) << e.what();
+  }
+}
+
 // Multi-rate changes the trajectory (it is not k = 1), but not by much on this clump:
 // a run at k = 5 ends within a small fraction of the particle radius of k = 1's.
 TEST(MultiRate, ChangesTheRunAndStaysClose) {
@@ -304,6 +419,22 @@ TEST(MultiRate, SceneKeyIsRangeChecked) {
   GravityOptions g;
   g.every_steps = 0;
   EXPECT_THROW(validate(g), Error);
+}
+
+// The default k (GRAVITY.md sec. 8): 2 where resolved trapezoid contacts set the step, 1 for
+// gravity alone, the pkdgrav scheme (the paper's single-rate code) and unresolved contacts;
+// a given every_steps always wins, in either order of the sections.
+TEST(MultiRate, DefaultIsTwoOnlyWithResolvedTrapezoidContacts) {
+  const std::string run = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\nn_particles = 10\n";
+  const std::string contacts = "[contacts]\nk_n = 1.0e9\neps_n = 0.5\n";
+  auto k_of = [&](const std::string& text) { return parse_scene_text(text, "a.toml").gravity->every_steps; };
+  EXPECT_EQ(k_of(run + "[gravity]\n"), 1u);
+  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts), 2u);
+  EXPECT_EQ(k_of(run + contacts + "[gravity]\n"), 2u);
+  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts + "scheme = \"pkdgrav\"\n"), 1u);
+  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts + "accept_unresolved = true\n"), 1u);
+  EXPECT_EQ(k_of(run + "[gravity]\nevery_steps = 1\n" + contacts), 1u);
+  EXPECT_EQ(k_of(run + "[gravity]\nevery_steps = 7\n" + contacts + "scheme = \"pkdgrav\"\n"), 7u);
 }
 
 }  // namespace
