@@ -43,6 +43,14 @@ Particles kepler_pair() {
   return p;
 }
 
+// The pair's period (a = 1e6 m, m1 + m2 = 1.3e20 kg); the Kepler tests run on one thread.
+double kepler_period_single_thread() {
+#ifdef _OPENMP
+  omp_set_num_threads(1);
+#endif
+  return 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
+}
+
 StepperOptions gravity_only(double dt, int every, bool direct = true) {
   StepperOptions o;
   o.dt_s = dt;
@@ -56,11 +64,7 @@ StepperOptions gravity_only(double dt, int every, bool direct = true) {
 // With gravity the only force, the impulse scheme kicks K/2, drifts k times by h (= one
 // drift of K = k h, up to rounding) and kicks K/2: the leapfrog of step K.
 TEST(MultiRate, WithoutFastForcesItIsTheLeapfrogOfTheOuterStep) {
-#ifdef _OPENMP
-  omp_set_num_threads(1);
-#endif
-  const double period = 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
-  const double K = period / 400.0;
+  const double K = kepler_period_single_thread() / 400.0;
   for (int k : {2, 5}) {
     Particles a = kepler_pair(), b = kepler_pair();
     Stepper inner(gravity_only(K / k, k)), outer(gravity_only(K, 1));
@@ -89,14 +93,10 @@ double kepler_energy(const Particles& p) {
 // A run that ends inside an outer step, with a shortened last step as run_simulation takes
 // it (a second stepper of step h' from the first's accelerations), closes that outer step at
 // its end: the gravity impulse spans the outer step's actual length. Without the closing the
-// velocities keep the opening kick K/2 a_slow (an energy error of ~ K n, 1e-2 here; and
-// run_simulation's last row and snapshot carried it).
+// velocities keep the opening kick K/2 a_slow (run_simulation's last row and final snapshot
+// carried it before 2026-12-25).
 TEST(MultiRate, TheRunsLastOuterStepClosesAtTheEnd) {
-#ifdef _OPENMP
-  omp_set_num_threads(1);
-#endif
-  const double period = 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
-  const double h = period / 2000.0;
+  const double h = kepler_period_single_thread() / 2000.0;
   // The velocity error against the single-rate leapfrog of step h after ~2 orbits: the
   // leapfrog of step K's phase error where the run ends on an outer boundary (5.6e-4 at
   // k = 2, 4.5e-3 at k = 5); the same wherever the run ends once its last outer step is
