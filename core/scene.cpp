@@ -291,19 +291,10 @@ CloudParams read_cloud(const toml::table& t, const std::string& origin, std::vec
   return c;
 }
 
-// every_steps' default: 2 where the step is set by resolved trapezoid contacts (K = 2 dt <=
-// tau / 5 at the dt check's >= 10 steps per collision, below the ~0.3 tau at which gravity's
-// kicks begin to pump a resting pile; integrator/GRAVITY.md sec. 8), else 1 (gravity alone,
-// the pkdgrav scheme, which reproduces the paper's single-rate code, or unresolved contacts).
-std::uint64_t default_every_steps(const std::optional<ContactParams>& contacts) {
-  return contacts && contacts->scheme == ContactScheme::trapezoid && !contacts->accept_unresolved ? 2 : 1;
-}
-
-GravityParams read_gravity(const toml::table& t, const std::string& origin, std::uint64_t every_steps_default,
+GravityParams read_gravity(const toml::table& t, const std::string& origin,
                            std::vector<SceneKeyInfo>* describe = nullptr) {
   SectionReader r(t, "gravity", origin, describe);
   GravityParams g;
-  g.every_steps = every_steps_default;
   g.every_steps_given = t.count("every_steps") > 0;
   CAIRN_READ_NUMBER(r, g, theta, "", "tree opening angle (integrator/GRAVITY.md); 0 opens every node (exact)");
   const std::string method =
@@ -313,12 +304,9 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin, std:
   g.use_direct = method == "direct";
   g.use_fmm = method == "fmm";
   g.every_steps = r.integer("every_steps", g.every_steps, scene_range::every_steps,
-                            {"steps",
-                             "multi-rate stepping: gravity is evaluated once every this many steps and "
-                             "applied as two kicks of every_steps dt / 2 (impulse / r-RESPA), contacts "
-                             "every step; 1 = gravity every step. The default is 2 with [contacts] under "
-                             "scheme = \"trapezoid\" and accept_unresolved = false, else 1 (integrator/GRAVITY.md sec. 8)",
-                             "2 with trapezoid contacts, else 1"});
+                            {"steps", "multi-rate stepping: gravity is evaluated once every this many steps and "
+                                      "applied as two kicks of every_steps dt / 2 (impulse / r-RESPA), contacts "
+                                      "every step; 1 = gravity every step (integrator/GRAVITY.md sec. 8)"});
   r.finish();
   return g;
 }
@@ -452,7 +440,7 @@ Scene parse_scene_text(const std::string& text, const std::string& origin) {
   if (run == top.end()) throw SceneError(origin + ": missing section [run] (t_end_s, dt_s, ...)");
   s.run = read_run(section_table(run->second, "run", origin), origin, s.contacts.has_value());
   if (const auto it = top.find("gravity"); it != top.end())
-    s.gravity = read_gravity(section_table(it->second, "gravity", origin), origin, default_every_steps(s.contacts));
+    s.gravity = read_gravity(section_table(it->second, "gravity", origin), origin);
   if (const auto it = top.find("tides"); it != top.end()) {
     const TidesParams t = read_tides(section_table(it->second, "tides", origin), origin);
     if (t.enabled) s.tides = t;
@@ -481,7 +469,7 @@ std::vector<SceneSectionInfo> describe_scene() {
                  {}});
   read_cloud(empty, origin, &out.back().keys);
   out.push_back({"gravity", "Self-gravity. Without this section there is none.", {}});
-  read_gravity(empty, origin, 2, &out.back().keys);
+  read_gravity(empty, origin, &out.back().keys);
   out.push_back({"contacts",
                  "Soft-sphere contacts (integrator/SSDEM.md). Without this section spheres pass through each "
                  "other. Give k_n, or max_overlap with reference_speed_m_s (not both; reference_speed_m_s only "

@@ -78,8 +78,7 @@ struct GravityParams {
   double theta = 0.5;                    // opening angle; 0 = exact
   bool use_direct = false;               // method = "direct" (O(N^2), tests and small N)
   bool use_fmm = false;                  // method = "fmm" (dual tree, momentum exact)
-  std::uint64_t every_steps = 1;         // multi-rate: gravity once per this many steps (1 = every step);
-                                         // a scene's default is 2 with trapezoid contacts (scene.cpp)
+  std::uint64_t every_steps = 1;         // multi-rate: gravity once per this many steps (1 = every step)
   bool every_steps_given = false;        // the scene set every_steps (else the default above)
 };
 

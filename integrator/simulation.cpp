@@ -838,12 +838,12 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
         << "; continuing with " << scene_path << "\n";
 
   // Multi-rate: the outer steps are fixed by the step number and k, so a run continues with
-  // the k it was stepping with. A scene that leaves every_steps to its default takes the
-  // snapshot's (a snapshot without the record was written when the default was 1); one that
-  // sets a different k is refused (leapfrog.hpp).
-  if (state.scene.gravity && snap->integrator) {
+  // the k it was stepping with (the snapshot's record; a snapshot written before the record
+  // existed was stepped with its scene's k). A scene that leaves every_steps to its default
+  // takes the recorded k; one that sets a different k is refused (leapfrog.hpp).
+  if (state.scene.gravity && snap->integrator && snap->integrator->every_steps > 0) {
     GravityParams& g = *state.scene.gravity;
-    const std::uint64_t recorded = snap->integrator->every_steps > 0 ? snap->integrator->every_steps : 1;
+    const std::uint64_t recorded = snap->integrator->every_steps;
     if (recorded != g.every_steps) {
       if (g.every_steps_given)
         throw Error(scene_path + ": [gravity] every_steps = " + std::to_string(g.every_steps) + ", but " + snap_path +
@@ -851,8 +851,7 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
                     "; a run must continue with its k: set every_steps = " + std::to_string(recorded) +
                     " to resume, or start a new run from this snapshot with initial = \"" + snap_path + "\"");
       log << "note: continuing with [gravity] every_steps = " << recorded << ", the k " << snap_path
-          << (snap->integrator->every_steps > 0 ? " was stepped with" : " was stepped with (written when the default was 1)")
-          << " (the scene's default is now " << g.every_steps << ")\n";
+          << " was stepped with (" << scene_path << " leaves it to the default, " << g.every_steps << ")\n";
       g.every_steps = recorded;
     }
   }

@@ -338,54 +338,60 @@ TEST(MultiRate, RestartsAreBitExactInsideAndAtOuterStepBoundaries) {
 }
 
 // A resume keeps the k the run was stepped with (the outer steps are fixed by the step number
-// and k): a run made at k = 1 whose scene.toml no longer says so (the default with these
-// trapezoid contacts is now 2), from a snapshot that records k and from one written before
-// snapshots recorded it, continues at k = 1 bit for bit; a scene that sets another k is refused.
+// and k, so another k would kick gravity out of phase): a run made at k = 2 whose scene.toml
+// no longer says so (the default is 1) continues at k = 2 from the snapshot's record, bit for
+// bit; a scene that sets another k is refused, and a snapshot without the record (written
+// before it existed) is stepped with the scene's k.
 TEST(MultiRate, AResumeKeepsTheKTheRunWasSteppedWith) {
   TempDir tmp("multirate_resume_k");
   const std::string ics = write_clump(tmp.file("clump.h5"));
-  const std::string text = clump_scene(ics, 1);
-  const Scene scene = parse_scene_text(text, "k1.toml");
+  const std::string text = clump_scene(ics, 2);
+  const Scene scene = parse_scene_text(text, "k2.toml");
   run_simulation(scene, tmp.file("full"), quiet());
   ASSERT_TRUE(snap_at(tmp.file("full"), 50).integrator.has_value());
-  EXPECT_EQ(snap_at(tmp.file("full"), 50).integrator->every_steps, 1u);
+  EXPECT_EQ(snap_at(tmp.file("full"), 50).integrator->every_steps, 2u);
   std::string defaulted = text;
-  defaulted.erase(defaulted.find("every_steps = 1\n"), std::string("every_steps = 1\n").size());
-  ASSERT_EQ(parse_scene_text(defaulted, "d.toml").gravity->every_steps, 2u);
-  for (const bool old_snapshot : {false, true}) {
-    const std::string dir = tmp.file(old_snapshot ? "split_old" : "split");
+  defaulted.erase(defaulted.find("every_steps = 2\n"), std::string("every_steps = 2\n").size());
+  ASSERT_EQ(parse_scene_text(defaulted, "d.toml").gravity->every_steps, 1u);
+  auto split_at_37 = [&](const std::string& name) {
+    const std::string dir = tmp.file(name);
     RunOptions stop = quiet();
     stop.should_stop = [](std::uint64_t step) { return step == 37; };
-    ASSERT_TRUE(run_simulation(scene, dir, stop).interrupted);
-    const std::string stop_path = (fs::path(dir) / snapshot_file_name(37)).string();
-    if (old_snapshot) {  // as written before the record: no every_steps attribute
-      Snapshot s = read_snapshot(stop_path);
-      s.integrator->every_steps = 0;
-      write_snapshot(stop_path, s);
-      ASSERT_EQ(read_snapshot(stop_path).integrator->every_steps, 0u);
-    }
+    EXPECT_TRUE(run_simulation(scene, dir, stop).interrupted);
+    return dir;
+  };
+  {
+    const std::string dir = split_at_37("split");
     testing::write_text(fs::path(dir) / "scene.toml", defaulted);
     std::ostringstream log;
     RunOptions logged = quiet();
     logged.log = &log;
     resume_simulation(dir, logged);
-    EXPECT_NE(log.str().find("continuing with [gravity] every_steps = 1"), std::string::npos) << log.str();
+    EXPECT_NE(log.str().find("continuing with [gravity] every_steps = 2"), std::string::npos) << log.str();
     for (std::uint64_t at : {50u, 100u}) {
-      SCOPED_TRACE("old snapshot " + std::to_string(old_snapshot) + ", compared at " + std::to_string(at));
+      SCOPED_TRACE("compared at " + std::to_string(at));
       expect_same_state(snap_at(tmp.file("full"), at), snap_at(dir, at), true);
     }
   }
-  // A scene that sets another k: refused, naming the key and the k to use.
-  const std::string dir = tmp.file("split_k3");
-  RunOptions stop = quiet();
-  stop.should_stop = [](std::uint64_t step) { return step == 37; };
-  ASSERT_TRUE(run_simulation(scene, dir, stop).interrupted);
-  testing::write_text(fs::path(dir) / "scene.toml", clump_scene(ics, 3));
-  try {
+  {  // no record: the scene's k (here the run's own), bit for bit as well
+    const std::string dir = split_at_37("split_old");
+    const std::string stop_path = (fs::path(dir) / snapshot_file_name(37)).string();
+    Snapshot old = read_snapshot(stop_path);
+    old.integrator->every_steps = 0;
+    write_snapshot(stop_path, old);
+    ASSERT_EQ(read_snapshot(stop_path).integrator->every_steps, 0u);
     resume_simulation(dir, quiet());
-    ADD_FAILURE() << "a resume with another k went ahead";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("every_steps = 1 to resume"), std::string::npos) << e.what();
+    expect_same_state(snap_at(tmp.file("full"), 100), snap_at(dir, 100), true);
+  }
+  {  // a scene that sets another k: refused, naming the key and the k to use
+    const std::string dir = split_at_37("split_k3");
+    testing::write_text(fs::path(dir) / "scene.toml", clump_scene(ics, 3));
+    try {
+      resume_simulation(dir, quiet());
+      ADD_FAILURE() << "a resume with another k went ahead";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("every_steps = 2 to resume"), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -421,21 +427,6 @@ TEST(MultiRate, SceneKeyIsRangeChecked) {
   EXPECT_THROW(validate(g), Error);
 }
 
-// The default k (GRAVITY.md sec. 8): 2 where resolved trapezoid contacts set the step, 1 for
-// gravity alone, the pkdgrav scheme (the paper's single-rate code) and unresolved contacts;
-// a given every_steps always wins, in either order of the sections.
-TEST(MultiRate, DefaultIsTwoOnlyWithResolvedTrapezoidContacts) {
-  const std::string run = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\nn_particles = 10\n";
-  const std::string contacts = "[contacts]\nk_n = 1.0e9\neps_n = 0.5\n";
-  auto k_of = [&](const std::string& text) { return parse_scene_text(text, "a.toml").gravity->every_steps; };
-  EXPECT_EQ(k_of(run + "[gravity]\n"), 1u);
-  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts), 2u);
-  EXPECT_EQ(k_of(run + contacts + "[gravity]\n"), 2u);
-  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts + "scheme = \"pkdgrav\"\n"), 1u);
-  EXPECT_EQ(k_of(run + "[gravity]\n" + contacts + "accept_unresolved = true\n"), 1u);
-  EXPECT_EQ(k_of(run + "[gravity]\nevery_steps = 1\n" + contacts), 1u);
-  EXPECT_EQ(k_of(run + "[gravity]\nevery_steps = 7\n" + contacts + "scheme = \"pkdgrav\"\n"), 7u);
-}
 
 }  // namespace
 }  // namespace cairn

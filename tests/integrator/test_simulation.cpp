@@ -212,14 +212,9 @@ TEST(Simulation, SceneWithoutGravityBuildsNoTree) {
   EXPECT_EQ(off.gravity_counters.tree_builds, 0u);
   EXPECT_EQ(off.times.tree_build_s, 0.0);
   EXPECT_EQ(off.times.gravity_s, 0.0);
-  // The counter can fail: with [gravity] one evaluation per outer step (every_steps = 2, the
-  // default with these trapezoid contacts) plus the initial one; every step with k = 1.
+  // The counter can fail: with [gravity] one evaluation per step plus the initial one.
   const RunResult on = run_simulation(parse_scene_text(with, "on.toml"), tmp.file("on"), quiet());
-  EXPECT_EQ(on.gravity_counters.evaluations, 51u);
-  std::string single = with;
-  single.insert(single.find("[gravity]\n") + 10, "every_steps = 1\n");
-  const RunResult every = run_simulation(parse_scene_text(single, "every.toml"), tmp.file("every"), quiet());
-  EXPECT_EQ(every.gravity_counters.evaluations, 101u);
+  EXPECT_EQ(on.gravity_counters.evaluations, 101u);
   EXPECT_GE(on.gravity_counters.tree_builds, 1u);
   // Without gravity the potential column is zero.
   std::istringstream in(read_text(tmp.file("off/diagnostics.csv")));
