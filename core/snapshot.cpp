@@ -19,6 +19,8 @@ void ContactHistory::clear() {
   normal_prev.clear();
   roll_rad.clear();
   twist_rad.clear();
+  ended_ahead_a.clear();
+  ended_ahead_b.clear();
 }
 
 std::string snapshot_file_name(std::uint64_t step) {
@@ -110,6 +112,12 @@ void fill_snapshot(hid_t root, const std::string& final_path, const Snapshot& s)
     h5::Handle g = h5::create_group(root, "contacts", final_path);
     h5::write_dataset(g.get(), "id_a", c.id_a, "1", final_path);
     h5::write_dataset(g.get(), "id_b", c.id_b, "1", final_path);
+    if (c.ended_ahead_a.size() != c.ended_ahead_b.size())
+      throw FileError(final_path, "/contacts/ended_ahead_a", "ended_ahead_a and ended_ahead_b differ in length");
+    if (!c.ended_ahead_a.empty()) {
+      h5::write_dataset(g.get(), "ended_ahead_a", c.ended_ahead_a, "1", final_path);
+      h5::write_dataset(g.get(), "ended_ahead_b", c.ended_ahead_b, "1", final_path);
+    }
     h5::write_dataset(g.get(), "shear", c.shear_m, "m", final_path);
     h5::write_dataset(g.get(), "normal_prev", c.normal_prev, "1", final_path);
     h5::write_dataset(g.get(), "roll", c.roll_rad, "rad", final_path);
@@ -392,6 +400,16 @@ Snapshot read_snapshot(const std::string& path) {
     h.normal_prev = read_vec3s_in(c->get(), "normal_prev", path, "/contacts/normal_prev", m, "1", from);
     h.roll_rad = read_vec3s_in(c->get(), "roll", path, "/contacts/roll", m, "rad", from);
     h.twist_rad = read_doubles_in(c->get(), "twist", path, "/contacts/twist", m, "rad", from);
+    if (h5::exists(c->get(), "ended_ahead_a")) {
+      h.ended_ahead_a = read_ids(c->get(), "ended_ahead_a", path, "/contacts/ended_ahead_a", -1);
+      h.ended_ahead_b = read_ids(c->get(), "ended_ahead_b", path, "/contacts/ended_ahead_b",
+                                 static_cast<long long>(h.ended_ahead_a.size()), "/contacts/ended_ahead_a");
+      for (std::size_t k = 0; k < h.ended_ahead_a.size(); ++k)
+        if (!(h.ended_ahead_a[k] < h.ended_ahead_b[k]))
+          throw FileError(path, "/contacts/ended_ahead_a", "entry " + std::to_string(k) + " has id_a = " +
+                                                               std::to_string(h.ended_ahead_a[k]) + " not below id_b = " +
+                                                               std::to_string(h.ended_ahead_b[k]));
+    }
     check_contacts(h, p, path);
     s.contacts = std::move(h);
   }

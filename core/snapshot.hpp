@@ -32,6 +32,10 @@ struct ContactHistory {
   std::vector<Vec3> normal_prev;    // unit normal (a -> b) at the previous step
   std::vector<Vec3> roll_rad;       // rolling angular displacement
   std::vector<double> twist_rad;    // twisting angular displacement
+  // Pairs whose contact ended at the last step with the impulse until its exit taken ahead
+  // (integrator/SSDEM.md sec. 5.4): the next step adds no force for them. Ids, a < b, sorted;
+  // not counted by size().
+  std::vector<std::uint64_t> ended_ahead_a, ended_ahead_b;
   std::size_t size() const { return id_a.size(); }
   void clear();
 };

@@ -1544,8 +1544,12 @@ ContactSolver& ContactSolver::operator=(ContactSolver&&) noexcept = default;
 const ContactModel& ContactSolver::model() const { return impl_->model; }
 
 ContactHistory ContactSolver::history() const {
-  if (impl_->model.frictionless()) return {};
-  return impl_->id_history();
+  ContactHistory h = impl_->model.frictionless() ? ContactHistory{} : impl_->id_history();
+  for (const auto& [a, b] : impl_->ended_ahead) {  // also without friction: they change the next force
+    h.ended_ahead_a.push_back(a);
+    h.ended_ahead_b.push_back(b);
+  }
+  return h;
 }
 
 void ContactSolver::set_history(const ContactHistory& h) {
@@ -1588,6 +1592,18 @@ void ContactSolver::set_history(const ContactHistory& h) {
   impl_->prev_pairs.clear();
   impl_->prev_state.clear();
   if (impl_->model.frictionless()) impl_->pending.reset();
+  // The contacts the last step ended ahead of their exit (by id: no binding needed).
+  if (h.ended_ahead_a.size() != h.ended_ahead_b.size())
+    throw Error("contact history: ended_ahead_a has " + std::to_string(h.ended_ahead_a.size()) +
+                " entries, ended_ahead_b " + std::to_string(h.ended_ahead_b.size()));
+  impl_->ended_ahead.clear();
+  for (std::size_t k = 0; k < h.ended_ahead_a.size(); ++k) {
+    if (!(h.ended_ahead_a[k] < h.ended_ahead_b[k]))
+      throw Error("contact history: ended_ahead entry " + std::to_string(k) + " has id_a = " +
+                  std::to_string(h.ended_ahead_a[k]) + " not below id_b = " + std::to_string(h.ended_ahead_b[k]));
+    impl_->ended_ahead.emplace_back(h.ended_ahead_a[k], h.ended_ahead_b[k]);
+  }
+  std::sort(impl_->ended_ahead.begin(), impl_->ended_ahead.end());
 }
 
 // Finds each pair's history: a linear merge of the sorted (i, j) lists when the particle

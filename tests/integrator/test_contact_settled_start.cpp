@@ -19,7 +19,9 @@
 #include "core/units.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/diagnostics.hpp"
+#include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
+#include "tests/integrator/contact_testing.hpp"
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
 
@@ -211,6 +213,64 @@ TEST(ContactSettledStart, TheOverlapStopStillApplies) {
   EXPECT_NEAR(o.max_overlap_fraction, 0.3, 1e-12);
   EXPECT_EQ(o.max_overlap_id_a, 4u);
   EXPECT_EQ(o.max_overlap_id_b, 8u);
+}
+
+}  // namespace
+}  // namespace cairn
+
+namespace cairn {
+namespace {
+
+// A restart at any step of a collision continues bit for bit: a second stepper from the
+// first's accelerations and contact history (as `cairn run --resume` and the shortened last
+// step build it), over 64 entry phases, three eps_n, with and without friction. The
+// contacts a step ends ahead of their exit (SSDEM.md sec. 5.4) add no force at the next
+// step; they travel in the history (ended_ahead_a/b), also through a snapshot file. Before
+// 2026-12-25 they did not, and a restart right after such a step came out different.
+TEST(ContactRestart, EveryStepOfACollisionRestartsBitForBit) {
+  using namespace cairn::testing;
+  TempDir tmp("contact_restart");
+  int checks = 0, through_file = 0;
+  for (const double mu : {0.0, 0.5}) {
+    for (const double eps : {0.2, 0.5, 0.9}) {
+      for (int q = 0; q < 64; ++q) {
+        const ContactModel m = simple_model(1.0e9, eps, mu);
+        const double m_kg = 4.19e12, tau = contact_time(m.k_n, 0.5 * m_kg, eps);
+        StepperOptions o;
+        o.dt_s = tau / 10.0;
+        o.contacts = m;
+        Particles p = head_on_pair(m_kg, m_kg, 1000.0, 1000.0, 1.0, Vec3(0.0, 0.3, 0.0));
+        p.position_m[1].x() += (q / 64.0) * o.dt_s;
+        Stepper run(o);
+        run.compute_initial_accelerations(p, 0, false);
+        for (std::uint64_t s = 0; s < 30; ++s) {
+          ContactHistory h = run.contacts()->history();
+          if (!h.ended_ahead_a.empty()) {  // through a file, as a resume reads it
+            Snapshot snap;
+            snap.particles = p;
+            snap.contacts = h;
+            const std::string path = tmp.file("restart.h5");
+            write_snapshot(path, snap);
+            h = *read_snapshot(path).contacts;
+            ASSERT_EQ(h.ended_ahead_a, run.contacts()->history().ended_ahead_a);
+            ++through_file;
+          }
+          Particles copy = p;
+          Stepper resumed(o);
+          resumed.set_accelerations(run.integrator_state(), p.size());
+          resumed.contacts()->set_history(h);
+          run.advance(p, s, false);
+          resumed.advance(copy, s, false);
+          ++checks;
+          ASSERT_TRUE(p.position_m == copy.position_m && p.velocity_m_s == copy.velocity_m_s &&
+                      p.spin_rad_s == copy.spin_rad_s)
+              << "mu " << mu << " eps_n " << eps << " phase " << q << "/64, restart at step " << s;
+        }
+      }
+    }
+  }
+  std::printf("%d restarts, %d with contacts ended ahead (through a snapshot file)\n", checks, through_file);
+  EXPECT_GT(through_file, 0) << "no contact ended ahead of its exit: the test does not reach the case";
 }
 
 }  // namespace
