@@ -10,7 +10,7 @@
 //              crossing 2 r (contact), compared with the gravity-free contact value
 //   pile       200 paper spheres touching on an fcc lattice, frictionless, eps_n = 0.5,
 //              3000 steps of 4.7 s: kinetic energy left / peak, largest overlap / r
-// Usage: bench_multirate [--k K]...   Results: bench/RESULTS.md ("Multi-rate stepping").
+// Usage: bench_multirate [--k K]... [--multirate spread|impulse]   Results: bench/RESULTS.md ("Multi-rate stepping").
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,10 +39,13 @@ constexpr double pi = cairn::units::pi;
 
 using cairn::bench::now_s;
 
+cairn::MultirateScheme g_scheme = cairn::GravityParams{}.multirate;  // --multirate
+
 cairn::GravityOptions direct(int k) {
   cairn::GravityOptions g;
   g.direct = true;
   g.every_steps = k;
+  g.multirate = g_scheme;
   return g;
 }
 
@@ -207,6 +210,9 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--k" && a + 1 < argc) ks.push_back(std::atoi(argv[++a]));
+    else if (arg == "--multirate" && a + 1 < argc && (std::string(argv[a + 1]) == "spread" ||
+                                                       std::string(argv[a + 1]) == "impulse"))
+      g_scheme = std::string(argv[++a]) == "spread" ? cairn::MultirateScheme::spread : cairn::MultirateScheme::impulse;
     else {
       std::fprintf(stderr, "bench_multirate: unknown argument %s\n", arg.c_str());
       return 2;
@@ -217,6 +223,7 @@ int main(int argc, char** argv) {
   omp_set_num_threads(1);
 #endif
   const double b_free_slow = bounce(1, 0.1, false), b_free_fast = bounce(1, 3.0, false);
+  std::printf("# bench_multirate, multirate = %s\n", g_scheme == cairn::MultirateScheme::spread ? "spread" : "impulse");
   std::printf("# bench_multirate; bounce without gravity (contact alone): eps(v0 = 0.1 m/s) = %.4f, eps(v0 = 3 m/s) = %.4f\n",
               b_free_slow, b_free_fast);
   std::printf("%4s | %10s %10s %8s | %10s %8s | %10s %10s | %10s %8s %8s\n", "k", "kep_dE/E", "kep_dx/a",

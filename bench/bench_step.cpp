@@ -11,6 +11,8 @@
 // Usage: bench_step [--scene FILE] [--n N] [--steps S] [--state sparse|collapsed]...
 //                   [--method tree|fmm]... [--theta T] [--fmm-theta T] [--threads T]...
 //                   [--every K]...   (multi-rate: gravity every K steps, [gravity] every_steps)
+//                   [--near R]   (k > 1: [gravity] near_reach, default the scene's; 0 = no near part.
+//                   The gravity column includes the near part)
 //                   [--scheme trapezoid|pkdgrav]...  (contact scheme, default the scene's;
 //                   both: the same states, step and particles, for the cost per step of each)
 //                   [--mu MU]   (mu_s = mu_r = mu_t = MU: the paper's Suite 2 has 0.5 on all three;
@@ -128,7 +130,7 @@ struct Options {
   std::string scene_path = "data/scenes/paper.toml";
   long long n_override = -1;
   int steps = 5;
-  double theta = -1.0, fmm_theta = -1.0, mu = -1.0;
+  double theta = -1.0, fmm_theta = -1.0, mu = -1.0, near_reach = -1.0;
   bool shuffle = false;
   std::vector<std::string> states, methods, schemes;
   std::vector<int> threads, everys;
@@ -151,6 +153,7 @@ Options parse_options(int argc, char** argv) {
     else if (arg == "--every") o.everys.push_back(std::atoi(next()));
     else if (arg == "--scheme") o.schemes.push_back(next());
     else if (arg == "--mu") o.mu = std::atof(next());
+    else if (arg == "--near") o.near_reach = std::atof(next());
     else if (arg == "--shuffle") o.shuffle = true;
     else {
       std::fprintf(stderr, "bench_step: unknown argument %s\n", arg.c_str());
@@ -186,6 +189,9 @@ void bench_one(const Config& config, const cairn::Particles& start, const cairn:
   g.theta = config.theta;
   g.fmm = config.method == "fmm";
   g.every_steps = config.every;
+  g.multirate = scene.gravity->multirate;
+  g.near_reach = scene.gravity->near_reach;
+  g.near_taper = scene.gravity->near_taper;
   so.gravity = g;
   so.contacts = model;
   cairn::Stepper stepper(so);
@@ -205,7 +211,7 @@ void bench_one(const Config& config, const cairn::Particles& start, const cairn:
   row.cpu = (cpu_s() - c0) / steps;
   const cairn::PhaseTimes& t1 = stepper.times();
   const cairn::GravityCounters& g1 = stepper.gravity()->counters();
-  row.gravity = (g1.walk_s - g0.walk_s) / steps;
+  row.gravity = (g1.walk_s - g0.walk_s + t1.near_gravity_s - t0.near_gravity_s) / steps;
   row.build = (g1.build_s - g0.build_s) / steps;
   row.search = (t1.contact_search_s - t0.contact_search_s) / steps;
   row.forces = (t1.contact_forces_s - t0.contact_forces_s) / steps;
@@ -274,6 +280,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_step: %s needs [cloud], [gravity] and [contacts]\n", o.scene_path.c_str());
     return 1;
   }
+  if (o.near_reach >= 0.0) scene.gravity->near_reach = o.near_reach;
   if (o.mu >= 0.0) scene.contacts->mu_s = scene.contacts->mu_r = scene.contacts->mu_t = o.mu;
   cairn::CloudParams cloud = *scene.cloud;
   if (o.n_override > 0) cloud.n_particles = static_cast<std::uint64_t>(o.n_override);

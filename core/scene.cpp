@@ -304,9 +304,26 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin,
   g.use_direct = method == "direct";
   g.use_fmm = method == "fmm";
   g.every_steps = r.integer("every_steps", g.every_steps, scene_range::every_steps,
-                            {"steps", "multi-rate stepping: gravity is evaluated once every this many steps and "
-                                      "applied as two kicks of every_steps dt / 2 (impulse / r-RESPA), contacts "
-                                      "every step; 1 = gravity every step (integrator/GRAVITY.md sec. 8)"});
+                            {"steps", "multi-rate stepping: gravity is evaluated once every this many steps (an "
+                                      "outer step, applied as multirate says), contacts every step; 1 = "
+                                      "gravity every step (integrator/GRAVITY.md sec. 8)"});
+  g.multirate_given = t.count("multirate") > 0;
+  const std::string multirate =
+      r.choice("multirate", g.multirate == MultirateScheme::spread ? "spread" : "impulse", {"spread", "impulse"},
+               {"", "how an outer step of every_steps > 1 applies gravity: \"spread\" (its opening gravity at "
+                    "every step, then a kick of every_steps dt / 2 times the change of gravity over the outer "
+                    "step) or \"impulse\" (two kicks of every_steps dt / 2 times gravity, r-RESPA); "
+                    "integrator/GRAVITY.md sec. 8"});
+  g.multirate = multirate == "spread" ? MultirateScheme::spread : MultirateScheme::impulse;
+  CAIRN_READ_NUMBER(r, g, near_reach, "r_i + r_j",
+                    "every_steps > 1: pairs closer than this take their gravity at every step (the near part, "
+                    "which changes as fast as contacts vibrate), the rest on the outer step; 0 = all on the outer "
+                    "step (integrator/GRAVITY.md sec. 8.2)");
+  CAIRN_READ_NUMBER(r, g, near_taper, "r_i + r_j",
+                    "the near part's weight falls smoothly from 1 to 0 over this last stretch of near_reach");
+  if (g.near_reach > 0.0 && !(g.near_taper < g.near_reach))
+    throw SceneError(origin + ": [gravity] near_taper = " + std::to_string(g.near_taper) +
+                     " must be below near_reach = " + std::to_string(g.near_reach));
   r.finish();
   return g;
 }

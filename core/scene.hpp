@@ -41,6 +41,8 @@ inline constexpr KeyRange reference_n_particles{1.0, 1.0e12}, reference_k_n = po
 // [gravity]
 inline constexpr KeyRange theta{0.0, 1.0};
 inline constexpr KeyRange every_steps{1.0, 1000.0};
+inline constexpr KeyRange near_reach{0.0, 10.0};
+inline constexpr KeyRange near_taper{0.05, 10.0};
 // [contacts]
 inline constexpr KeyRange k_n = positive, reference_speed_m_s = positive;
 inline constexpr KeyRange max_overlap{0.0, 0.5, true};
@@ -74,12 +76,21 @@ struct CloudParams {
   double reference_k_n = 1.0e11;         // kg/s^2 (the paper's k_n)
 };
 
+// How a multi-rate outer step applies gravity (integrator/GRAVITY.md sec. 8): spread = the
+// outer step's opening gravity at every inner step, then a closing kick K/2 (a_end - a_start)
+// (default); impulse = two kicks K/2 a (r-RESPA).
+enum class MultirateScheme { spread, impulse };
+
 struct GravityParams {
   double theta = 0.5;                    // opening angle; 0 = exact
   bool use_direct = false;               // method = "direct" (O(N^2), tests and small N)
   bool use_fmm = false;                  // method = "fmm" (dual tree, momentum exact)
   std::uint64_t every_steps = 1;         // multi-rate: gravity once per this many steps (1 = every step)
   bool every_steps_given = false;        // the scene set every_steps (else the default above)
+  MultirateScheme multirate = MultirateScheme::spread;  // how an outer step applies gravity (k > 1)
+  bool multirate_given = false;          // the scene set multirate (else the default above)
+  double near_reach = 0.0;               // k > 1: near part of gravity within this x (r_i + r_j); 0 = none
+  double near_taper = 1.0;               // its switch falls from 1 to 0 over the last this x (r_i + r_j)
 };
 
 enum class SlipRule { pkdgrav, coulomb };

@@ -132,6 +132,11 @@ void fill_snapshot(hid_t root, const std::string& final_path, const Snapshot& s)
     h5::write_dataset(g.get(), "angular_acceleration", is.angular_acceleration_rad_s2, "rad/s^2",
                       final_path);
     if (is.every_steps > 0) h5::write_attr(g.get(), "every_steps", is.every_steps);
+    if (!is.slow_acceleration_m_s2.empty()) {
+      if (is.slow_acceleration_m_s2.size() != n)
+        throw FileError(final_path, "/integrator/slow_acceleration", "must have N entries");
+      h5::write_dataset(g.get(), "slow_acceleration", is.slow_acceleration_m_s2, "m/s^2", final_path);
+    }
   }
   if (s.cloud) {
     h5::Handle g = h5::create_group(root, "cloud", final_path);
@@ -423,6 +428,11 @@ Snapshot read_snapshot(const std::string& path) {
     if (const auto k = h5::read_attr_int(ig->get(), "every_steps")) {
       if (*k < 1) throw FileError(path, "/integrator", "attribute every_steps = " + std::to_string(*k) + " must be >= 1");
       is.every_steps = static_cast<std::uint64_t>(*k);
+    }
+    if (h5::exists(ig->get(), "slow_acceleration")) {
+      is.slow_acceleration_m_s2 = read_vec3s_in(ig->get(), "slow_acceleration", path,
+                                                "/integrator/slow_acceleration", n, "m/s^2");
+      check_finite3(is.slow_acceleration_m_s2, path, "/integrator/slow_acceleration");
     }
     s.integrator = std::move(is);
   }

@@ -47,6 +47,10 @@ struct IntegratorState {
   // The multi-rate k ([gravity] every_steps) the run was stepping with; 0 = not recorded
   // (no gravity, or a snapshot written before 2026-12-25, when the default k was 1).
   std::uint64_t every_steps = 0;
+  // Multi-rate with multirate = "spread": gravity at the start of the outer step the snapshot
+  // is inside (or at its end, on a boundary), which the rest of that outer step applies;
+  // empty otherwise (integrator/GRAVITY.md sec. 8).
+  std::vector<Vec3> slow_acceleration_m_s2;
 };
 
 struct CloudInfo {

@@ -140,19 +140,17 @@ void rebuild(std::span<const Vec3> x, std::span<const double> r, double r_max, C
 
 }  // namespace
 
-void find_overlapping_pairs(std::span<const Vec3> x, std::span<const double> r, ContactSearchBuffers& buf,
-                            std::vector<IndexPair>& pairs) {
+bool update_pair_candidates(std::span<const Vec3> x, std::span<const double> r, ContactSearchBuffers& buf) {
   CAIRN_ASSERT(x.size() == r.size() && x.size() < (std::size_t{1} << 32));
-  ++buf.searches;
-  pairs.clear();
   if (x.size() < 2) {
+    buf.candidates.clear();
     buf.reset();
-    return;
+    return true;
   }
   if (!(buf.skin_over_radius > 0.0)) {  // no list: a fresh search
-    find_pairs_within(x, r, PairReach::overlap, 0.0, buf.grid, pairs);
+    find_pairs_within(x, r, PairReach::overlap, 0.0, buf.grid, buf.candidates);
     buf.reset();
-    return;
+    return true;
   }
   bool need = buf.reference_m.size() != x.size();
   if (!need) {
@@ -161,15 +159,30 @@ void find_overlapping_pairs(std::span<const Vec3> x, std::span<const double> r, 
     // r_i + r_j + s at the rebuild (triangle inequality), so it is a candidate.
     need = !(std::sqrt(d.first) + std::sqrt(d.second) <= buf.allowed_m);
   }
-  if (need) {
-    const double r_max = *std::max_element(r.begin(), r.end());
-    if (!(r_max > 0.0) || !std::isfinite(r_max)) {  // degenerate radii: the plain search
-      find_pairs_within(x, r, PairReach::overlap, 0.0, buf.grid, pairs);
-      buf.reset();
-      return;
-    }
-    rebuild(x, r, r_max, buf);
+  if (!need) return false;
+  const double r_max = *std::max_element(r.begin(), r.end());
+  if (!(r_max > 0.0) || !std::isfinite(r_max)) {  // degenerate radii: the plain search
+    find_pairs_within(x, r, PairReach::overlap, 0.0, buf.grid, buf.candidates);
+    buf.reset();
+    return true;
   }
+  rebuild(x, r, r_max, buf);
+  return true;
+}
+
+void find_overlapping_pairs(std::span<const Vec3> x, std::span<const double> r, ContactSearchBuffers& buf,
+                            std::vector<IndexPair>& pairs) {
+  ++buf.searches;
+  if (x.size() < 2 || !(buf.skin_over_radius > 0.0)) {  // no list: a fresh search, nothing kept
+    pairs.clear();
+    if (x.size() >= 2) find_pairs_within(x, r, PairReach::overlap, 0.0, buf.grid, pairs);
+    buf.candidates.clear();
+    buf.reset();
+    return;
+  }
+  update_pair_candidates(x, r, buf);
+  // (Where the list is the plain search's overlaps, filtering keeps every one: the test is
+  // the same, with the same operands.)
   filter_overlapping(x, r, buf, pairs);
 }
 

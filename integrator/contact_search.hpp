@@ -39,6 +39,12 @@ struct ContactSearchBuffers {
 void find_overlapping_pairs(std::span<const Vec3> position_m, std::span<const double> radius_m,
                             ContactSearchBuffers& buffers, std::vector<IndexPair>& pairs_out);
 
+// The list alone: afterwards buffers.candidates holds every pair (i < j) with
+// |x_i - x_j| < r_i + r_j, and others, sorted by (i, j). Returns whether it was rebuilt
+// (only then can it have changed). For callers that filter with their own test.
+bool update_pair_candidates(std::span<const Vec3> position_m, std::span<const double> radius_m,
+                            ContactSearchBuffers& buffers);
+
 // O(N^2) oracle with the same contract.
 std::vector<IndexPair> find_overlapping_pairs_brute(std::span<const Vec3> position_m,
                                                     std::span<const double> radius_m);

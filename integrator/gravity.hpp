@@ -27,6 +27,11 @@ struct GravityOptions {
   // Multi-rate stepping (Stepper, leapfrog.hpp; GRAVITY.md 8): gravity once every this many
   // steps, in scene_range::every_steps; 1 = every step. Gravity::compute ignores it.
   int every_steps = 1;
+  MultirateScheme multirate = GravityParams{}.multirate;  // how an outer step applies gravity (k > 1)
+  // k > 1: pairs closer than near_reach (r_i + r_j) take their gravity every step, tapered
+  // over the last near_taper of it (gravity_near.hpp); near_reach = 0: none.
+  double near_reach = GravityParams{}.near_reach;
+  double near_taper = GravityParams{}.near_taper;
 };
 
 struct GravityCounters {

@@ -23,6 +23,8 @@ Stepper::Stepper(const StepperOptions& options) : options_(options) {
   if (options_.gravity) {
     gravity_.emplace(*options_.gravity);
     gravity_every_ = options_.gravity->every_steps;
+    if (gravity_every_ > 1 && options_.gravity->near_reach > 0.0)
+      near_.emplace(options_.gravity->G, options_.gravity->near_reach, options_.gravity->near_taper);
   }
   if (options_.contacts) contacts_.emplace(*options_.contacts);
 }
@@ -35,9 +37,18 @@ void Stepper::compute_forces(const Particles& p, std::span<const Vec3> v_pred,
   ang_acc_.assign(n, Vec3::Zero());
   if (gravity_ && gravity_every_ > 1) {
     // Multi-rate (leapfrog.hpp): acc_ holds the fast forces only; gravity goes to
-    // acc_slow_ when this force time closes an outer step.
-    if (gravity_due_ || want_potential) compute_slow(p, want_potential, !gravity_due_);
+    // acc_slow_ when this force time closes an outer step (spread: to acc_scratch_, the
+    // closing kick needs the outer step's opening gravity as well).
+    if (gravity_due_)
+      compute_slow(p, want_potential, spread() ? acc_scratch_ : acc_slow_);
+    else if (want_potential)
+      compute_slow(p, true, acc_scratch_);
     acc_.assign(n, Vec3::Zero());
+    if (near_) {  // the near part of gravity, every step (gravity_near.hpp)
+      const auto t0 = std::chrono::steady_clock::now();
+      near_->add(p, 1.0, acc_);
+      times_.near_gravity_s += seconds_since(t0);
+    }
   } else if (gravity_) {
     if (want_potential) potential_.resize(n);
     // Gravity::compute overwrites acc_ (gravity.hpp).
@@ -61,16 +72,23 @@ void Stepper::compute_forces(const Particles& p, std::span<const Vec3> v_pred,
   }
 }
 
-// Gravity at the positions in p into acc_slow_ (or, with scratch, only the potential,
-// leaving acc_slow_ as it is).
-void Stepper::compute_slow(const Particles& p, bool want_potential, bool scratch) {
+// Gravity at the positions in p into out (acc_slow_: it is then current).
+void Stepper::compute_slow(const Particles& p, bool want_potential, std::vector<Vec3>& out) {
   const std::size_t n = p.size();
   if (want_potential) potential_.resize(n);
-  std::vector<Vec3>& out = scratch ? acc_scratch_ : acc_slow_;
   out.resize(n);
   gravity_->compute(p.position_m, p.mass_kg, p.radius_m, out,
                     want_potential ? std::span<double>(potential_) : std::span<double>());
-  if (!scratch) slow_stale_ = false;
+  if (near_) {  // the outer step's part: gravity less its near part
+    const auto t0 = std::chrono::steady_clock::now();
+    near_->add(p, -1.0, out);
+    times_.near_gravity_s += seconds_since(t0);
+  }
+  if (&out == &acc_slow_) slow_stale_ = false;
+}
+
+bool Stepper::spread() const {
+  return gravity_ && gravity_every_ > 1 && options_.gravity->multirate == MultirateScheme::spread;
 }
 
 void Stepper::compute_initial_accelerations(const Particles& p, std::uint64_t step,
@@ -79,6 +97,10 @@ void Stepper::compute_initial_accelerations(const Particles& p, std::uint64_t st
   // At the start the best force-time velocities are the current ones.
   compute_forces(p, p.velocity_m_s, p.spin_rad_s, p.spin_rad_s, step, want_potential);
   gravity_due_ = false;
+  if (spread()) {
+    std::swap(acc_slow_, acc_scratch_);  // the first outer step's opening gravity
+    slow_stale_ = false;
+  }
   if (options_.hill_frequency_rad_s) {
     const double omega = *options_.hill_frequency_rad_s;
     for (std::size_t i = 0; i < p.size(); ++i)
@@ -96,34 +118,53 @@ void Stepper::set_accelerations(const IntegratorState& state, std::size_t n_part
   ang_acc_ = state.angular_acceleration_rad_s2;
   // Multi-rate: the snapshot holds the fast accelerations; gravity at an outer-step
   // boundary is recomputed from the positions by the next advance (bit for bit the
-  // evaluation the run made there: Gravity is a pure function of the positions).
+  // evaluation the run made there: Gravity is a pure function of the positions). The spread
+  // scheme also needs the open outer step's opening gravity, which the snapshot keeps.
   slow_stale_ = true;
+  if (spread() && !state.slow_acceleration_m_s2.empty()) {
+    if (state.slow_acceleration_m_s2.size() != n_particles)
+      throw Error("restart: /integrator/slow_acceleration has " +
+                  std::to_string(state.slow_acceleration_m_s2.size()) + " entries for " +
+                  std::to_string(n_particles) + " particles");
+    acc_slow_ = state.slow_acceleration_m_s2;
+    slow_stale_ = false;
+  }
 }
 
-// Kick-drift-kick (ssdem.md B1). Multi-rate, the impulse (r-RESPA) splitting of Tuckerman,
-// Berne & Martyna (1992) J. Chem. Phys. 97, 1990: with K = k h, the outer step is  kick K/2
-// a_slow ; k inner KDK steps of the fast forces (contacts, tides) ; a_slow at the new
-// positions ; kick K/2 a_slow. Written per inner step n -> n+1: the outer step opens where
-// n % k == 0 and closes where (n+1) % k == 0, so the run's outer steps are fixed by the step
-// number (restarts at any n are exact). With k = 1 there is no outer kick: acc_ holds every
-// force.
+// Kick-drift-kick (ssdem.md B1). Multi-rate (GRAVITY.md sec. 8), with K = k h and a0, a1 the
+// gravity at the outer step's start and end:
+//   impulse, the r-RESPA splitting of Tuckerman, Berne & Martyna (1992) J. Chem. Phys. 97,
+//     1990: kick K/2 a0 ; k inner KDK steps of the fast forces (contacts, tides) ; kick K/2 a1;
+//   spread: k inner KDK steps of the fast forces plus the constant a0 ; kick K/2 (a1 - a0).
+// Both give the velocities the same gravity impulse K/2 (a0 + a1), and for gravity alone the
+// same map; spread hands the contacts a smooth force instead of two kicks of K/2 a. Written per
+// inner step n -> n+1: the outer step opens where n % k == 0 and closes where (n+1) % k == 0,
+// so the run's outer steps are fixed by the step number (restarts at any n are exact). With
+// k = 1 there is no outer kick: acc_ holds every force.
 void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   const bool multirate = gravity_ && gravity_every_ > 1;
+  const bool spreads = spread();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
   // compute_initial_accelerations or set_accelerations (which checks the size) came first.
   CAIRN_ASSERT(acc_.size() == p.size());
   const std::uint64_t k = multirate ? static_cast<std::uint64_t>(gravity_every_) : 1;
   const bool ends_run = multirate && options_.end_step > 0 && step + 1 == options_.end_step;
   const bool opens = multirate && step % k == 0, closes = multirate && ((step + 1) % k == 0 || ends_run);
-  if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, false);
+  if (opens && (slow_stale_ || acc_slow_.size() != p.size())) compute_slow(p, false, acc_slow_);
+  if (spreads && slow_stale_)
+    throw Error("multi-rate restart at step " + std::to_string(step) + ", inside an outer step of every_steps = " +
+                std::to_string(k) + ": multirate = \"spread\" needs the outer step's opening gravity "
+                "(/integrator/slow_acceleration), which the state given does not have");
   const double h = options_.dt_s;
   const double half_h = 0.5 * h;
   // The outer kicks are K/2 with K = k h_main (also in a stepper for a shortened last step);
   // the run's last outer step closes with (T - K/2), T = its length: (steps before this
-  // one since it opened) h_main + h (leapfrog.hpp).
+  // one since it opened) h_main + h (leapfrog.hpp). Spread closes with T/2 (a1 - a0), so its
+  // outer step gives T/2 (a0 + a1) (the inner steps gave T a0).
   const double h_main = options_.main_dt_s > 0.0 ? options_.main_dt_s : h;
   const double half_K = 0.5 * h_main * static_cast<double>(k);
-  const double close_K = ends_run ? static_cast<double>(step % k) * h_main + h - half_K : half_K;
+  const double outer_T = static_cast<double>(step % k) * h_main + h;
+  const double close_K = !ends_run ? half_K : (spreads ? 0.5 * outer_T : outer_T - half_K);
   v_pred_.resize(p.size());
   w_pred_.resize(p.size());
   w_half_.resize(p.size());
@@ -138,10 +179,11 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     Vec3& v = p.velocity_m_s[i];
     Vec3& w = p.spin_rad_s[i];
-    if (opens) v += half_K * acc_slow_[i];  // outer opening kick K/2 a_slow
-    v_pred_[i] = v + h * acc_[i];        // v_pred = v_n + h a_n
+    if (opens && !spreads) v += half_K * acc_slow_[i];  // impulse: outer opening kick K/2 a0
+    const Vec3 a = spreads ? Vec3(acc_[i] + acc_slow_[i]) : acc_[i];  // spread: a_fast + a0
+    v_pred_[i] = v + h * a;              // v_pred = v_n + h a_n
     w_pred_[i] = w + h * ang_acc_[i];    // w_pred = w_n + h dw_n
-    v += half_h * acc_[i];               // v_{n+1/2} (inner kick h/2 a_fast)
+    v += half_h * a;                     // v_{n+1/2} (inner kick h/2 a)
     w += half_h * ang_acc_[i];           // w_{n+1/2}
     w_half_[i] = w;
     p.position_m[i] += h * v;            // r_{n+1} = r_n + h v_{n+1/2}
@@ -182,7 +224,12 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
       Vec3& v = p.velocity_m_s[i];
       // v_{n+1} = v_{n+1/2} + h/2 (F_{n+1} + C v_{n+1}) [+ K/2 a_slow], solved exactly (tides.hpp).
       Vec3 b = v + half_h * acc_[i];
-      if (closes) b += close_K * acc_slow_[i];
+      if (spreads) {
+        b += half_h * acc_slow_[i];
+        if (closes) b += close_K * (acc_scratch_[i] - acc_slow_[i]);  // spread: K/2 (a1 - a0)
+      } else if (closes) {
+        b += close_K * acc_slow_[i];  // impulse: K/2 a1
+      }
       v = solve_coriolis_half_kick(omega, h, b);
       acc_[i] += hill_coriolis_acceleration(omega, v);  // a_{n+1} = F + C v_{n+1}
       p.spin_rad_s[i] += half_h * ang_acc_[i];
@@ -190,11 +237,18 @@ void Stepper::advance(Particles& p, std::uint64_t step, bool want_potential) {
   } else {
 #pragma omp parallel for schedule(static) if (n > kMinParallelParticles)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      p.velocity_m_s[i] += half_h * acc_[i];
-      if (closes) p.velocity_m_s[i] += close_K * acc_slow_[i];
+      Vec3& v = p.velocity_m_s[i];
+      v += half_h * acc_[i];
+      if (spreads) {
+        v += half_h * acc_slow_[i];
+        if (closes) v += close_K * (acc_scratch_[i] - acc_slow_[i]);  // spread: K/2 (a1 - a0)
+      } else if (closes) {
+        v += close_K * acc_slow_[i];  // impulse: K/2 a1
+      }
       p.spin_rad_s[i] += half_h * ang_acc_[i];
     }
   }
+  if (spreads && closes) std::swap(acc_slow_, acc_scratch_);  // a1 opens the next outer step
   times_.kick_drift_s += seconds_since(t0);
 }
 
@@ -210,6 +264,7 @@ IntegratorState Stepper::integrator_state() const {
   s.acceleration_m_s2 = acc_;
   s.angular_acceleration_rad_s2 = ang_acc_;
   if (gravity_) s.every_steps = static_cast<std::uint64_t>(gravity_every_);
+  if (spread() && !slow_stale_) s.slow_acceleration_m_s2 = acc_slow_;
   return s;
 }
 

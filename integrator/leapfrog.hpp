@@ -11,14 +11,16 @@
 // Spins are state and are kicked like velocities. The accelerations at the current
 // time are kept, so a restart from them continues bit for bit.
 // Multi-rate ([gravity] every_steps = k > 1, GravityOptions::every_steps): gravity on an
-// outer step of k steps (impulse / r-RESPA: kick k h/2 a_grav where step % k == 0, the
-// k inner steps above with the fast forces only, gravity at the new positions and a
-// closing kick k h/2 a_grav where (step + 1) % k == 0); the kept accelerations
-// (integrator_state) are then the fast ones, and a restart recomputes gravity from the
-// positions at an outer-step boundary. k = 1 is the scheme above, bit for bit. A run whose
-// end (StepperOptions::end_step) is not on an outer boundary, or whose last step is
-// shortened, closes its last outer step at the end: opening kick K/2 a_slow(start), closing
-// kick (T - K/2) a_slow(end), T the outer step's actual length (GRAVITY.md sec. 8).
+// outer step of k steps, from where step % k == 0 to where (step + 1) % k == 0, gravity at
+// the new positions at its close; the k inner steps above take the fast forces (contacts,
+// tides) and, with multirate = "spread" (default), the outer step's opening gravity a0 as a
+// constant, closing with a kick K/2 (a1 - a0), K = k h; with "impulse" (r-RESPA) no gravity,
+// and kicks K/2 a0 at the open and K/2 a1 at the close. The kept accelerations
+// (integrator_state) are then the fast ones (spread: and a0); a restart recomputes gravity
+// from the positions at an outer-step boundary. k = 1 is the scheme above, bit for bit. A run
+// whose end (StepperOptions::end_step) is not on an outer boundary, or whose last step is
+// shortened, closes its last outer step at the end, T its actual length: spread with
+// T/2 (a1 - a0), impulse with (T - K/2) a1 (GRAVITY.md sec. 8).
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -28,6 +30,7 @@
 #include "core/snapshot.hpp"
 #include "integrator/contacts.hpp"
 #include "integrator/gravity.hpp"
+#include "integrator/gravity_near.hpp"
 
 namespace cairn {
 
@@ -50,6 +53,7 @@ struct PhaseTimes {
   double tides_s = 0.0;
   double contact_search_s = 0.0;
   double contact_forces_s = 0.0;
+  double near_gravity_s = 0.0;  // multi-rate: gravity's near part (gravity_near.hpp), both signs
 };
 
 // Energy the contacts dissipated since the run began (SSDEM.md sec. 8), per element.
@@ -107,15 +111,18 @@ class Stepper {
   // Non-Coriolis accelerations F and angular accelerations at the positions in p.
   void compute_forces(const Particles& p, std::span<const Vec3> v_pred, std::span<const Vec3> w_pred,
                       std::span<const Vec3> w_half, std::uint64_t step, bool want_potential);
-  void compute_slow(const Particles& p, bool want_potential, bool scratch);
+  void compute_slow(const Particles& p, bool want_potential, std::vector<Vec3>& out);
+  bool spread() const;  // multi-rate with multirate = spread
 
   StepperOptions options_;
   std::optional<Gravity> gravity_;
+  std::optional<NearGravity> near_;  // multi-rate with near_reach > 0: gravity's near part
   std::optional<ContactSolver> contacts_;
   std::vector<Vec3> acc_, ang_acc_;        // a_n (Coriolis included), dw_n
   std::vector<Vec3> v_pred_, w_pred_, w_half_;
   std::vector<double> potential_;
-  // Multi-rate state: gravity every gravity_every_ steps into acc_slow_.
+  // Multi-rate state: gravity every gravity_every_ steps into acc_slow_ (spread: the
+  // opening gravity a0 of the outer step under way; acc_scratch_ takes a1 at its close).
   int gravity_every_ = 1;
   bool gravity_due_ = false, slow_stale_ = true;
   std::vector<Vec3> acc_slow_, acc_scratch_;

@@ -197,6 +197,9 @@ RunPlan plan_run(const RunState& state) {
     g.fmm = scene.gravity->use_fmm;
     g.direct = scene.gravity->use_direct;
     g.every_steps = static_cast<int>(scene.gravity->every_steps);
+    g.multirate = scene.gravity->multirate;
+    g.near_reach = scene.gravity->near_reach;
+    g.near_taper = scene.gravity->near_taper;
     plan.stepper_options.gravity = g;
   }
   plan.stepper_options.hill_frequency_rad_s = hill_frequency(scene, state.cloud);
@@ -505,7 +508,7 @@ void summarize_run(const RunState& state, const RunPlan& plan, const Stepper& st
   if (const Gravity* g = stepper.gravity()) {
     result.gravity_counters = g->counters();
     result.times.tree_build_s = g->counters().build_s;
-    result.times.gravity_s = g->counters().walk_s;
+    result.times.gravity_s = g->counters().walk_s + stepper.times().near_gravity_s;
   }
   const PhaseTimes& pt = stepper.times();
   result.times.tides_s = pt.tides_s;
@@ -853,6 +856,23 @@ RunResult resume_simulation(const std::string& out_dir, const RunOptions& option
       log << "note: continuing with [gravity] every_steps = " << recorded << ", the k " << snap_path
           << " was stepped with (" << scene_path << " leaves it to the default, " << g.every_steps << ")\n";
       g.every_steps = recorded;
+    }
+  }
+  // ... and with its multirate scheme: a k > 1 snapshot holds /integrator/slow_acceleration
+  // exactly when it was stepped with "spread" (before that scheme existed, only "impulse" was).
+  if (state.scene.gravity && snap->integrator && state.scene.gravity->every_steps > 1) {
+    GravityParams& g = *state.scene.gravity;
+    const MultirateScheme recorded = snap->integrator->slow_acceleration_m_s2.empty() ? MultirateScheme::impulse
+                                                                                      : MultirateScheme::spread;
+    if (recorded != g.multirate) {
+      const auto name = [](MultirateScheme m) { return m == MultirateScheme::spread ? "\"spread\"" : "\"impulse\""; };
+      if (g.multirate_given)
+        throw Error(scene_path + ": [gravity] multirate = " + name(g.multirate) + ", but " + snap_path +
+                    " was stepped with multirate = " + name(recorded) + "; set multirate = " + name(recorded) +
+                    " to resume, or start a new run from this snapshot with initial = \"" + snap_path + "\"");
+      log << "note: continuing with [gravity] multirate = " << name(recorded) << ", the scheme " << snap_path
+          << " was stepped with (" << scene_path << " leaves it to the default, " << name(g.multirate) << ")\n";
+      g.multirate = recorded;
     }
   }
   state.particles = std::move(snap->particles);

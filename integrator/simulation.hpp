@@ -67,7 +67,7 @@ struct RunOptions {
 // Wall time per phase of one invocation (s).
 struct RunTimes {
   double tree_build_s = 0.0;
-  double gravity_s = 0.0;          // tree walk or direct sum
+  double gravity_s = 0.0;          // tree walk or direct sum (multi-rate: and the near part)
   double tides_s = 0.0;
   double contact_search_s = 0.0;
   double contact_forces_s = 0.0;

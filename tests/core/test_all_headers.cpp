@@ -49,6 +49,7 @@
 #include "integrator/gravity_fmm.hpp"
 #include "integrator/gravity_kernel.hpp"
 #include "integrator/gravity_lists.hpp"
+#include "integrator/gravity_near.hpp"
 #include "integrator/initial_conditions.hpp"
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
@@ -119,6 +120,7 @@ const std::vector<std::string> kIncluded = {
     "integrator/gravity_fmm.hpp",
     "integrator/gravity_kernel.hpp",
     "integrator/gravity_lists.hpp",
+    "integrator/gravity_near.hpp",
     "integrator/initial_conditions.hpp",
     "integrator/leapfrog.hpp",
     "integrator/simulation.hpp",

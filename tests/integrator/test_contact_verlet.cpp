@@ -274,5 +274,40 @@ TEST(NeighbourSkin, CandidatesMatchTheBruteForceOracle) {
   }
 }
 
+// update_pair_candidates, the list alone (used by gravity_near.hpp with its own test): its
+// candidates are sorted pairs i < j that hold every overlapping pair, at every step of a
+// moving cloud; it reports a rebuild exactly when the candidates changed.
+TEST(ContactVerlet, CandidatesHoldEveryOverlapAndReportTheirRebuilds) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 20.0), w(-1.0, 1.0);
+  std::vector<Vec3> x, v;
+  std::vector<double> r;
+  for (int i = 0; i < 800; ++i) {
+    x.emplace_back(u(rng), u(rng), u(rng));
+    v.emplace_back(w(rng), w(rng), w(rng));
+    r.push_back(0.5 + 0.05 * u(rng));
+  }
+  ContactSearchBuffers list;
+  std::uint64_t rebuilt = 0, kept = 0;
+  for (int step = 0; step < 60; ++step) {
+    const std::vector<IndexPair> before = list.candidates;
+    const std::uint64_t rebuilds_before = list.rebuilds;
+    const bool was_rebuilt = update_pair_candidates(x, r, list);
+    (was_rebuilt ? rebuilt : kept) += 1;
+    EXPECT_EQ(list.rebuilds, rebuilds_before + (was_rebuilt ? 1u : 0u)) << step;
+    if (!was_rebuilt) {
+      EXPECT_EQ(list.candidates, before) << step;
+    }
+    EXPECT_TRUE(std::is_sorted(list.candidates.begin(), list.candidates.end())) << step;
+    for (const auto& [i, j] : list.candidates) ASSERT_LT(i, j) << step;
+    for (const IndexPair& pair : find_overlapping_pairs_brute(x, r))
+      ASSERT_TRUE(std::binary_search(list.candidates.begin(), list.candidates.end(), pair))
+          << "step " << step << ": overlap " << pair.first << "-" << pair.second << " missing";
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] += 0.02 * v[i];
+  }
+  EXPECT_GT(rebuilt, 1u);
+  EXPECT_GT(kept, 10u) << "the list should mostly be reused";
+}
+
 }  // namespace
 }  // namespace cairn

@@ -51,23 +51,32 @@ double kepler_period_single_thread() {
   return 2.0 * units::pi * std::sqrt(1e18 / (G * 1.3e20));
 }
 
-StepperOptions gravity_only(double dt, int every, bool direct = true) {
+StepperOptions gravity_only(double dt, int every, bool direct = true,
+                            MultirateScheme scheme = GravityParams{}.multirate) {
   StepperOptions o;
   o.dt_s = dt;
   GravityOptions g;
   g.direct = direct;
   g.every_steps = every;
+  g.multirate = scheme;
   o.gravity = g;
   return o;
 }
 
+const char* name_of(MultirateScheme m) { return m == MultirateScheme::spread ? "spread" : "impulse"; }
+
 // With gravity the only force, the impulse scheme kicks K/2, drifts k times by h (= one
-// drift of K = k h, up to rounding) and kicks K/2: the leapfrog of step K.
+// drift of K = k h, up to rounding) and kicks K/2: the leapfrog of step K. The spread scheme
+// kicks h a0 per inner step; its drifts sum to h sum_j (v0 + (j + 1/2) h a0) = K (v0 + K/2 a0),
+// as sum_{j<k} (j + 1/2) = k^2/2, and its velocities get K a0 + K/2 (a1 - a0) = K/2 (a0 + a1):
+// the same leapfrog, up to rounding.
 TEST(MultiRate, WithoutFastForcesItIsTheLeapfrogOfTheOuterStep) {
   const double K = kepler_period_single_thread() / 400.0;
+  for (const MultirateScheme scheme : {MultirateScheme::impulse, MultirateScheme::spread})
   for (int k : {2, 5}) {
+    SCOPED_TRACE(std::string(name_of(scheme)) + " k " + std::to_string(k));
     Particles a = kepler_pair(), b = kepler_pair();
-    Stepper inner(gravity_only(K / k, k)), outer(gravity_only(K, 1));
+    Stepper inner(gravity_only(K / k, k, true, scheme)), outer(gravity_only(K, 1));
     inner.compute_initial_accelerations(a, 0, false);
     outer.compute_initial_accelerations(b, 0, false);
     std::uint64_t step = 0;
@@ -256,6 +265,134 @@ TEST(MultiRate, DissipatedEnergyAndPeakOverlapAreTalliedAtEveryStep) {
   }
 }
 
+// A resting pile of paper spheres (4.19e13 kg, 2150 m, k_n = 1e11, eps_n = 0.5, 9.9 steps
+// per collision) held by its own gravity: at k = 5 (K = 23.5 s, half the contact time) the
+// impulse scheme's kicks of K/2 a pump the contact oscillation (GRAVITY.md sec. 8), while
+// spread hands the contacts the same smooth force as k = 1, and the pile stays at rest.
+TEST(MultiRate, SpreadKeepsARestingPileAtRestWhereImpulsePumpsIt) {
+  const double m = 4.19e13, r = 2150.0, d = 2.0 * r * (1.0 + 1e-6);
+  std::vector<Vec3> sites;
+  for (int i = -4; i <= 4; ++i)
+    for (int j = -4; j <= 4; ++j)
+      for (int l = -4; l <= 4; ++l)
+        if ((i + j + l) % 2 == 0) sites.push_back(d / std::sqrt(2.0) * Vec3(i, j, l));
+  const Vec3 off(0.31 * r, 0.17 * r, 0.05 * r);  // the 80 sites nearest off: a lumpy ball
+  std::sort(sites.begin(), sites.end(),
+            [&](const Vec3& a, const Vec3& b) { return (a - off).squaredNorm() < (b - off).squaredNorm(); });
+  Particles p0;
+  for (std::size_t i = 0; i < 80; ++i) p0.push_back(i + 1, m, r, sites[i], Vec3::Zero());
+  auto kinetic_left = [&](int k, MultirateScheme scheme) {
+    Particles p = p0;
+    StepperOptions o = gravity_only(4.7, k, true, scheme);
+    ContactParams cp;
+    cp.k_n = 1.0e11;
+    cp.eps_n = 0.5;
+    cp.min_steps_per_collision = 9.0;
+    o.contacts = make_contact_model(cp, p);
+    Stepper s(o);
+    s.compute_initial_accelerations(p, 0, false);
+    double peak = 0.0, last = 0.0;
+    const int steps = 2000;
+    for (int n = 0; n < steps; ++n) {
+      s.advance(p, static_cast<std::uint64_t>(n), false);
+      const double ke = testing::kinetic_energy(p);
+      peak = std::max(peak, ke);
+      if (n >= steps - 100) last = std::max(last, ke);  // whole outer steps
+    }
+    return last / peak;
+  };
+  const double k1 = kinetic_left(1, MultirateScheme::spread);
+  const double spread5 = kinetic_left(5, MultirateScheme::spread), impulse5 = kinetic_left(5, MultirateScheme::impulse);
+  std::printf("kinetic energy left / peak: k = 1 %.3g, k = 5 spread %.3g, impulse %.3g\n", k1, spread5, impulse5);
+  EXPECT_LT(k1, 1e-6);
+  EXPECT_LT(spread5, 1e-6);
+  EXPECT_GT(impulse5, 1e-3);
+}
+
+// A spread run restarted inside an outer step from its integrator state (which keeps the outer
+// step's opening gravity) continues bit for bit; a state without it cannot be continued there,
+// and says so; at an outer-step boundary it needs none (gravity is recomputed from the positions).
+TEST(MultiRate, SpreadRestartsInsideAnOuterStepFromTheKeptOpeningGravity) {
+  const Particles p0 = testing::lattice_clump(4, 1000.0, -0.04, 0.2, 1e-4, 8);
+  StepperOptions o = gravity_only(7.0, 5);
+  ASSERT_EQ(o.gravity->multirate, MultirateScheme::spread) << "the default";
+  ContactParams cp;
+  cp.k_n = 1e9;
+  cp.eps_n = 0.5;
+  cp.mu_s = 0.5;
+  o.contacts = make_contact_model(cp, p0);
+  for (const std::uint64_t stop : {std::uint64_t{7}, std::uint64_t{10}}) {
+    SCOPED_TRACE("stopped at " + std::to_string(stop));
+    Particles a = p0;
+    Stepper s(o);
+    s.compute_initial_accelerations(a, 0, false);
+    for (std::uint64_t n = 0; n < stop; ++n) s.advance(a, n, false);
+    const IntegratorState state = s.integrator_state();
+    ASSERT_EQ(state.slow_acceleration_m_s2.size(), a.size());
+    Particles b = a;
+    Stepper t(o);
+    t.set_accelerations(state, b.size());
+    if (s.contacts() && t.contacts()) t.contacts()->set_history(s.contacts()->history());
+    for (std::uint64_t n = stop; n < 30; ++n) {
+      s.advance(a, n, false);
+      t.advance(b, n, false);
+    }
+    EXPECT_EQ(a.position_m, b.position_m);
+    EXPECT_EQ(a.velocity_m_s, b.velocity_m_s);
+
+    IntegratorState without = state;
+    without.slow_acceleration_m_s2.clear();
+    Particles c = p0;
+    Stepper u(o);
+    u.compute_initial_accelerations(c, 0, false);
+    for (std::uint64_t n = 0; n < stop; ++n) u.advance(c, n, false);
+    Stepper v(o);
+    v.set_accelerations(without, c.size());
+    if (stop % 5 == 0) {
+      EXPECT_NO_THROW(v.advance(c, stop, false));
+    } else {
+      try {
+        v.advance(c, stop, false);
+        ADD_FAILURE() << "a spread restart inside an outer step went ahead without its opening gravity";
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("slow_acceleration"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+// The near split ([gravity] near_reach, gravity_near.hpp): a tight binary (centres 1.5
+// (r1 + r2) apart, period 5.7 h) well inside near_reach takes all its gravity at every step
+// (the outer step's part, gravity - near, is zero up to rounding), so at k = 20, where the
+// plain multi-rate step is the leapfrog of K = P / 20, it follows the k = 1 orbit.
+TEST(MultiRate, APairInsideTheNearReachIsSteppedAsAtEveryStep) {
+  const double r = 1000.0, m1 = 4.0e15, m2 = 1.0e15, sep = 1.5 * 2.0 * r, mt = m1 + m2;
+  const double v = std::sqrt(G * mt / sep), period = 2.0 * units::pi * sep / v;
+  Particles p0;
+  p0.push_back(1, m1, r, Vec3(-m2 / mt * sep, 0, 0), Vec3(0, -m2 / mt * v, 0));
+  p0.push_back(2, m2, r, Vec3(m1 / mt * sep, 0, 0), Vec3(0, m1 / mt * v, 0));
+  const double h = period / 400.0;
+  auto run = [&](int k, double reach) {
+    Particles p = p0;
+    StepperOptions o = gravity_only(h, k);
+    o.gravity->near_reach = reach;
+    o.gravity->near_taper = 1.0;
+    Stepper s(o);
+    s.compute_initial_accelerations(p, 0, false);
+    for (std::uint64_t n = 0; n < 800; ++n) s.advance(p, n, false);  // two orbits
+    return p;
+  };
+  const Particles k1 = run(1, 0.0), plain = run(20, 0.0), split = run(20, 3.0);
+  const Particles k1_reach = run(1, 3.0);
+  EXPECT_EQ(k1_reach.position_m, k1.position_m) << "near_reach acts only at every_steps > 1";
+  const double plain_err = (plain.position_m[1] - k1.position_m[1]).norm() / sep;
+  const double split_err = (split.position_m[1] - k1.position_m[1]).norm() / sep;
+  std::printf("position error after two orbits / separation: plain k = 20 %.3g, with near split %.3g\n",
+              plain_err, split_err);
+  EXPECT_GT(plain_err, 1e-2);
+  EXPECT_LT(split_err, 1e-9);
+}
+
 // ---- Restarts through the run loop (cairn run / --resume) ----
 
 using test::quiet;
@@ -294,6 +431,23 @@ void expect_same_state(const Snapshot& a, const Snapshot& b, bool contacts) {
   if (!contacts) return;
   ASSERT_TRUE(a.contacts && b.contacts);
   testing::expect_same_members(*a.contacts, *b.contacts, "id_a shear_m", &ContactHistory::id_a, &ContactHistory::shear_m);
+}
+
+// The run of scene into dir, stopped after step stop (its snapshot there), and the resume of a
+// run folder with its log.
+std::string run_stopped_at(const Scene& scene, std::uint64_t stop, const std::string& dir) {
+  RunOptions options = quiet();
+  options.should_stop = [stop](std::uint64_t step) { return step == stop; };
+  EXPECT_TRUE(run_simulation(scene, dir, options).interrupted);
+  return dir;
+}
+
+std::string resume_logged(const std::string& dir) {
+  std::ostringstream log;
+  RunOptions logged = quiet();
+  logged.log = &log;
+  resume_simulation(dir, logged);
+  return log.str();
 }
 
 // 2n steps against n + resume + n, at k = 5: stops at step 37 (inside an outer step)
@@ -353,21 +507,12 @@ TEST(MultiRate, AResumeKeepsTheKTheRunWasSteppedWith) {
   std::string defaulted = text;
   defaulted.erase(defaulted.find("every_steps = 2\n"), std::string("every_steps = 2\n").size());
   ASSERT_EQ(parse_scene_text(defaulted, "d.toml").gravity->every_steps, 1u);
-  auto split_at_37 = [&](const std::string& name) {
-    const std::string dir = tmp.file(name);
-    RunOptions stop = quiet();
-    stop.should_stop = [](std::uint64_t step) { return step == 37; };
-    EXPECT_TRUE(run_simulation(scene, dir, stop).interrupted);
-    return dir;
-  };
+  auto split_at_37 = [&](const std::string& name) { return run_stopped_at(scene, 37, tmp.file(name)); };
   {
     const std::string dir = split_at_37("split");
     testing::write_text(fs::path(dir) / "scene.toml", defaulted);
-    std::ostringstream log;
-    RunOptions logged = quiet();
-    logged.log = &log;
-    resume_simulation(dir, logged);
-    EXPECT_NE(log.str().find("continuing with [gravity] every_steps = 2"), std::string::npos) << log.str();
+    const std::string log = resume_logged(dir);
+    EXPECT_NE(log.find("continuing with [gravity] every_steps = 2"), std::string::npos) << log;
     for (std::uint64_t at : {50u, 100u}) {
       SCOPED_TRACE("compared at " + std::to_string(at));
       expect_same_state(snap_at(tmp.file("full"), at), snap_at(dir, at), true);
@@ -391,6 +536,44 @@ TEST(MultiRate, AResumeKeepsTheKTheRunWasSteppedWith) {
       ADD_FAILURE() << "a resume with another k went ahead";
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find("every_steps = 2 to resume"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A resume keeps the multirate scheme the run was stepped with (a k > 1 snapshot holds
+// /integrator/slow_acceleration exactly when it was stepped with "spread"): an impulse run whose
+// scene.toml no longer names the scheme continues with impulse, bit for bit; a scene that names
+// the other scheme is refused.
+TEST(MultiRate, AResumeKeepsTheSchemeTheRunWasSteppedWith) {
+  TempDir tmp("multirate_resume_scheme");
+  const std::string ics = write_clump(tmp.file("clump.h5"));
+  std::string impulse = clump_scene(ics, 2);
+  impulse.insert(impulse.find("every_steps = 2\n"), "multirate = \"impulse\"\n");
+  const Scene scene = parse_scene_text(impulse, "impulse.toml");
+  ASSERT_EQ(scene.gravity->multirate, MultirateScheme::impulse);
+  run_simulation(scene, tmp.file("full"), quiet());
+  EXPECT_TRUE(snap_at(tmp.file("full"), 50).integrator->slow_acceleration_m_s2.empty());
+  auto split_at_37 = [&](const std::string& name) { return run_stopped_at(scene, 37, tmp.file(name)); };
+  {
+    const std::string dir = split_at_37("defaulted");
+    testing::write_text(fs::path(dir) / "scene.toml", clump_scene(ics, 2));  // no multirate: the default, spread
+    const std::string log = resume_logged(dir);
+    EXPECT_NE(log.find("continuing with [gravity] multirate = \"impulse\""), std::string::npos) << log;
+    for (std::uint64_t at : {50u, 100u}) {
+      SCOPED_TRACE("compared at " + std::to_string(at));
+      expect_same_state(snap_at(tmp.file("full"), at), snap_at(dir, at), true);
+    }
+  }
+  {
+    const std::string dir = split_at_37("named");
+    std::string spread = clump_scene(ics, 2);
+    spread.insert(spread.find("every_steps = 2\n"), "multirate = \"spread\"\n");
+    testing::write_text(fs::path(dir) / "scene.toml", spread);
+    try {
+      resume_simulation(dir, quiet());
+      ADD_FAILURE() << "a resume with the other scheme went ahead";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("set multirate = \"impulse\" to resume"), std::string::npos) << e.what();
     }
   }
 }
@@ -425,6 +608,33 @@ TEST(MultiRate, SceneKeyIsRangeChecked) {
   GravityOptions g;
   g.every_steps = 0;
   EXPECT_THROW(validate(g), Error);
+}
+
+TEST(MultiRate, SchemeAndNearKeysAreChecked) {
+  const std::string base = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\nn_particles = 10\n[gravity]\nevery_steps = 5\n";
+  const Scene defaults = parse_scene_text(base, "a.toml");
+  EXPECT_EQ(defaults.gravity->multirate, MultirateScheme::spread);
+  EXPECT_FALSE(defaults.gravity->multirate_given);
+  EXPECT_EQ(defaults.gravity->near_reach, 0.0);
+  const Scene set = parse_scene_text(base + "multirate = \"impulse\"\nnear_reach = 3.0\nnear_taper = 0.5\n", "b.toml");
+  EXPECT_EQ(set.gravity->multirate, MultirateScheme::impulse);
+  EXPECT_TRUE(set.gravity->multirate_given);
+  EXPECT_EQ(set.gravity->near_reach, 3.0);
+  EXPECT_EQ(set.gravity->near_taper, 0.5);
+  const std::pair<const char*, const char*> bad[] = {{"multirate = \"smooth\"\n", "multirate"},
+                                                     {"near_reach = 11.0\n", "near_reach"},
+                                                     {"near_reach = -1.0\n", "near_reach"},
+                                                     {"near_reach = 1.5\nnear_taper = 1.5\n", "near_taper"},
+                                                     {"near_reach = 0.5\n", "near_taper"}};
+  for (const auto& [text, key] : bad) {
+    try {
+      parse_scene_text(base + text, "bad.toml");
+      ADD_FAILURE() << text;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.toml"), std::string::npos) << e.what();
+    }
+  }
 }
 
 
