@@ -48,6 +48,12 @@ void write_resolution(ReportContext& c) {
     const std::string rad = std::isnan(particle_radius_m(p)) ? "–" : fixed(particle_radius_m(p) / 1e3, 3);
     std::string dt = p.dt_s ? num(*p.dt_s) : "auto";
     if (!p.dt_s && r->accuracy && r->accuracy->dt_used_s) dt += " (" + fixed(r->accuracy->dt_used_s, 2) + ")";
+    // Multi-rate gravity ([gravity] every_steps > 1, integrator/GRAVITY.md sec. 8) beside the step it multiplies.
+    if (const auto k = p.scene_values.find("gravity.every_steps"); k != p.scene_values.end() && k->second != "1") {
+      const auto scheme = p.scene_values.find("gravity.multirate");
+      dt += ", gravity every " + k->second + " steps (multirate " +
+            (scheme != p.scene_values.end() ? scheme->second : std::string("\"spread\"")) + ")";
+    }
     const std::string kn = (p.k_n ? sci(p.k_n) : (p.max_overlap ? "max_overlap " + num(*p.max_overlap) : "–")) + (p.scene_values.count("contacts.scheme") ? ", scheme " + p.scene_values.at("contacts.scheme") : (p.k_n || p.max_overlap ? ", scheme \"trapezoid\"" : ""));  // the contact scheme ([contacts] scheme) beside k_n
     const std::string t_end = p.t_end_s ? sci(p.t_end_s) : "–";
     ++res[{n, rad, dt, kn, t_end}];

@@ -155,6 +155,22 @@ TEST_F(SnapshotReadReliability, NonFiniteAccelerationIsRefusedAtReadNamingTheDat
   EXPECT_THAT(read_error(), HasSubstr(path + ": /integrator/acceleration: entry 0 is not finite"));
 }
 
+// The spread multi-rate scheme's opening gravity (/integrator/slow_acceleration, optional):
+// read back as written, and refused naming the dataset when not finite or not N rows.
+TEST_F(SnapshotReadReliability, SlowAccelerationRoundTripsAndIsCheckedAtRead) {
+  Snapshot s = small_snapshot();
+  s.integrator->slow_acceleration_m_s2.assign(6, Vec3(3e-7, -1e-7, 2e-8));
+  s.integrator->slow_acceleration_m_s2[4] = Vec3(1.0 / 3.0, 0, -5e-9);
+  write_snapshot(path, s);
+  EXPECT_EQ(read_snapshot(path).integrator->slow_acceleration_m_s2, s.integrator->slow_acceleration_m_s2);
+  write_snapshot(path, small_snapshot());
+  EXPECT_TRUE(read_snapshot(path).integrator->slow_acceleration_m_s2.empty()) << "absent: empty";
+  edit_file(path, [](hid_t root) { replace_dataset(root, "integrator", "slow_acceleration", 6, 3, std::nan("")); });
+  EXPECT_THAT(read_error(), HasSubstr(path + ": /integrator/slow_acceleration: entry 0 is not finite"));
+  edit_file(path, [](hid_t root) { replace_dataset(root, "integrator", "slow_acceleration", 4, 3, 0.0); });
+  EXPECT_THAT(read_error(), HasSubstr("/integrator/slow_acceleration"));
+}
+
 TEST_F(SnapshotReadReliability, ContactIdsMustNameParticlesInOrder) {
   Snapshot s = small_snapshot();
   s.contacts->id_b[1] = 999;  // no such particle

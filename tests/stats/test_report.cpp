@@ -402,3 +402,31 @@ TEST(ReportPooling, ThetaCrossedSuiteGivesSeparateRowsAndFig5PoolsSuiteOne) {
   EXPECT_EQ(cut.rows[0][cut.col("pool")], "suite 1 at f = 0.8 and 1.0");
   EXPECT_EQ(cut.rows[0][cut.col("n_runs")], "3");
 }
+
+// The resolution table says when a run's gravity was multi-rate ([gravity] every_steps > 1),
+// with the scheme (the default "spread" where the scene leaves it), beside the step; k = 1 says
+// nothing more.
+TEST(ReportResolution, MultiRateGravityIsNamedBesideTheStep) {
+  const cairn::testing::TempDir tmp("report_multirate");
+  const fs::path dir = tmp.path();
+  const std::string base = "[run]\nt_end_s = 1000.0\ndt_s = 10.0\nseed = %SEED%\n[cloud]\nn_particles = 1000\n"
+                           "mass_kg = 1.0e18\nf_rotation = 0.8\n[contacts]\nk_n = 1.0e11\neps_n = 0.5\n[gravity]\n";
+  const struct { const char* name; int seed; const char* gravity; } runs[] = {
+      {"s1-k-r01", 1, "every_steps = 1\n"},
+      {"s1-k-r02", 2, "every_steps = 5\nmultirate = \"impulse\"\n"},
+      {"s1-k-r03", 3, "every_steps = 2\n"}};
+  for (const auto& r : runs)
+    put_run(dir / "runs" / r.name, with_seed((base + r.gravity).c_str(), r.seed), "1,20,2e16,20,10,SAM,1,1,1,,,,,\n",
+            "1,1,1,1,0.02\n", "");
+  write_report(dir.string(), ReportOptions{});
+  std::ifstream in(dir / "report" / "report.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string md = text.str();
+  const auto section = md.find("## Resolution behind every number");
+  ASSERT_NE(section, std::string::npos);
+  const std::string table = md.substr(section, md.find("\n\n", md.find("|", section)) - section);
+  EXPECT_NE(table.find("| 10, gravity every 5 steps (multirate \"impulse\") |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 10, gravity every 2 steps (multirate \"spread\") |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 10 |"), std::string::npos) << table;  // k = 1
+}
