@@ -19,8 +19,11 @@ std::string num(double v) {
 }
 }  // namespace
 
-ContactGuards::ContactGuards(const ContactParams* params, bool strict)
-    : on_(params != nullptr), strict_(strict), accept_unresolved_(params && params->accept_unresolved) {}
+ContactGuards::ContactGuards(const ContactParams* params, bool strict, const GravityParams* gravity)
+    : on_(params != nullptr),
+      strict_(strict),
+      accept_unresolved_(params && params->accept_unresolved),
+      gravity_every_steps_(gravity ? gravity->every_steps : 1) {}
 
 void ContactGuards::trip(const std::string& message, std::uint64_t step, std::ostream& log) {
   ++n_warnings_;
@@ -70,8 +73,12 @@ void ContactGuards::check_row(const Diagnostics& first, const Diagnostics& row, 
   last_energy_warning_ = row.step;
   trip("energy watchdog: E + contact elastic + dissipated rose by " + num(now - start) + " J (" +
            num(scale > 0.0 ? (now - start) / scale : INFINITY) + " of its scale " + num(scale) +
-           " J, tolerance " + num(kEnergyWatchdogTolerance) +
-           "): the contact integration gains energy (unresolved or unstable step?)",
+           " J, tolerance " + num(kEnergyWatchdogTolerance) + "): " +
+           (gravity_every_steps_ > 1
+                ? "the integration gains energy; with [gravity] every_steps = " + std::to_string(gravity_every_steps_) +
+                      ", multi-rate gravity heats dense moving aggregates (integrator/GRAVITY.md sec. 8): "
+                      "every_steps = 1, or near_reach = 3, removes it"
+                : std::string("the contact integration gains energy (unresolved or unstable step?)")),
        row.step, log);
 }
 

@@ -26,8 +26,10 @@ inline constexpr std::uint64_t kGuardWarningEverySteps = 1000;
 
 class ContactGuards {
  public:
-  // params: the scene's [contacts] (nullptr without contacts: the guards do nothing).
-  ContactGuards(const ContactParams* params, bool strict);
+  // params: the scene's [contacts] (nullptr without contacts: the guards do nothing);
+  // gravity: the scene's [gravity] (nullptr without gravity), for the watchdog's message
+  // when multi-rate gravity is the likely source (GRAVITY.md sec. 8).
+  ContactGuards(const ContactParams* params, bool strict, const GravityParams* gravity = nullptr);
 
   // Before the first step: the accept_unresolved warning, and the tunnelling check of the
   // initial state (refused with a SceneError unless accept_unresolved).
@@ -42,6 +44,7 @@ class ContactGuards {
  private:
   void trip(const std::string& message, std::uint64_t step, std::ostream& log);
   bool on_ = false, strict_ = false, accept_unresolved_ = false;
+  std::uint64_t gravity_every_steps_ = 1;
   std::optional<std::uint64_t> last_tunnel_warning_, last_energy_warning_;
   std::uint64_t n_warnings_ = 0;
 };

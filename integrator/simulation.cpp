@@ -426,7 +426,8 @@ std::uint64_t step_loop(RunState& state, const RunPlan& plan, Stepper& stepper, 
   const std::function<void(const RunProgress&)> progress =
       options.on_progress ? options.on_progress : std::function<void(const RunProgress&)>(std::ref(printer));
   OverlapWarner overlaps(plan.stepper_options);
-  ContactGuards guards(state.scene.contacts ? &*state.scene.contacts : nullptr, options.strict);
+  ContactGuards guards(state.scene.contacts ? &*state.scene.contacts : nullptr, options.strict,
+                       state.scene.gravity ? &*state.scene.gravity : nullptr);
   if (stepper.contacts()) guards.start(stepper.last_contact_stats(), plan.dt_s, log);
   const std::uint64_t first_step = state.step;
   std::uint64_t step = state.step;

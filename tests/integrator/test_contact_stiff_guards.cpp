@@ -271,6 +271,32 @@ TEST(ContactStiffGuards, EnergyWatchdogWarnsAndStrictStops) {
   EXPECT_EQ(ok_log.str().find("energy watchdog"), std::string::npos) << ok_log.str();
 }
 
+// The watchdog's message names the likely source: multi-rate gravity when the run has
+// every_steps > 1 (GRAVITY.md sec. 8), else the contact integration; each trips on the same rise.
+TEST(ContactStiffGuards, EnergyWatchdogNamesMultiRateGravityWhenTheRunHasIt) {
+  ContactParams contacts;
+  Diagnostics first, row;
+  first.total_J = -100.0;
+  row.step = 5000;
+  row.total_J = -100.0 + 3.0;  // a rise of 3 % of |E0|
+  for (const std::uint64_t k : {std::uint64_t{1}, std::uint64_t{5}}) {
+    GravityParams gravity;
+    gravity.every_steps = k;
+    ContactGuards guards(&contacts, false, &gravity);
+    std::ostringstream log;
+    guards.check_row(first, row, log);
+    EXPECT_EQ(guards.n_warnings(), 1u) << k;
+    EXPECT_NE(log.str().find("warning: step 5000: energy watchdog"), std::string::npos) << log.str();
+    const bool names_multirate = log.str().find("every_steps = 5, multi-rate gravity heats") != std::string::npos;
+    EXPECT_EQ(names_multirate, k > 1) << log.str();
+    EXPECT_EQ(log.str().find("unresolved or unstable step") != std::string::npos, k == 1) << log.str();
+  }
+  ContactGuards quiet_guards(&contacts, false, nullptr);  // no gravity: the contact message
+  std::ostringstream log;
+  quiet_guards.check_row(first, row, log);
+  EXPECT_NE(log.str().find("unresolved or unstable step"), std::string::npos) << log.str();
+}
+
 // A tiny dt that would need more than 2^53 steps is refused (it used to "finish" at
 // t = 5e-157 s with exit 0).
 TEST(ContactStiffGuards, StepCountOverflowIsRefused) {
