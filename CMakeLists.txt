@@ -31,6 +31,11 @@ endif()
 
 # Reproducible floating point: no contraction into FMA, never fast-math.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# Eigen's small fixed-size operations (the 3-vectors of the physics) inlined everywhere: GCC
+# otherwise leaves some out of line in the large contact kernels. Measured: the frictional
+# trapezoid step 3 % faster, the results the same to the bit (bench/RESULTS.md, "Contacts: the
+# frictional whole-step ratio"). Set for every target, so all code sees one definition.
+add_compile_definitions("EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
 
 include(cmake/CairnDependencies.cmake)
 include(cmake/CairnVersion.cmake)
