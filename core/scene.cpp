@@ -306,7 +306,9 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin,
   g.every_steps = r.integer("every_steps", g.every_steps, scene_range::every_steps,
                             {"steps", "multi-rate stepping: gravity is evaluated once every this many steps (an "
                                       "outer step, applied as multirate says), contacts every step; 1 = "
-                                      "gravity every step (integrator/GRAVITY.md sec. 8)"});
+                                      "gravity every step. k > 1 saves gravity but heats dense moving "
+                                      "aggregates (with spread ~8 % of the dissipated energy at k = 2-10; "
+                                      "integrator/GRAVITY.md sec. 8)"});
   g.multirate_given = t.count("multirate") > 0;
   const std::string multirate =
       r.choice("multirate", g.multirate == MultirateScheme::spread ? "spread" : "impulse", {"spread", "impulse"},
@@ -318,7 +320,8 @@ GravityParams read_gravity(const toml::table& t, const std::string& origin,
   CAIRN_READ_NUMBER(r, g, near_reach, "r_i + r_j",
                     "every_steps > 1: pairs closer than this take their gravity at every step (the near part, "
                     "which changes as fast as contacts vibrate), the rest on the outer step; 0 = all on the outer "
-                    "step (integrator/GRAVITY.md sec. 8.2)");
+                    "step. 3 removes the heating of every_steps > 1, at more cost than the gravity it saves "
+                    "(integrator/GRAVITY.md sec. 8.2)");
   CAIRN_READ_NUMBER(r, g, near_taper, "r_i + r_j",
                     "the near part's weight falls smoothly from 1 to 0 over this last stretch of near_reach");
   if (g.near_reach > 0.0 && !(g.near_taper < g.near_reach))
