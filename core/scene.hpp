@@ -41,8 +41,10 @@ inline constexpr KeyRange reference_n_particles{1.0, 1.0e12}, reference_k_n = po
 // [gravity]
 inline constexpr KeyRange theta{0.0, 1.0};
 inline constexpr KeyRange every_steps{1.0, 1000.0};
-inline constexpr KeyRange near_reach{0.0, 10.0};
-inline constexpr KeyRange near_taper{0.05, 10.0};
+// The near list's memory grows as near_reach^3 (~1.1 kB per particle at 3 in a dense
+// aggregate, GRAVITY.md sec. 8.2): 4 (~2.6 kB) is the most a scene may ask for.
+inline constexpr KeyRange near_reach{0.0, 4.0};
+inline constexpr KeyRange near_taper{0.05, 4.0};
 // [contacts]
 inline constexpr KeyRange k_n = positive, reference_speed_m_s = positive;
 inline constexpr KeyRange max_overlap{0.0, 0.5, true};

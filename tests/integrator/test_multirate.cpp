@@ -23,6 +23,7 @@
 #include "integrator/leapfrog.hpp"
 #include "integrator/simulation.hpp"
 #include "run_testing.hpp"
+#include "testing/scene_errors.hpp"
 #include "testing/snapshot_checks.hpp"
 #include "testing/temp_dir.hpp"
 #include "testing/text_file.hpp"
@@ -348,16 +349,11 @@ TEST(MultiRate, SpreadRestartsInsideAnOuterStepFromTheKeptOpeningGravity) {
     for (std::uint64_t n = 0; n < stop; ++n) u.advance(c, n, false);
     Stepper v(o);
     v.set_accelerations(without, c.size());
-    if (stop % 5 == 0) {
-      EXPECT_NO_THROW(v.advance(c, stop, false));
-    } else {
-      try {
-        v.advance(c, stop, false);
-        ADD_FAILURE() << "a spread restart inside an outer step went ahead without its opening gravity";
-      } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("slow_acceleration"), std::string::npos) << e.what();
-      }
-    }
+    const std::string e = testing::error_of<Error>([&] { v.advance(c, stop, false); });
+    if (stop % 5 == 0)
+      EXPECT_EQ(e, "(no error)");
+    else
+      EXPECT_NE(e.find("slow_acceleration"), std::string::npos) << e;
   }
 }
 
@@ -531,12 +527,8 @@ TEST(MultiRate, AResumeKeepsTheKTheRunWasSteppedWith) {
   {  // a scene that sets another k: refused, naming the key and the k to use
     const std::string dir = split_at_37("split_k3");
     testing::write_text(fs::path(dir) / "scene.toml", clump_scene(ics, 3));
-    try {
-      resume_simulation(dir, quiet());
-      ADD_FAILURE() << "a resume with another k went ahead";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("every_steps = 2 to resume"), std::string::npos) << e.what();
-    }
+    const std::string e = testing::error_of<Error>([&] { resume_simulation(dir, quiet()); });
+    EXPECT_NE(e.find("every_steps = 2 to resume"), std::string::npos) << e;
   }
 }
 
@@ -569,12 +561,8 @@ TEST(MultiRate, AResumeKeepsTheSchemeTheRunWasSteppedWith) {
     std::string spread = clump_scene(ics, 2);
     spread.insert(spread.find("every_steps = 2\n"), "multirate = \"spread\"\n");
     testing::write_text(fs::path(dir) / "scene.toml", spread);
-    try {
-      resume_simulation(dir, quiet());
-      ADD_FAILURE() << "a resume with the other scheme went ahead";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("set multirate = \"impulse\" to resume"), std::string::npos) << e.what();
-    }
+    const std::string e = testing::error_of<Error>([&] { resume_simulation(dir, quiet()); });
+    EXPECT_NE(e.find("set multirate = \"impulse\" to resume"), std::string::npos) << e;
   }
 }
 
@@ -597,14 +585,8 @@ TEST(MultiRate, SceneKeyIsRangeChecked) {
   const std::string base = "[run]\nt_end_s = 10.0\ndt_s = 1.0\n[cloud]\nn_particles = 10\n[gravity]\n";
   EXPECT_EQ(parse_scene_text(base, "a.toml").gravity->every_steps, 1u);
   EXPECT_EQ(parse_scene_text(base + "every_steps = 20\n", "a.toml").gravity->every_steps, 20u);
-  for (const char* bad : {"every_steps = 0\n", "every_steps = 2.5\n", "every_steps = 5000\n"}) {
-    try {
-      parse_scene_text(base + bad, "bad.toml");
-      ADD_FAILURE() << bad;
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find("every_steps"), std::string::npos) << e.what();
-    }
-  }
+  for (const char* bad : {"every_steps = 0\n", "every_steps = 2.5\n", "every_steps = 5000\n"})
+    EXPECT_NE(testing::scene_error_of(base + bad, "bad.toml").find("every_steps"), std::string::npos) << bad;
   GravityOptions g;
   g.every_steps = 0;
   EXPECT_THROW(validate(g), Error);
@@ -622,18 +604,14 @@ TEST(MultiRate, SchemeAndNearKeysAreChecked) {
   EXPECT_EQ(set.gravity->near_reach, 3.0);
   EXPECT_EQ(set.gravity->near_taper, 0.5);
   const std::pair<const char*, const char*> bad[] = {{"multirate = \"smooth\"\n", "multirate"},
-                                                     {"near_reach = 11.0\n", "near_reach"},
+                                                     {"near_reach = 4.5\n", "near_reach"},
                                                      {"near_reach = -1.0\n", "near_reach"},
                                                      {"near_reach = 1.5\nnear_taper = 1.5\n", "near_taper"},
                                                      {"near_reach = 0.5\n", "near_taper"}};
   for (const auto& [text, key] : bad) {
-    try {
-      parse_scene_text(base + text, "bad.toml");
-      ADD_FAILURE() << text;
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("bad.toml"), std::string::npos) << e.what();
-    }
+    const std::string e = testing::scene_error_of(base + text, "bad.toml");
+    EXPECT_NE(e.find(key), std::string::npos) << text << ": " << e;
+    EXPECT_NE(e.find("bad.toml"), std::string::npos) << e;
   }
 }
 
